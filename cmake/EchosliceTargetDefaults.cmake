@@ -1,0 +1,16 @@
+# Settings every echoslice target shares: warnings (as errors for our own code) and the
+# optional sanitizers. Assertions stay on in release builds (echoslice/io/assert.hpp), so
+# NDEBUG does not switch anything of ours off.
+function(echoslice_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+    -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
+    -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  if(ECHOSLICE_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(ECHOSLICE_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+      -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()

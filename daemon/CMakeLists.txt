@@ -1,0 +1,18 @@
+# daemon: the commands, configuration, wiring and (later) control and streaming endpoints,
+# and the executables' mains.
+add_library(echoslice_daemon
+  src/progress.cpp
+  src/synth_command.cpp
+  src/info_command.cpp
+)
+add_library(echoslice::daemon ALIAS echoslice_daemon)
+target_include_directories(echoslice_daemon PUBLIC include)
+target_link_libraries(echoslice_daemon
+  PUBLIC echoslice::io echoslice::render
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+echoslice_target_defaults(echoslice_daemon)
+
+add_executable(echoslice src/echoslice_main.cpp)
+target_link_libraries(echoslice PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt)
+target_compile_definitions(echoslice PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")
+echoslice_target_defaults(echoslice)

@@ -1,0 +1,26 @@
+# io: the scan model, validation, recorded surveys on disk, synthetic surveys. No GL.
+add_library(echoslice_io
+  src/assert.cpp
+  src/pixel_format.cpp
+  src/scan.cpp
+  src/scan_geometry.cpp
+  src/scan_validator.cpp
+  src/scan_bounds.cpp
+  src/timestamp_order.cpp
+  src/toml_support.cpp
+  src/bitmap_file.cpp
+  src/survey_manifest.cpp
+  src/scan_files.cpp
+  src/survey_reader.cpp
+  src/survey_writer.cpp
+  src/survey_summary.cpp
+  src/synthetic_survey.cpp
+  src/synthetic_sonar.cpp
+  src/synthetic_ultrasound.cpp
+)
+add_library(echoslice::io ALIAS echoslice_io)
+target_include_directories(echoslice_io PUBLIC include PRIVATE src)
+target_link_libraries(echoslice_io
+  PUBLIC glm::glm
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO)
+echoslice_target_defaults(echoslice_io)
