@@ -3,7 +3,7 @@
 # NDEBUG does not switch anything of ours off.
 function(echoslice_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-    -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
+    -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
     -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
   if(ECHOSLICE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)

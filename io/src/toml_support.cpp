@@ -32,7 +32,7 @@ Result<std::vector<double>> number_array(const toml::table& table, std::string_v
                                          std::string_view accepted) {
   const toml::node* node = table.get(key);
   if (node == nullptr) {
-    return Error{fmt::format("{}{} is missing ({})", location(file, line_of(table)), field,
+    return Error{fmt::format("{}{} is missing ({})", location(file, std::nullopt), field,
                              accepted)};
   }
   const toml::array* array = node->as_array();
@@ -88,7 +88,7 @@ Result<double> number_at(const toml::table& table, std::string_view key,
                          std::string_view accepted) {
   const toml::node* node = table.get(key);
   if (node == nullptr) {
-    return Error{fmt::format("{}{} is missing ({})", location(file, line_of(table)), field,
+    return Error{fmt::format("{}{} is missing ({})", location(file, std::nullopt), field,
                              accepted)};
   }
   if (!node->is_number()) {

@@ -1,7 +1,16 @@
+# GPU-free tests of the io module.
 add_executable(echoslice_io_tests
   scan_validator_test.cpp
+  timestamp_order_test.cpp
+  scan_geometry_test.cpp
+  survey_summary_test.cpp
+  bitmap_pixel_types_test.cpp
+  survey_round_trip_test.cpp
+  partial_failure_test.cpp
+  synthetic_survey_test.cpp
 )
-target_link_libraries(echoslice_io_tests PRIVATE echoslice::io GTest::gtest_main)
+target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_io_tests PRIVATE
+  echoslice::io PkgConfig::OpenImageIO GTest::gmock GTest::gtest_main)
 echoslice_target_defaults(echoslice_io_tests)
-gtest_discover_tests(echoslice_io_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "ECHOSLICE_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared")
+gtest_discover_tests(echoslice_io_tests DISCOVERY_TIMEOUT 60)
