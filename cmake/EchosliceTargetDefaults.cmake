@@ -10,7 +10,10 @@ function(echoslice_target_defaults target)
   endif()
   if(ECHOSLICE_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-      -fno-sanitize-recover=undefined)
+      -fno-sanitize-recover=undefined
+      # GCC 12 reports false maybe-uninitialized warnings inside libstdc++ (std::regex,
+      # std::function) once ASan instruments it.
+      -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()

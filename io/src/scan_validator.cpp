@@ -187,9 +187,7 @@ const char* to_string(ScanProblemCode code) {
   return "unknown";
 }
 
-std::vector<ScanProblem> validate_geometry(const ScanGeometry& geometry, std::uint32_t width,
-                                           std::uint32_t height) {
-  (void)height;
+std::vector<ScanProblem> validate_geometry(const ScanGeometry& geometry, std::uint32_t width) {
   std::vector<ScanProblem> problems;
   if (const auto* cartesian = std::get_if<CartesianGeometry>(&geometry)) {
     check_cartesian(*cartesian, problems);
@@ -228,7 +226,7 @@ std::vector<ScanProblem> validate_scan(const Scan& scan, const ValidationLimits&
     }
   }
 
-  auto geometry_problems = validate_geometry(scan.geometry, scan.width, scan.height);
+  auto geometry_problems = validate_geometry(scan.geometry, scan.width);
   problems.insert(problems.end(), std::make_move_iterator(geometry_problems.begin()),
                   std::make_move_iterator(geometry_problems.end()));
 

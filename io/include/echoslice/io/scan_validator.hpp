@@ -49,9 +49,8 @@ struct ScanProblem {
 // Every problem of the scan; empty when the scan is valid.
 std::vector<ScanProblem> validate_scan(const Scan& scan, const ValidationLimits& limits = {});
 
-// Problems of the geometry alone, for an image of the given size (also used by readers that
-// know the geometry before the pixels).
-std::vector<ScanProblem> validate_geometry(const ScanGeometry& geometry, std::uint32_t width,
-                                           std::uint32_t height);
+// Problems of the geometry alone, for an image `width` columns wide (a per-beam angle list
+// must have one angle per column).
+std::vector<ScanProblem> validate_geometry(const ScanGeometry& geometry, std::uint32_t width);
 
 }  // namespace echoslice::io

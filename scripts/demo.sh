@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Quick start (1): install what is missing, build, and run the main job on its built-in
+# default — synthesize a sonar survey and summarise it. Rendering joins with the renderer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+scripts/build.sh
+build_dir=${ECHOSLICE_BUILD_DIR:-build}
+survey="$build_dir/demo-survey"
+"$build_dir/daemon/echoslice" synth "$survey" --kind sonar --pings 64 --track turn --seed 1 --force
+"$build_dir/daemon/echoslice" info "$survey"
