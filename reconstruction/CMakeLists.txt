@@ -1,6 +1,12 @@
-# reconstruction: scan store bookkeeping, pairing, hexahedra, slicing geometry. GL-free.
-# Depends on io only. Its sources arrive with the renderer issue (#3); until then the
-# target carries the dependency edge so that higher layers link against the right thing.
-add_library(echoslice_reconstruction INTERFACE)
+# reconstruction: scan store bookkeeping, pairing, hexahedra, slicing geometry. GL-free;
+# depends on io only.
+add_library(echoslice_reconstruction
+  src/scan_store.cpp
+  src/scan_pairing.cpp
+  src/hexahedron.cpp
+  src/plane_slicing.cpp
+)
 add_library(echoslice::reconstruction ALIAS echoslice_reconstruction)
-target_link_libraries(echoslice_reconstruction INTERFACE echoslice::io)
+target_include_directories(echoslice_reconstruction PUBLIC include PRIVATE src)
+target_link_libraries(echoslice_reconstruction PUBLIC echoslice::io glm::glm)
+echoslice_target_defaults(echoslice_reconstruction)

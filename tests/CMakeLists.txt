@@ -1,3 +1,4 @@
 include(GoogleTest)
 add_subdirectory(io)
+add_subdirectory(reconstruction)
 add_subdirectory(daemon)

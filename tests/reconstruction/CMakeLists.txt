@@ -1,0 +1,13 @@
+# GPU-free tests of the reconstruction module.
+add_executable(echoslice_reconstruction_tests
+  scan_store_test.cpp
+  scan_pairing_test.cpp
+  hexahedron_test.cpp
+  plane_slicing_test.cpp
+)
+target_include_directories(echoslice_reconstruction_tests PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_reconstruction_tests PRIVATE
+  echoslice::reconstruction GTest::gmock GTest::gtest_main)
+echoslice_target_defaults(echoslice_reconstruction_tests)
+gtest_discover_tests(echoslice_reconstruction_tests DISCOVERY_TIMEOUT 60)
