@@ -14,6 +14,7 @@ add_library(echoslice_io
   src/survey_reader.cpp
   src/survey_writer.cpp
   src/survey_summary.cpp
+  src/rgba_image.cpp
   src/synthetic_survey.cpp
   src/synthetic_sonar.cpp
   src/synthetic_ultrasound.cpp

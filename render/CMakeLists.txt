@@ -1,5 +1,40 @@
 # render: GL contexts (EGL headless, GLFW window), GL resources, shaders, passes. The only
-# module that includes GL headers. Sources arrive with the renderer issue (#3).
-add_library(echoslice_render INTERFACE)
+# module that includes GL headers — and only in src/: its public headers are GL-free.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
+find_package(glfw3 REQUIRED)
+
+set(shader_files
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/slice.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/slice.geom
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/slice.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/fullscreen.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/composite.frag
+)
+set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
+string(REPLACE ";" "|" shader_list "${shader_files}")
+add_custom_command(OUTPUT ${embedded}
+  COMMAND ${CMAKE_COMMAND} "-DSHADERS=${shader_list}" -DOUTPUT=${embedded}
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${shader_files} ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders"
+  VERBATIM)
+
+add_library(echoslice_render
+  src/camera.cpp
+  src/transfer_function.cpp
+  src/headless_context.cpp
+  src/window_context.cpp
+  src/gl_debug.cpp
+  src/shader_program.cpp
+  src/scan_store_gl.cpp
+  src/volume_renderer.cpp
+  ${embedded}
+)
 add_library(echoslice::render ALIAS echoslice_render)
-target_link_libraries(echoslice_render INTERFACE echoslice::reconstruction)
+target_include_directories(echoslice_render PUBLIC include PRIVATE src)
+target_link_libraries(echoslice_render
+  PUBLIC echoslice::reconstruction echoslice::io glm::glm
+  PRIVATE PkgConfig::epoxy glfw fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus)
+echoslice_target_defaults(echoslice_render)

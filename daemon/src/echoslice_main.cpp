@@ -4,12 +4,15 @@
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "echoslice/daemon/info_command.hpp"
+#include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/synth_command.hpp"
 
 namespace {
@@ -91,6 +94,59 @@ int main(int argc, char** argv) {
                        "Largest accepted |RᵀR − I| element of a pose's rotation part")
       ->capture_default_str();
 
+  daemon::RenderCommandOptions render_options;
+  std::vector<double> eye, target, up;
+  std::optional<double> fov_deg, ortho_m;
+  std::string compositing = "alpha";
+  std::string transfer_file;
+  std::vector<double> background;
+  auto* render_cmd = app.add_subcommand(
+      "render",
+      "Render a survey as an illuminated volume straight from its scans (no voxel grid), as "
+      "it looks after its last scan, or one frame per arriving scan (--frames).");
+  render_cmd->add_option("INPUT", render_options.input, "Survey directory")->required();
+  render_cmd->add_option("-o,--output", render_options.output,
+                         "Image file (.png, .tif, .exr, .jpg); a directory with --frames")
+      ->required();
+  render_cmd->add_option("--frames", render_options.frames_every,
+                         "Write a frame after every N-th scan into the output directory")
+      ->check(CLI::PositiveNumber);
+  render_cmd->add_option("--width", render_options.settings.width, "Image width in pixels")
+      ->check(CLI::Range(1u, 16384u))->capture_default_str();
+  render_cmd->add_option("--height", render_options.settings.height, "Image height in pixels")
+      ->check(CLI::Range(1u, 16384u))->capture_default_str();
+  render_cmd->add_option("--eye", eye, "Camera position x,y,z in world metres")
+      ->expected(3)->delimiter(',');
+  render_cmd->add_option("--target", target, "Point looked at, x,y,z")->expected(3)->delimiter(',');
+  render_cmd->add_option("--up", up, "Up direction x,y,z (default 0,0,1)")
+      ->expected(3)->delimiter(',');
+  auto* fov = render_cmd->add_option("--fov", fov_deg, "Vertical field of view in degrees "
+                                                       "(perspective, default 35)");
+  render_cmd->add_option("--ortho", ortho_m, "Orthographic view of this height in metres")
+      ->excludes(fov);
+  render_cmd->add_option("--planes", render_options.settings.planes,
+                         "Number of view-aligned planes across the volume's depth")
+      ->check(CLI::PositiveNumber);
+  render_cmd->add_option("--spacing", render_options.settings.sample_spacing_m,
+                         "Distance between planes in metres (default: the data's resolution)")
+      ->check(CLI::PositiveNumber);
+  render_cmd->add_option("--skip", render_options.settings.skip, "Scan skipping k")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  render_cmd->add_option("--compositing", compositing,
+                         "alpha (newer over older) | overwrite (newest wins) where polygons of "
+                         "one plane overlap")
+      ->check(CLI::IsMember({"alpha", "overwrite"}))->capture_default_str();
+  render_cmd->add_option("--transfer", transfer_file,
+                         "Transfer function file (config/transfer/*.toml; docs/rendering.md)");
+  render_cmd->add_option("--background", background, "Background colour r,g,b in [0, 1]")
+      ->expected(3)->delimiter(',');
+  render_cmd->add_option("--capacity", render_options.capacity,
+                         "Scans the store holds (default: all of the survey)")
+      ->check(CLI::PositiveNumber);
+  render_cmd->add_option("--ttl", render_options.time_to_live_s,
+                         "Time-to-live in seconds behind the newest scan")
+      ->check(CLI::PositiveNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -112,6 +168,37 @@ int main(int argc, char** argv) {
       return daemon::run_synth_command(synth);
     }
     if (*info_cmd) return daemon::run_info_command(info);
+    if (*render_cmd) {
+      render::RenderSettings& settings = render_options.settings;
+      if (!eye.empty() || !target.empty()) {
+        if (eye.empty() || target.empty()) {
+          fmt::print(stderr, "echoslice render: --eye and --target go together\n");
+          return 1;
+        }
+        render::Camera camera;
+        camera.eye = {eye[0], eye[1], eye[2]};
+        camera.target = {target[0], target[1], target[2]};
+        if (!up.empty()) camera.up = {up[0], up[1], up[2]};
+        if (fov_deg) camera.vertical_fov_deg = *fov_deg;
+        camera.ortho_height_m = ortho_m;
+        settings.camera = camera;
+      } else if (fov_deg || ortho_m || !up.empty()) {
+        fmt::print(stderr, "echoslice render: --fov, --ortho and --up need --eye and --target\n");
+        return 1;
+      }
+      settings.compositing = compositing == "overwrite" ? render::Compositing::Overwrite
+                                                        : render::Compositing::AlphaBlend;
+      if (!background.empty()) settings.background = {background[0], background[1], background[2]};
+      if (!transfer_file.empty()) {
+        auto transfer = render::TransferFunction::from_file(transfer_file);
+        if (!transfer) {
+          fmt::print(stderr, "echoslice render: {}\n", transfer.error().message);
+          return 1;
+        }
+        settings.transfer = transfer.value();
+      }
+      return daemon::run_render_command(render_options);
+    }
   } catch (const std::exception& error) {
     fmt::print(stderr, "echoslice: {}\n", error.what());
     return 1;

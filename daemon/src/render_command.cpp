@@ -1,0 +1,85 @@
+#include "echoslice/daemon/render_command.hpp"
+
+#include <cstdio>
+#include <exception>
+
+#include <fmt/format.h>
+
+#include "echoslice/daemon/progress.hpp"
+#include "echoslice/io/survey_reader.hpp"
+#include "echoslice/render/headless_context.hpp"
+#include "echoslice/render/volume_renderer.hpp"
+
+namespace echoslice::daemon {
+
+int run_render_command(const RenderCommandOptions& options) {
+  auto reader = io::SurveyReader::open(options.input, options.limits);
+  if (!reader) {
+    fmt::print(stderr, "echoslice render: {}\n", reader.error().message);
+    return 2;
+  }
+  const auto entries = static_cast<std::uint32_t>(reader->entries().size());
+  if (options.frames_every) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.output, ec);
+    if (ec) {
+      fmt::print(stderr, "echoslice render: {}: cannot create directory: {}\n",
+                 options.output.string(), ec.message());
+      return 1;
+    }
+  }
+  try {
+    auto context = render::HeadlessContext::create();
+    render::VolumeRenderer renderer(options.capacity.value_or(std::max(entries, 2u)),
+                                    options.time_to_live_s);
+    Progress progress(fmt::format("render {}", options.input.string()), entries);
+    std::uint32_t accepted = 0;
+    std::uint32_t frames = 0;
+    bool failed = false;
+    const io::SurveyReadReport report = io::read_scans(
+        reader.value(),
+        [&](io::Scan&& scan) {
+          renderer.insert(scan);
+          ++accepted;
+          if (options.frames_every && !failed && accepted % *options.frames_every == 0) {
+            const auto file = options.output / fmt::format("frame_{:06}.png", frames++);
+            if (io::Status written = io::write_image(file, renderer.render(options.settings));
+                !written) {
+              fmt::print(stderr, "echoslice render: {}\n", written.error().message);
+              failed = true;
+            }
+          }
+        },
+        [&](std::size_t done) { progress.update(done); });
+    progress.finish();
+    for (const std::string& problem : report.problems) {
+      fmt::print(stderr, "echoslice render: skipped {}\n", problem);
+    }
+    if (failed) return 1;
+    if (accepted == 0) {
+      fmt::print(stderr, "echoslice render: {}: no valid scans to render\n", options.input.string());
+      return 1;
+    }
+    if (!options.frames_every) {
+      const io::RgbaImage image = renderer.render(options.settings);
+      if (io::Status written = io::write_image(options.output, image); !written) {
+        fmt::print(stderr, "echoslice render: {}\n", written.error().message);
+        return 1;
+      }
+    }
+    const render::FrameStats& stats = renderer.last_frame();
+    fmt::print("rendered {} scans ({} skipped) on {}: {} planes {:.3f} m apart, {} hexahedra "
+               "({} prisms, {} culled as transparent) → {}\n",
+               accepted, report.skipped, context->renderer(), stats.planes,
+               stats.plane_spacing_m, stats.hexahedra, stats.prisms,
+               stats.transparent_hexahedra,
+               options.frames_every ? fmt::format("{} frames in {}", frames, options.output.string())
+                                    : options.output.string());
+    return 0;
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "echoslice render: {}\n", error.what());
+    return 1;
+  }
+}
+
+}  // namespace echoslice::daemon

@@ -1,0 +1,43 @@
+#pragma once
+// What a frame is rendered with (docs/rendering.md gives the exact optical model).
+
+#include <cstdint>
+#include <optional>
+
+#include <glm/vec3.hpp>
+
+#include "echoslice/render/camera.hpp"
+#include "echoslice/render/transfer_function.hpp"
+
+namespace echoslice::render {
+
+// How polygons of one plane that overlap are combined (Paper D, D.4.1).
+enum class Compositing {
+  AlphaBlend,  // newer over older (eq. 3)
+  Overwrite,   // the newest polygon replaces older ones
+};
+
+struct RenderSettings {
+  std::uint32_t width = 768;
+  std::uint32_t height = 407;
+  std::optional<Camera> camera;  // none: default_camera(bounds of the live scans)
+  glm::dvec3 background{0.0, 0.0, 0.0};
+  // Distance between view-aligned planes (render.sample_spacing); none: from `planes`
+  // (render.planes) across the bounds' depth, or else the data's own resolution.
+  std::optional<double> sample_spacing_m;
+  std::optional<std::uint32_t> planes;
+  Compositing compositing = Compositing::AlphaBlend;
+  std::uint32_t skip = 1;  // scan skipping k
+  TransferFunction transfer = default_transfer_function();
+};
+
+struct FrameStats {
+  std::uint32_t planes = 0;
+  double plane_spacing_m = 0.0;
+  std::uint32_t hexahedra = 0;          // drawn
+  std::uint32_t transparent_hexahedra = 0;  // culled by the transfer function
+  std::uint32_t prisms = 0;
+  std::uint32_t unsplit_intersections = 0;
+};
+
+}  // namespace echoslice::render

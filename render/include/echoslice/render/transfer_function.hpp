@@ -1,0 +1,51 @@
+#pragma once
+// 1D transfer functions: intensity → colour and opacity, piecewise linear between control
+// points, read from the TOML files users write (docs/rendering.md).
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/vec4.hpp>
+
+#include "echoslice/io/result.hpp"
+
+namespace echoslice::render {
+
+struct TransferPoint {
+  double intensity = 0.0;
+  glm::dvec4 rgba{0.0};  // straight colour and the opacity over reference_spacing_m
+};
+
+class TransferFunction {
+ public:
+  TransferFunction(double reference_spacing_m, std::vector<TransferPoint> points);
+
+  // `source` names the file in messages.
+  static io::Result<TransferFunction> parse(std::string_view toml_text, const std::string& source);
+  static io::Result<TransferFunction> from_file(const std::filesystem::path& file);
+
+  double reference_spacing_m() const { return reference_spacing_m_; }
+  const std::vector<TransferPoint>& points() const { return points_; }
+
+  // Linear between control points, constant beyond the first and last.
+  glm::dvec4 evaluate(double intensity) const;
+  // RGBA at intensities i / (count − 1): the table the renderer samples linearly.
+  std::vector<float> tabulate(int count) const;
+  // Whether every intensity in [lo, hi] is fully transparent.
+  bool transparent_over(double lo, double hi) const;
+
+ private:
+  double reference_spacing_m_;
+  std::vector<TransferPoint> points_;
+};
+
+// The built-in default for echo intensities: transparent below 0.35, blue through yellow to
+// white above, opacity rising with intensity.
+TransferFunction default_transfer_function();
+
+// Entries of the table the renderer samples (tabulate(kTransferTableSize)).
+inline constexpr int kTransferTableSize = 1024;
+
+}  // namespace echoslice::render

@@ -1,0 +1,45 @@
+#pragma once
+// Direct volume rendering of the stored scans without a voxel grid (Paper D, D.4): the
+// bounding box of the live scans is cut by view-aligned planes; a geometry shader
+// intersects every hexahedron with each plane; fragments sample the scans' 3D texture.
+// Render-thread only: construct, insert and render with the GL context current.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/scan.hpp"
+#include "echoslice/io/scan_bounds.hpp"
+#include "echoslice/reconstruction/scan_store.hpp"
+#include "echoslice/render/render_settings.hpp"
+
+namespace echoslice::render {
+
+class VolumeRenderer {
+ public:
+  // A store of `capacity` scans; throws std::runtime_error if the shaders do not build.
+  explicit VolumeRenderer(std::uint32_t capacity,
+                          std::optional<double> time_to_live_s = std::nullopt);
+  ~VolumeRenderer();
+  VolumeRenderer(const VolumeRenderer&) = delete;
+  VolumeRenderer& operator=(const VolumeRenderer&) = delete;
+
+  // Stores a validated scan (timestamps increasing): one layer upload, two into layer 0.
+  void insert(const io::Scan& scan);
+  void set_capacity(std::uint32_t capacity);
+
+  // Renders and reads back one frame (one readback).
+  io::RgbaImage render(const RenderSettings& settings);
+
+  const reconstruction::ScanStore& store() const;
+  // World bounds of the live scans.
+  io::Aabb live_bounds();
+  const FrameStats& last_frame() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace echoslice::render

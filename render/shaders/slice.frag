@@ -1,0 +1,67 @@
+// Samples the reconstruction at the fragment, classifies it with the transfer function and
+// corrects its opacity for the path length through the slab (docs/rendering.md). Output is
+// premultiplied; the framebuffer blends front to back (under operator).
+in vec4 g_planes;
+in float g_w;
+in vec3 g_eye;
+flat in ivec4 g_info;
+
+uniform sampler3D u_volume;      // n + 1 layers; the parity layer n duplicates layer 0
+uniform sampler1D u_transfer;    // RGBA at intensities i / (size − 1)
+uniform int u_layers;            // n
+uniform vec3 u_texture_size;     // width, height, n + 1
+uniform float u_spacing_ratio;   // plane spacing / transfer function reference spacing
+uniform bool u_perspective;
+
+layout(location = 0) out vec4 o_colour;
+
+const float kTransferSize = 1024.0;
+
+// Continuous pixel coordinates (column, row; centres at +0.5) of a plane point in a layer,
+// clamped half a pixel inside the valid rectangle so filtering never reads outside it.
+bool pixel_of(const Layer layer, vec2 plane, out vec2 pixel) {
+  vec2 size = vec2(layer.kind.yz);
+  if (layer.kind.x == 0) {
+    pixel = (plane - layer.geometry.zw) / layer.geometry.xy;
+  } else {
+    float phi = atan(plane.x, plane.y);  // φ from +y towards +x
+    float rho = length(plane);
+    pixel = vec2((phi - layer.geometry.x) / (layer.geometry.y - layer.geometry.x),
+                 (rho - layer.geometry.z) / (layer.geometry.w - layer.geometry.z)) * size;
+  }
+  if (any(lessThan(pixel, layer.valid.xy)) || any(greaterThan(pixel, layer.valid.zw))) return false;
+  pixel = clamp(pixel, layer.valid.xy + 0.5, layer.valid.zw - 0.5);
+  return true;
+}
+
+float tap(vec2 pixel, float r) {
+  return texture(u_volume, vec3(pixel / u_texture_size.xy, (r + 0.5) / u_texture_size.z)).r;
+}
+
+void main() {
+  int older_r = g_info.x;
+  int newer_r = g_info.y;
+  float value;
+  if (g_info.z != 0) {
+    // Alike layers: one trilinear tap, interpolating r across the pair (and any skipped
+    // layers between its faces) in hardware.
+    vec2 pixel;
+    if (!pixel_of(layers[older_r % u_layers], mix(g_planes.xy, g_planes.zw, g_w), pixel)) discard;
+    value = tap(pixel, mix(float(older_r), float(newer_r), g_w));
+  } else {
+    // Faces of different geometry or size: each sampled in its own coordinates, then mixed.
+    vec2 older_pixel, newer_pixel;
+    if (!pixel_of(layers[older_r % u_layers], g_planes.xy, older_pixel) ||
+        !pixel_of(layers[newer_r % u_layers], g_planes.zw, newer_pixel)) {
+      discard;
+    }
+    value = mix(tap(older_pixel, float(older_r)), tap(newer_pixel, float(newer_r)), g_w);
+  }
+  vec4 classified =
+      texture(u_transfer, (clamp(value, 0.0, 1.0) * (kTransferSize - 1.0) + 0.5) / kTransferSize);
+  // The ray crosses the slab between planes over spacing / cos θ.
+  float slant = u_perspective ? length(g_eye) / max(abs(g_eye.z), 1e-6) : 1.0;
+  float alpha = 1.0 - pow(max(1.0 - classified.a, 0.0), u_spacing_ratio * slant);
+  if (alpha <= 0.0) discard;
+  o_colour = vec4(classified.rgb * alpha, alpha);
+}

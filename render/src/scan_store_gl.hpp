@@ -1,0 +1,41 @@
+#pragma once
+// The GL side of the scan store: one 3D texture of n + 1 layers (R32F; the parity layer n
+// duplicates layer 0) and the per-layer geometry the fragment shader maps plane points with.
+
+#include <cstdint>
+#include <vector>
+
+#include "echoslice/io/scan.hpp"
+#include "echoslice/reconstruction/scan_store.hpp"
+#include "gl_objects.hpp"
+
+namespace echoslice::render::detail {
+
+class ScanStoreGL {
+ public:
+  // Uploads the scan into `upload.layer` (and the parity layer), growing the texture's
+  // width and height first if the scan is larger than every scan before it.
+  void upload(const io::Scan& scan, const reconstruction::LayerUpload& upload,
+              const reconstruction::ScanStore& store);
+  // Rebuilds the texture after a capacity change by copying layers as `moves` says.
+  void relayout(const std::vector<reconstruction::LayerMove>& moves,
+                const reconstruction::ScanStore& store);
+
+  void bind(GLuint texture_unit, GLuint layer_binding) const;
+  std::uint32_t width() const { return width_; }
+  std::uint32_t height() const { return height_; }
+  std::uint32_t layer_count() const { return layer_count_; }
+
+ private:
+  void allocate(std::uint32_t width, std::uint32_t height, std::uint32_t layer_count,
+                const std::vector<reconstruction::LayerMove>& keep);
+  void write_layer_descriptors(const reconstruction::ScanStore& store);
+
+  GLTexture texture_;
+  GLBuffer layers_;
+  std::uint32_t width_ = 0;
+  std::uint32_t height_ = 0;
+  std::uint32_t layer_count_ = 0;
+};
+
+}  // namespace echoslice::render::detail

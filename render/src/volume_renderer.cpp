@@ -1,0 +1,339 @@
+#include "echoslice/render/volume_renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "echoslice/io/assert.hpp"
+#include "echoslice/reconstruction/hexahedron.hpp"
+#include "echoslice/reconstruction/scan_pairing.hpp"
+#include "scan_store_gl.hpp"
+#include "shader_program.hpp"
+
+namespace echoslice::render {
+
+namespace {
+
+using namespace detail;
+
+constexpr GLuint kHexahedraBinding = 0;
+constexpr GLuint kLayersBinding = 1;
+constexpr std::uint32_t kMaxPlanes = 8192;
+
+// std430 image of the shaders' `Hexahedron` (common.glsl).
+struct HexahedronRecord {
+  std::array<std::array<float, 4>, 8> corner;
+  std::array<std::array<float, 4>, 4> plane;
+  std::array<std::int32_t, 4> info;
+};
+static_assert(sizeof(HexahedronRecord) == 13 * 16);
+
+bool alike(const reconstruction::StoredScan& a, const reconstruction::StoredScan& b) {
+  return a.width == b.width && a.height == b.height && a.geometry == b.geometry &&
+         a.valid == b.valid;
+}
+
+// The finest in-plane sample spacing of a scan: the default distance between planes.
+double resolution_m(const reconstruction::StoredScan& scan) {
+  if (const auto* g = std::get_if<io::CartesianGeometry>(&scan.geometry)) {
+    return std::min(g->spacing_m[0], g->spacing_m[1]);
+  }
+  const auto& f = std::get<io::FanGeometry>(scan.geometry);
+  return (f.range_stop_m - f.range_start_m) / scan.height;
+}
+
+glm::mat4 to_float(const glm::dmat4& m) { return glm::mat4(m); }
+
+}  // namespace
+
+struct VolumeRenderer::Impl {
+  reconstruction::ScanStore store;
+  ScanStoreGL store_gl;
+
+  // Hexahedra, rebuilt only when the stored set or the skipping changes.
+  GLBuffer hexahedra;
+  std::vector<reconstruction::Hexahedron> built;
+  std::uint64_t built_generation = ~0ull;
+  std::uint32_t built_skip = 0;
+  std::uint32_t built_prisms = 0;
+  std::uint32_t built_unsplit = 0;
+  io::Aabb bounds;
+  glm::dvec3 origin{0.0};  // frame origin: float positions stay precise far from (0, 0, 0)
+
+  // Transfer-function culling, redone when the function or the hexahedra change.
+  std::vector<float> table;
+  GLTexture transfer = create_texture(GL_TEXTURE_1D);
+  GLsizei drawn = 0;
+  std::uint32_t transparent = 0;
+  bool cull_valid = false;
+
+  GLProgram slice_program;
+  GLProgram composite_program;
+  GLVertexArray empty_vao = create_vertex_array();
+
+  GLFramebuffer accumulation_fbo;
+  GLTexture accumulation;
+  GLTexture depth;
+  GLFramebuffer output_fbo;
+  GLTexture output;
+  std::uint32_t fbo_width = 0;
+  std::uint32_t fbo_height = 0;
+
+  FrameStats stats;
+
+  Impl(std::uint32_t capacity, std::optional<double> ttl) : store(capacity, ttl) {
+    slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
+                                   {GL_GEOMETRY_SHADER, "slice.geom"},
+                                   {GL_FRAGMENT_SHADER, "slice.frag"}});
+    composite_program = build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
+                                       {GL_FRAGMENT_SHADER, "composite.frag"}});
+    glTextureStorage1D(transfer.get(), 1, GL_RGBA32F, kTransferTableSize);
+    glTextureParameteri(transfer.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(transfer.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(transfer.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  }
+
+  void rebuild_hexahedra(std::uint32_t skip) {
+    if (built_generation == store.generation() && built_skip == skip) return;
+    const auto pairs = reconstruction::pair_scans(store, skip);
+    auto build = reconstruction::build_hexahedra(store, pairs);
+    built = std::move(build.hexahedra);
+    built_unsplit = build.unsplit_intersections;
+    built_prisms = static_cast<std::uint32_t>(
+        std::count_if(built.begin(), built.end(), [](const auto& h) { return h.prism; }));
+    bounds = io::Aabb{};
+    for (std::uint32_t layer : store.live_layers()) {
+      const auto& scan = store.layer(layer);
+      bounds.extend(io::geometry_bounds(scan.geometry, scan.width, scan.height, scan.valid,
+                                        scan.pose));
+    }
+    origin = bounds.empty() ? glm::dvec3(0.0) : 0.5 * (bounds.min + bounds.max);
+    built_generation = store.generation();
+    built_skip = skip;
+    cull_valid = false;
+  }
+
+  void upload_visible(const TransferFunction& transfer_function) {
+    std::vector<float> new_table = transfer_function.tabulate(kTransferTableSize);
+    const bool table_changed = new_table != table;
+    if (table_changed) {
+      table = std::move(new_table);
+      glTextureSubImage1D(transfer.get(), 0, 0, kTransferTableSize, GL_RGBA, GL_FLOAT,
+                          table.data());
+    }
+    if (cull_valid && !table_changed) return;
+    // Newest first, so that within a plane newer polygons are drawn first (front).
+    std::vector<HexahedronRecord> records;
+    records.reserve(built.size());
+    transparent = 0;
+    for (auto it = built.rbegin(); it != built.rend(); ++it) {
+      const reconstruction::Hexahedron& h = *it;
+      if (transfer_function.transparent_over(h.min_intensity, h.max_intensity)) {
+        ++transparent;
+        continue;
+      }
+      HexahedronRecord record{};
+      for (int i = 0; i < 8; ++i) {
+        const glm::dvec3 p = reconstruction::vertex(h, i).world - origin;
+        record.corner[i] = {static_cast<float>(p.x), static_cast<float>(p.y),
+                            static_cast<float>(p.z), 1.0f};
+      }
+      for (int i = 0; i < 4; ++i) {
+        record.plane[i] = {static_cast<float>(h.older[i].plane.x),
+                           static_cast<float>(h.older[i].plane.y),
+                           static_cast<float>(h.newer[i].plane.x),
+                           static_cast<float>(h.newer[i].plane.y)};
+      }
+      const bool same = alike(store.layer(h.pair.older_layer), store.layer(h.pair.newer_layer));
+      record.info = {static_cast<std::int32_t>(h.pair.older_r),
+                     static_cast<std::int32_t>(h.pair.newer_r), same ? 1 : 0, 0};
+      records.push_back(record);
+    }
+    if (!hexahedra) hexahedra = create_buffer();
+    glNamedBufferData(hexahedra.get(),
+                      static_cast<GLsizeiptr>(std::max<std::size_t>(records.size(), 1) *
+                                              sizeof(HexahedronRecord)),
+                      records.empty() ? nullptr : records.data(), GL_STATIC_DRAW);
+    drawn = static_cast<GLsizei>(records.size());
+    cull_valid = true;
+  }
+
+  void ensure_framebuffers(std::uint32_t width, std::uint32_t height) {
+    if (width == fbo_width && height == fbo_height && accumulation_fbo) return;
+    const auto w = static_cast<GLsizei>(width);
+    const auto h = static_cast<GLsizei>(height);
+    accumulation = create_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(accumulation.get(), 1, GL_RGBA32F, w, h);
+    depth = create_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(depth.get(), 1, GL_DEPTH_COMPONENT32F, w, h);
+    accumulation_fbo = create_framebuffer();
+    glNamedFramebufferTexture(accumulation_fbo.get(), GL_COLOR_ATTACHMENT0, accumulation.get(), 0);
+    glNamedFramebufferTexture(accumulation_fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
+    output = create_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(output.get(), 1, GL_RGBA8, w, h);
+    output_fbo = create_framebuffer();
+    glNamedFramebufferTexture(output_fbo.get(), GL_COLOR_ATTACHMENT0, output.get(), 0);
+    for (GLuint fbo : {accumulation_fbo.get(), output_fbo.get()}) {
+      const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
+      ECHOSLICE_ASSERT(status == GL_FRAMEBUFFER_COMPLETE, "framebuffer incomplete");
+    }
+    fbo_width = width;
+    fbo_height = height;
+  }
+};
+
+VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> time_to_live_s)
+    : impl_(std::make_unique<Impl>(capacity, time_to_live_s)) {}
+
+VolumeRenderer::~VolumeRenderer() = default;
+
+void VolumeRenderer::insert(const io::Scan& scan) {
+  const reconstruction::LayerUpload upload = impl_->store.insert(scan);
+  impl_->store_gl.upload(scan, upload, impl_->store);
+}
+
+void VolumeRenderer::set_capacity(std::uint32_t capacity) {
+  const auto moves = impl_->store.set_capacity(capacity);
+  impl_->store_gl.relayout(moves, impl_->store);
+}
+
+const reconstruction::ScanStore& VolumeRenderer::store() const { return impl_->store; }
+const FrameStats& VolumeRenderer::last_frame() const { return impl_->stats; }
+
+io::Aabb VolumeRenderer::live_bounds() {
+  impl_->rebuild_hexahedra(impl_->built_skip == 0 ? 1 : impl_->built_skip);
+  return impl_->bounds;
+}
+
+io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
+  ECHOSLICE_ASSERT(settings.width > 0 && settings.height > 0, "a frame has pixels");
+  ECHOSLICE_ASSERT(settings.skip >= 1, "scan skipping k is at least 1");
+  Impl& m = *impl_;
+  m.rebuild_hexahedra(settings.skip);
+  m.upload_visible(settings.transfer);
+  m.ensure_framebuffers(settings.width, settings.height);
+
+  const double aspect = static_cast<double>(settings.width) / settings.height;
+  const Camera camera = settings.camera.value_or(default_camera(m.bounds, aspect));
+  // Everything GL sees is relative to the frame origin.
+  const glm::dmat4 view = view_matrix(camera) * glm::translate(glm::dmat4(1.0), m.origin);
+
+  // The planes span the bounds' depth range in front of the eye.
+  double near_depth = 1e300, far_depth = -1e300;
+  if (!m.bounds.empty()) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::dvec3 p((corner & 1) ? m.bounds.max.x : m.bounds.min.x,
+                         (corner & 2) ? m.bounds.max.y : m.bounds.min.y,
+                         (corner & 4) ? m.bounds.max.z : m.bounds.min.z);
+      const double depth = -(view * glm::dvec4(p - m.origin, 1.0)).z;
+      near_depth = std::min(near_depth, depth);
+      far_depth = std::max(far_depth, depth);
+    }
+  }
+  const bool perspective = !camera.ortho_height_m.has_value();
+  const double near_clip = perspective ? std::max(1e-3 * std::max(far_depth, 1e-3), near_depth)
+                                       : near_depth;
+  const double span = far_depth - near_clip;
+  double spacing = 0.0;
+  std::uint32_t planes = 0;
+  if (!m.bounds.empty() && m.drawn > 0 && span > 0.0) {
+    if (settings.sample_spacing_m) {
+      spacing = *settings.sample_spacing_m;
+    } else if (settings.planes) {
+      spacing = span / *settings.planes;
+    } else {
+      spacing = resolution_m(m.store.newest());
+    }
+    planes = static_cast<std::uint32_t>(std::min<double>(std::ceil(span / spacing), kMaxPlanes));
+    spacing = std::max(spacing, span / kMaxPlanes);
+  }
+  m.stats = {planes, spacing, static_cast<std::uint32_t>(m.drawn), m.transparent, m.built_prisms,
+             m.built_unsplit};
+
+  const auto w = static_cast<GLsizei>(settings.width);
+  const auto h = static_cast<GLsizei>(settings.height);
+  glViewport(0, 0, w, h);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.accumulation_fbo.get());
+  const float clear_colour[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_COLOR, 0, clear_colour);
+  const float clear_depth = 1.0f;
+  glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_DEPTH, 0, &clear_depth);
+
+  if (planes > 0) {
+    const glm::dmat4 projection =
+        projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
+                          std::max(far_depth * 1.5, near_clip + 1e-3));
+    GLuint program = m.slice_program.get();
+    glUseProgram(program);
+    const glm::mat4 view_projection = to_float(projection * view);
+    const glm::mat4 view_f = to_float(view);
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_view_projection"), 1, GL_FALSE,
+                       glm::value_ptr(view_projection));
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_view"), 1, GL_FALSE, glm::value_ptr(view_f));
+    glUniform1f(glGetUniformLocation(program, "u_first_depth"),
+                static_cast<float>(near_clip + 0.5 * spacing));
+    glUniform1f(glGetUniformLocation(program, "u_spacing"), static_cast<float>(spacing));
+    glUniform1i(glGetUniformLocation(program, "u_plane_count"), static_cast<GLint>(planes));
+    glUniform1i(glGetUniformLocation(program, "u_layers"),
+                static_cast<GLint>(m.store.capacity()));
+    glUniform3f(glGetUniformLocation(program, "u_texture_size"),
+                static_cast<float>(m.store_gl.width()), static_cast<float>(m.store_gl.height()),
+                static_cast<float>(m.store_gl.layer_count()));
+    glUniform1f(glGetUniformLocation(program, "u_spacing_ratio"),
+                static_cast<float>(spacing / settings.transfer.reference_spacing_m()));
+    glUniform1i(glGetUniformLocation(program, "u_perspective"), perspective ? 1 : 0);
+    glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
+    glUniform1i(glGetUniformLocation(program, "u_transfer"), 1);
+    m.store_gl.bind(0, kLayersBinding);
+    glBindTextureUnit(1, m.transfer.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kHexahedraBinding, m.hexahedra.get());
+
+    glEnable(GL_BLEND);
+    // Front to back, premultiplied: dst += (1 − dst.a)·src (the under operator).
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFuncSeparate(GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+    if (settings.compositing == Compositing::Overwrite) {
+      glEnable(GL_DEPTH_TEST);
+      glDepthFunc(GL_LESS);
+      glDepthMask(GL_TRUE);
+    } else {
+      glDisable(GL_DEPTH_TEST);
+    }
+    glBindVertexArray(m.empty_vao.get());
+    // One draw call for the frame: instance = plane (front first), vertex = hexahedron.
+    glDrawArraysInstanced(GL_POINTS, 0, m.drawn, static_cast<GLsizei>(planes));
+    glDisable(GL_BLEND);
+    glDisable(GL_DEPTH_TEST);
+  }
+
+  glBindFramebuffer(GL_FRAMEBUFFER, m.output_fbo.get());
+  glUseProgram(m.composite_program.get());
+  glUniform1i(glGetUniformLocation(m.composite_program.get(), "u_accumulated"), 0);
+  glUniform3f(glGetUniformLocation(m.composite_program.get(), "u_background"),
+              static_cast<float>(settings.background.r), static_cast<float>(settings.background.g),
+              static_cast<float>(settings.background.b));
+  glBindTextureUnit(0, m.accumulation.get());
+  glBindVertexArray(m.empty_vao.get());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+
+  io::RgbaImage image;
+  image.width = settings.width;
+  image.height = settings.height;
+  image.pixels.resize(std::size_t{settings.width} * settings.height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL's row 0 is the bottom; images have row 0 at the top.
+  const std::size_t row = std::size_t{settings.width} * 4;
+  for (std::uint32_t y = 0; y < settings.height / 2; ++y) {
+    std::swap_ranges(image.pixels.begin() + static_cast<std::ptrdiff_t>(y * row),
+                     image.pixels.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
+                     image.pixels.begin() + static_cast<std::ptrdiff_t>((settings.height - 1 - y) * row));
+  }
+  return image;
+}
+
+}  // namespace echoslice::render
