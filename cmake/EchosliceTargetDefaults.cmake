@@ -4,7 +4,7 @@
 function(echoslice_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
     -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
-    -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+    -Wformat=2 -Wimplicit-fallthrough)
   if(ECHOSLICE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -1,4 +1,5 @@
 include(GoogleTest)
 add_subdirectory(io)
 add_subdirectory(reconstruction)
+add_subdirectory(render)
 add_subdirectory(daemon)

@@ -12,6 +12,7 @@ uniform int u_layers;            // n
 uniform vec3 u_texture_size;     // width, height, n + 1
 uniform float u_spacing_ratio;   // plane spacing / transfer function reference spacing
 uniform bool u_perspective;
+uniform bool u_overwrite;        // a clear newest sample still hides older ones (depth write)
 
 layout(location = 0) out vec4 o_colour;
 
@@ -62,6 +63,6 @@ void main() {
   // The ray crosses the slab between planes over spacing / cos θ.
   float slant = u_perspective ? length(g_eye) / max(abs(g_eye.z), 1e-6) : 1.0;
   float alpha = 1.0 - pow(max(1.0 - classified.a, 0.0), u_spacing_ratio * slant);
-  if (alpha <= 0.0) discard;
+  if (alpha <= 0.0 && !u_overwrite) discard;
   o_colour = vec4(classified.rgb * alpha, alpha);
 }

@@ -65,38 +65,51 @@ void main() {
   }
   if (count < 3) return;
 
-  // Order by angle around the middle in eye space, where the plane is z = const.
-  vec2 eye_xy[12];
-  vec2 middle = vec2(0.0);
-  for (int k = 0; k < count; ++k) {
-    eye_xy[k] = (u_view * vec4(position[k], 1.0)).xy;
-    middle += eye_xy[k];
-  }
-  middle /= float(count);
-  float angle[12];
+  // The convex hull of the points (Andrew's monotone chain) in eye-space x and y, where
+  // the plane is z = const: robust where a sliver's points are nearly collinear, and the
+  // section itself for convex hexahedra (reconstruction/plane_slicing.hpp does the same).
+  vec2 xy[12];
   int order[12];
   for (int k = 0; k < count; ++k) {
-    vec2 r = eye_xy[k] - middle;
-    angle[k] = atan(r.y, r.x);
+    xy[k] = (u_view * vec4(position[k], 1.0)).xy;
     order[k] = k;
   }
-  for (int i = 1; i < count; ++i) {  // insertion sort: at most 12 points
+  for (int i = 1; i < count; ++i) {  // insertion sort by x, then y: at most 12 points
     int key = order[i];
     int j = i - 1;
-    while (j >= 0 && angle[order[j]] > angle[key]) {
+    while (j >= 0 && (xy[order[j]].x > xy[key].x ||
+                      (xy[order[j]].x == xy[key].x && xy[order[j]].y > xy[key].y))) {
       order[j + 1] = order[j];
       --j;
     }
     order[j + 1] = key;
   }
+  int hull[24];
+  int size = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    int start = size;
+    for (int n = 0; n < count; ++n) {
+      int k = pass == 0 ? order[n] : order[count - 1 - n];
+      while (size >= start + 2) {
+        vec2 o = xy[hull[size - 2]];
+        vec2 a = xy[hull[size - 1]];
+        vec2 b = xy[k];
+        if ((a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x) > 0.0) break;
+        --size;
+      }
+      hull[size++] = k;
+    }
+    --size;
+  }
+  if (size < 3) return;
 
   // Plane i's depth value, decreasing front to back: with GL_LESS the first (newest)
   // polygon of a plane wins there, and every later plane passes (overwrite compositing).
   float depth_ndc = 1.0 - 2.0 * float(v_plane[0] + 1) / float(u_plane_count + 1);
   // Strip order for a convex polygon: 0, 1, n−1, 2, n−2, ...
   int front = 0;
-  int back = count - 1;
-  for (int s = 0; s < count; ++s) {
+  int back = size - 1;
+  for (int s = 0; s < size; ++s) {
     int k;
     if (s == 0) {
       k = 0;
@@ -105,7 +118,7 @@ void main() {
     } else {
       k = back--;
     }
-    int index = order[k];
+    int index = hull[k];
     vec4 clip = u_view_projection * vec4(position[index], 1.0);
     clip.z = depth_ndc * clip.w;
     gl_Position = clip;

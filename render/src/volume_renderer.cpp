@@ -69,6 +69,7 @@ struct VolumeRenderer::Impl {
   GLsizei drawn = 0;
   std::uint32_t transparent = 0;
   bool cull_valid = false;
+  bool culled = false;
 
   GLProgram slice_program;
   GLProgram composite_program;
@@ -116,7 +117,9 @@ struct VolumeRenderer::Impl {
     cull_valid = false;
   }
 
-  void upload_visible(const TransferFunction& transfer_function) {
+  // Culling transparent hexahedra is exact only when blending: with overwrite a clear newer
+  // hexahedron must still hide older ones.
+  void upload_visible(const TransferFunction& transfer_function, bool cull) {
     std::vector<float> new_table = transfer_function.tabulate(kTransferTableSize);
     const bool table_changed = new_table != table;
     if (table_changed) {
@@ -124,14 +127,15 @@ struct VolumeRenderer::Impl {
       glTextureSubImage1D(transfer.get(), 0, 0, kTransferTableSize, GL_RGBA, GL_FLOAT,
                           table.data());
     }
-    if (cull_valid && !table_changed) return;
+    if (cull_valid && !table_changed && cull == culled) return;
+    culled = cull;
     // Newest first, so that within a plane newer polygons are drawn first (front).
     std::vector<HexahedronRecord> records;
     records.reserve(built.size());
     transparent = 0;
     for (auto it = built.rbegin(); it != built.rend(); ++it) {
       const reconstruction::Hexahedron& h = *it;
-      if (transfer_function.transparent_over(h.min_intensity, h.max_intensity)) {
+      if (cull && transfer_function.transparent_over(h.min_intensity, h.max_intensity)) {
         ++transparent;
         continue;
       }
@@ -213,7 +217,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   ECHOSLICE_ASSERT(settings.skip >= 1, "scan skipping k is at least 1");
   Impl& m = *impl_;
   m.rebuild_hexahedra(settings.skip);
-  m.upload_visible(settings.transfer);
+  m.upload_visible(settings.transfer, settings.compositing == Compositing::AlphaBlend);
   m.ensure_framebuffers(settings.width, settings.height);
 
   const double aspect = static_cast<double>(settings.width) / settings.height;
@@ -285,6 +289,8 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     glUniform1f(glGetUniformLocation(program, "u_spacing_ratio"),
                 static_cast<float>(spacing / settings.transfer.reference_spacing_m()));
     glUniform1i(glGetUniformLocation(program, "u_perspective"), perspective ? 1 : 0);
+    glUniform1i(glGetUniformLocation(program, "u_overwrite"),
+                settings.compositing == Compositing::Overwrite ? 1 : 0);
     glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
     glUniform1i(glGetUniformLocation(program, "u_transfer"), 1);
     m.store_gl.bind(0, kLayersBinding);

@@ -1,0 +1,23 @@
+# Tests of the render module; *_gl_test.cpp need a GL context (EGL, llvmpipe in CI).
+add_executable(echoslice_render_tests
+  transfer_function_test.cpp
+  camera_test.cpp
+)
+target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_render_tests PRIVATE echoslice::render GTest::gmock GTest::gtest_main)
+target_compile_definitions(echoslice_render_tests PRIVATE
+  ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+echoslice_target_defaults(echoslice_render_tests)
+gtest_discover_tests(echoslice_render_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(echoslice_render_gl_tests
+  volume_renderer_gl_test.cpp
+  cpu_reference.cpp
+)
+target_include_directories(echoslice_render_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_render_gl_tests PRIVATE echoslice::render GTest::gmock
+  GTest::gtest_main)
+target_compile_definitions(echoslice_render_gl_tests PRIVATE
+  ECHOSLICE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+echoslice_target_defaults(echoslice_render_gl_tests)
+gtest_discover_tests(echoslice_render_gl_tests DISCOVERY_TIMEOUT 60)

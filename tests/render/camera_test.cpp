@@ -1,0 +1,71 @@
+// The camera of docs/rendering.md: eye space, right = forward × up, pixel centres.
+
+#include "echoslice/render/camera.hpp"
+
+#include <gtest/gtest.h>
+#include <glm/vec4.hpp>
+
+namespace echoslice::render {
+namespace {
+
+TEST(Camera, ViewMatrixPutsTheEyeAtTheOriginLookingDownMinusZ) {
+  Camera camera;
+  camera.eye = {10.0, 0.0, 0.0};
+  camera.target = {0.0, 0.0, 0.0};
+  camera.up = {0.0, 0.0, 1.0};
+  const glm::dmat4 view = view_matrix(camera);
+  const glm::dvec4 eye = view * glm::dvec4(camera.eye, 1.0);
+  EXPECT_NEAR(glm::length(glm::dvec3(eye)), 0.0, 1e-12);
+  const glm::dvec4 target = view * glm::dvec4(camera.target, 1.0);
+  EXPECT_NEAR(target.z, -10.0, 1e-12);
+  EXPECT_NEAR(target.x, 0.0, 1e-12);
+  // forward = −x, up = +z: right = forward × up = (−1,0,0) × (0,0,1) = (0, 1, 0).
+  const glm::dvec4 right = view * glm::dvec4(0.0, 1.0, 0.0, 0.0);
+  EXPECT_NEAR(right.x, 1.0, 1e-12);
+  const glm::dvec4 up = view * glm::dvec4(0.0, 0.0, 1.0, 0.0);
+  EXPECT_NEAR(up.y, 1.0, 1e-12);
+}
+
+TEST(Camera, PerspectivePixelCentresFollowTheStatedNdc) {
+  Camera camera;
+  camera.eye = {0.0, 0.0, 0.0};
+  camera.target = {0.0, 1.0, 0.0};
+  camera.vertical_fov_deg = 90.0;
+  const double aspect = 2.0;
+  const glm::dmat4 m = projection_matrix(camera, aspect, 0.1, 100.0) * view_matrix(camera);
+  // At distance 1 along +y, the top edge of a 90° view is z = 1, the right edge x = 2.
+  const glm::dvec4 top_right = m * glm::dvec4(2.0, 1.0, 1.0, 1.0);
+  EXPECT_NEAR(top_right.x / top_right.w, 1.0, 1e-12);
+  EXPECT_NEAR(top_right.y / top_right.w, 1.0, 1e-12);
+}
+
+TEST(Camera, OrthographicViewHeightIsInMetres) {
+  Camera camera;
+  camera.eye = {0.0, -50.0, 0.0};
+  camera.target = {0.0, 0.0, 0.0};
+  camera.ortho_height_m = 20.0;
+  const glm::dmat4 m = projection_matrix(camera, 1.5, 1.0, 100.0) * view_matrix(camera);
+  const glm::dvec4 p = m * glm::dvec4(15.0, 0.0, 10.0, 1.0);  // right edge, top edge
+  EXPECT_NEAR(p.x / p.w, 1.0, 1e-12);
+  EXPECT_NEAR(p.y / p.w, 1.0, 1e-12);
+}
+
+TEST(Camera, DefaultCameraSeesTheWholeBox) {
+  io::Aabb box;
+  box.extend({-100.0, -50.0, -110.0});
+  box.extend({150.0, 160.0, -5.0});
+  const double aspect = 768.0 / 407.0;
+  const Camera camera = default_camera(box, aspect);
+  EXPECT_GT(camera.eye.z, box.max.z);  // from above
+  const glm::dmat4 m = projection_matrix(camera, aspect, 1.0, 1e4) * view_matrix(camera);
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 p((c & 1) ? box.max.x : box.min.x, (c & 2) ? box.max.y : box.min.y,
+                       (c & 4) ? box.max.z : box.min.z);
+    const glm::dvec4 clip = m * glm::dvec4(p, 1.0);
+    EXPECT_LE(std::abs(clip.x / clip.w), 1.0) << c;
+    EXPECT_LE(std::abs(clip.y / clip.w), 1.0) << c;
+  }
+}
+
+}  // namespace
+}  // namespace echoslice::render

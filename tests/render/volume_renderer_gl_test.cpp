@@ -1,0 +1,317 @@
+// The renderer on a real GL context (EGL; llvmpipe in CI) against independent references:
+// the analytic Beer–Lambert opacity of a known path, the CPU reference of
+// docs/rendering.md (cpu_reference.cpp), invariants of the store (the parity layer, capacity
+// changes), and a golden image.
+
+#include "echoslice/render/volume_renderer.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "cpu_reference.hpp"
+#include "echoslice/io/synthetic_survey.hpp"
+#include "echoslice/render/headless_context.hpp"
+#include "image_compare.hpp"
+#include "scan_factory.hpp"
+
+namespace echoslice::render {
+namespace {
+
+using echoslice::testing::expect_images_close;
+
+class VolumeRendererGL : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { context_ = HeadlessContext::create(); }
+  static void TearDownTestSuite() { context_.reset(); }
+  static std::unique_ptr<HeadlessContext> context_;
+};
+std::unique_ptr<HeadlessContext> VolumeRendererGL::context_;
+
+// A constant-intensity scan of 10 × 10 one-metre pixels in the vertical plane y = `y`:
+// plane x → world x (0..10 m), plane y → world −z (0..−10 m).
+io::Scan constant_scan(double y, double timestamp, std::uint8_t value) {
+  io::Scan scan = testing::make_scan(10, 10);
+  std::fill(scan.pixels.begin(), scan.pixels.end(), value);
+  scan.timestamp_s = timestamp;
+  scan.geometry = io::CartesianGeometry{{1.0, 1.0}, {0.0, 0.0}};
+  scan.pose = glm::dmat4(1.0);
+  scan.pose[1] = glm::dvec4(0, 0, -1, 0);
+  scan.pose[2] = glm::dvec4(0, 1, 0, 0);
+  scan.pose[3] = glm::dvec4(0, y, 0, 1);
+  return scan;
+}
+
+TransferFunction constant_transfer(glm::dvec3 colour, double opacity, double reference_m) {
+  return TransferFunction(reference_m, {{0.0, glm::dvec4(colour, opacity)},
+                                        {1.0, glm::dvec4(colour, opacity)}});
+}
+
+TEST_F(VolumeRendererGL, ContextIsOpenGL45Core) {
+  EXPECT_NE(context_->version().find("4.5"), std::string::npos) << context_->version();
+  EXPECT_FALSE(context_->renderer().empty());
+}
+
+TEST_F(VolumeRendererGL, SideOnStackGivesBeerLambertOpacityOfThePathLength) {
+  VolumeRenderer renderer(16);
+  for (int k = 0; k <= 10; ++k) renderer.insert(constant_scan(k, 1.0 + k, 204));
+  RenderSettings settings;
+  settings.width = 40;
+  settings.height = 30;
+  // Orthographic, looking along −x across the 10 m wide scans, perpendicular to the track.
+  Camera camera;
+  camera.eye = {30.0, 5.0, -5.0};
+  camera.target = {5.0, 5.0, -5.0};
+  camera.up = {0.0, 0.0, 1.0};
+  camera.ortho_height_m = 16.0;
+  settings.camera = camera;
+  settings.planes = 40;
+  settings.background = {0.0, 0.0, 0.2};
+  const glm::dvec3 colour(1.0, 0.5, 0.25);
+  settings.transfer = constant_transfer(colour, 0.1, 1.0);
+  const io::RgbaImage image = renderer.render(settings);
+  EXPECT_EQ(renderer.last_frame().planes, 40u);
+
+  // Through 10 m at opacity 0.1 per metre: A = 1 − 0.9^10.
+  const double a = 1.0 - std::pow(0.9, 10.0);
+  int inside = 0;
+  for (std::uint32_t j = 0; j < settings.height; ++j) {
+    for (std::uint32_t i = 0; i < settings.width; ++i) {
+      // Pixel centre in world (y, z): the view's right is −y... computed from the camera.
+      const double x_ndc = 2.0 * (i + 0.5) / settings.width - 1.0;
+      const double y_ndc = 1.0 - 2.0 * (j + 0.5) / settings.height;
+      const double world_y = 5.0 - x_ndc * 8.0 * settings.width / settings.height;  // right = −y
+      const double world_z = -5.0 + y_ndc * 8.0;
+      const bool in_volume = world_y > 0.3 && world_y < 9.7 && world_z < -0.3 && world_z > -9.7;
+      const bool outside = world_y < -0.3 || world_y > 10.3 || world_z > 0.3 || world_z < -10.3;
+      const std::uint8_t* px = image.at(i, j);
+      if (in_volume) {
+        ++inside;
+        const glm::dvec3 expected = colour * a + (1.0 - a) * settings.background;
+        for (int c = 0; c < 3; ++c) {
+          // ±1 level: 8-bit rounding of float results.
+          EXPECT_NEAR(px[c], 255.0 * expected[c], 1.0) << "pixel " << i << "," << j << " c" << c;
+        }
+      } else if (outside) {
+        EXPECT_EQ(px[0], 0);
+        EXPECT_EQ(px[1], 0);
+        EXPECT_EQ(px[2], 51);
+      }
+    }
+  }
+  EXPECT_GT(inside, 200);
+}
+
+TEST_F(VolumeRendererGL, PerspectiveRaysAreCorrectedForTheirSlant) {
+  VolumeRenderer renderer(16);
+  for (int k = 0; k <= 10; ++k) renderer.insert(constant_scan(k, 1.0 + k, 255));
+  RenderSettings settings;
+  settings.width = 33;
+  settings.height = 25;
+  Camera camera;
+  camera.eye = {40.0, 5.0, -5.0};
+  camera.target = {5.0, 5.0, -5.0};
+  camera.vertical_fov_deg = 20.0;
+  settings.camera = camera;
+  settings.planes = 50;
+  settings.transfer = constant_transfer({1.0, 1.0, 1.0}, 0.05, 1.0);
+  const io::RgbaImage image = renderer.render(settings);
+  const double tan_half = std::tan(10.0 * 3.14159265358979 / 180.0);
+  int checked = 0;
+  for (std::uint32_t j = 0; j < settings.height; ++j) {
+    for (std::uint32_t i = 0; i < settings.width; ++i) {
+      const double x_ndc = 2.0 * (i + 0.5) / settings.width - 1.0;
+      const double y_ndc = 1.0 - 2.0 * (j + 0.5) / settings.height;
+      const glm::dvec3 d(-1.0, -x_ndc * tan_half * settings.width / settings.height,
+                         y_ndc * tan_half);
+      // The ray crosses x = 10 … 0; it must stay inside y, z ∈ (0.3, 9.7) all the way.
+      const double t_in = 30.0, t_out = 40.0;
+      const glm::dvec3 enter = camera.eye + t_in * d, leave = camera.eye + t_out * d;
+      auto ok = [](const glm::dvec3& p) { return p.y > 0.3 && p.y < 9.7 && p.z < -0.3 && p.z > -9.7; };
+      if (!ok(enter) || !ok(leave)) continue;
+      const double length = 10.0 * glm::length(d);  // path through the 10 m slab
+      const double expected = 255.0 * (1.0 - std::pow(0.95, length));
+      EXPECT_NEAR(image.at(i, j)[0], expected, 1.0) << i << "," << j;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+std::vector<io::Scan> synthetic_scans(io::SyntheticKind kind, io::SyntheticTrack track,
+                                      std::uint32_t pings, std::uint32_t width,
+                                      std::uint32_t height) {
+  io::SyntheticOptions options;
+  options.kind = kind;
+  options.track = track;
+  options.pings = pings;
+  options.width = width;
+  options.height = height;
+  options.seed = 3;
+  const io::SyntheticSurvey survey(options);
+  std::vector<io::Scan> scans;
+  for (std::uint32_t i = 0; i < pings; ++i) scans.push_back(survey.scan(i));
+  return scans;
+}
+
+// Tolerances for comparing the GL frame (float) with the reference (double). Hexahedra
+// between scans a few pixels or less apart cut planes in slivers; whether a pixel centre
+// falls inside a sliver, and which of a sliver's nearly collinear points make its hull,
+// flips with the last bits of a position, so single pixels may differ by a whole sliver's
+// contribution. 4 × 4 averages cancel most of that coverage noise while any systematic
+// error (sampling, classification, compositing) would remain in every block.
+struct Tolerance {
+  int levels;
+  double fraction;
+  double mean;
+};
+
+void expect_matches_reference(const std::string& name, const std::vector<io::Scan>& scans,
+                              std::uint32_t capacity, const RenderSettings& settings,
+                              Tolerance full, Tolerance blocks) {
+  VolumeRenderer renderer(capacity);
+  for (const io::Scan& scan : scans) renderer.insert(scan);
+  const io::RgbaImage gl = renderer.render(settings);
+  const auto reference = testing::render_reference(scans, capacity, settings);
+  // Both must show something: a comparison of two empty frames proves nothing.
+  std::size_t covered = 0;
+  for (double a : reference.alpha) covered += a > 0.05 ? 1 : 0;
+  EXPECT_GT(covered, reference.alpha.size() / 50) << name << ": the reference frame is nearly empty";
+  expect_images_close(name, gl, reference.image, full.levels, full.fraction, full.mean);
+  expect_images_close(name + "_4x4", testing::downsample(gl, 4),
+                      testing::downsample(reference.image, 4), blocks.levels, blocks.fraction,
+                      blocks.mean);
+}
+
+// Well resolved: pings 2 m apart against ~2.5 m pixels, viewed obliquely.
+constexpr Tolerance kResolvedFull{6, 0.03, 0.5};
+constexpr Tolerance kResolvedBlocks{3, 0.01, 0.1};
+// A loop: prisms fan out from the turning centre, most of them slivers in any view.
+constexpr Tolerance kSliversFull{6, 0.06, 1.5};
+constexpr Tolerance kSliversBlocks{6, 0.05, 0.4};
+
+TEST_F(VolumeRendererGL, SonarSurveyMatchesTheCpuReference) {
+  RenderSettings settings;
+  settings.width = 128;
+  settings.height = 96;
+  expect_matches_reference("sonar_straight",
+                           synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight,
+                                           12, 45, 64),
+                           16, settings, kResolvedFull, kResolvedBlocks);
+}
+
+TEST_F(VolumeRendererGL, LoopingSonarWithPrismsSkippingAndOverwriteMatchesTheCpuReference) {
+  RenderSettings settings;
+  settings.width = 64;
+  settings.height = 48;
+  settings.skip = 3;
+  settings.compositing = Compositing::Overwrite;
+  expect_matches_reference("sonar_loop_skip3_overwrite",
+                           synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 14,
+                                           45, 48),
+                           16, settings, kSliversFull, kSliversBlocks);
+}
+
+TEST_F(VolumeRendererGL, UltrasoundSweepMatchesTheCpuReference) {
+  const auto scans = synthetic_scans(io::SyntheticKind::Ultrasound, io::SyntheticTrack::Straight,
+                                     10, 32, 40);
+  RenderSettings settings;
+  settings.width = 64;
+  settings.height = 64;
+  settings.planes = 80;
+  // Looking along the sweep (+y), 25° to the side and from above, zoomed so that frames
+  // 0.3 mm apart cut planes in polygons several pixels wide.
+  io::Aabb box;
+  for (const auto& scan : scans) box.extend(io::world_bounds(scan));
+  const glm::dvec3 centre = 0.5 * (box.min + box.max);
+  Camera camera;
+  camera.target = centre;
+  camera.eye = centre + 0.1 * glm::dvec3(-std::sin(0.44), -std::cos(0.44), 0.35);
+  camera.ortho_height_m = 0.03;
+  settings.camera = camera;
+  settings.transfer = TransferFunction(5e-4, {{0.0, {0, 0, 0, 0}},
+                                              {0.4, {0.3, 0.3, 0.3, 0.0}},
+                                              {1.0, {1.0, 0.9, 0.8, 0.6}}});
+  expect_matches_reference("ultrasound_sweep", scans, 12, settings, kResolvedFull,
+                           kResolvedBlocks);
+}
+
+TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
+  // The operator lengthens the range after scan 4: more samples, a longer fan.
+  auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 10, 45, 64);
+  for (std::size_t i = 5; i < scans.size(); ++i) {
+    io::Scan& scan = scans[i];
+    std::vector<std::uint8_t> longer(45 * 80, 0);
+    std::memcpy(longer.data(), scan.pixels.data(), scan.pixels.size());
+    scan.pixels = std::move(longer);
+    scan.height = 80;
+    std::get<io::FanGeometry>(scan.geometry).range_stop_m = 125.0;
+  }
+  RenderSettings settings;
+  settings.width = 128;
+  settings.height = 96;
+  settings.skip = 2;
+  expect_matches_reference("sonar_range_change", scans, 16, settings, kResolvedFull,
+                           kResolvedBlocks);
+}
+
+TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
+  // Capacity 5 after 8 scans: E = 3, the pair (layer 4, layer 0) uses the parity layer.
+  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 8, 45, 64);
+  RenderSettings settings;
+  settings.width = 64;
+  settings.height = 48;
+  VolumeRenderer wrapped(5);
+  for (const auto& scan : scans) wrapped.insert(scan);
+  ASSERT_EQ(wrapped.store().entry_position(), 3u);
+  VolumeRenderer fresh(5);
+  for (std::size_t i = 3; i < scans.size(); ++i) fresh.insert(scans[i]);
+  ASSERT_EQ(fresh.store().entry_position(), 0u);
+  // Different layers, same scans: only float rounding of r may differ.
+  expect_images_close("parity_layer", wrapped.render(settings), fresh.render(settings), 1, 0.0,
+                      0.05);
+
+  // Shrinking at run time keeps the newest scans.
+  wrapped.set_capacity(3);
+  VolumeRenderer newest(3);
+  for (std::size_t i = 5; i < scans.size(); ++i) newest.insert(scans[i]);
+  expect_images_close("capacity_change", wrapped.render(settings), newest.render(settings), 1, 0.0,
+                      0.05);
+}
+
+TEST_F(VolumeRendererGL, OverwriteAndAlphaBlendDifferOnlyWhereScansOverlapInAPlane) {
+  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 16, 45, 48);
+  VolumeRenderer renderer(16);
+  for (const auto& scan : scans) renderer.insert(scan);
+  RenderSettings settings;
+  settings.width = 64;
+  settings.height = 48;
+  const io::RgbaImage blended = renderer.render(settings);
+  settings.compositing = Compositing::Overwrite;
+  const io::RgbaImage overwritten = renderer.render(settings);
+  const auto d = testing::difference(blended, overwritten, 2);
+  EXPECT_GT(d.max, 2) << "a loop's prisms overlap: the modes must differ somewhere";
+}
+
+TEST_F(VolumeRendererGL, GoldenSonarTurn) {
+  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 32, 45, 96);
+  VolumeRenderer renderer(32);
+  for (const auto& scan : scans) renderer.insert(scan);
+  RenderSettings settings;
+  settings.width = 128;
+  settings.height = 96;
+  const io::RgbaImage image = renderer.render(settings);
+  const auto golden = io::read_image(ECHOSLICE_GOLDEN_DIR "/sonar_turn.png");
+  if (!golden) {
+    testing::save_comparison("sonar_turn", image, image);
+    FAIL() << golden.error().message << " (the actual image was saved to compare and add)";
+  }
+  // Looked at when made: bottom, plankton layer and schools where the generator put them.
+  // Another llvmpipe or a GPU rounds filtering and blending differently: a few levels, and
+  // edge pixels of polygons may flip.
+  expect_images_close("sonar_turn", image, golden.value(), 8, 0.01, 0.5);
+}
+
+}  // namespace
+}  // namespace echoslice::render
