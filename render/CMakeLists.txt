@@ -11,6 +11,8 @@ set(shader_files
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/slice.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/fullscreen.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/composite.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/floor.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/floor.frag
 )
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 string(REPLACE ";" "|" shader_list "${shader_files}")

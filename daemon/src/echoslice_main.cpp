@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "echoslice/daemon/bench_command.hpp"
 #include "echoslice/daemon/info_command.hpp"
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/synth_command.hpp"
@@ -147,6 +148,21 @@ int main(int argc, char** argv) {
                          "Time-to-live in seconds behind the newest scan")
       ->check(CLI::PositiveNumber);
 
+  daemon::BenchRenderOptions bench_options;
+  std::string bench_json;
+  auto* bench_cmd = app.add_subcommand("bench", "Benchmarks (ratios measured side by side in one run)");
+  bench_cmd->require_subcommand(1);
+  auto* bench_render_cmd = bench_cmd->add_subcommand(
+      "render",
+      "The reference workload of Paper D, Table 1: 128 scans of 434×343, 518 and 259 planes, "
+      "768×407, skipping 1 and 6; median frame time beside its floor (the same planes as "
+      "one-tap textured quads over the same screen area)");
+  bench_render_cmd->add_option("--repeats", bench_options.repeats, "Frames per case (median)")
+      ->check(CLI::Range(1u, 1000u))->capture_default_str();
+  bench_render_cmd->add_option("--scans", bench_options.scans, "Scans in the store")
+      ->check(CLI::Range(2u, 4096u))->capture_default_str();
+  bench_render_cmd->add_option("--json", bench_json, "Write the JSON report to this file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -168,6 +184,10 @@ int main(int argc, char** argv) {
       return daemon::run_synth_command(synth);
     }
     if (*info_cmd) return daemon::run_info_command(info);
+    if (*bench_render_cmd) {
+      if (!bench_json.empty()) bench_options.json = bench_json;
+      return daemon::run_bench_render(bench_options);
+    }
     if (*render_cmd) {
       render::RenderSettings& settings = render_options.settings;
       if (!eye.empty() || !target.empty()) {

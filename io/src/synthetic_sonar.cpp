@@ -107,8 +107,9 @@ class SonarScene final : public SyntheticScene {
       const double depth = random.uniform(18.0, 40.0);
       school.centre_m = at.position_m + random.uniform(-15.0, 15.0) * across;
       school.centre_m.z = -depth;
-      school.semi_axes_m = {random.uniform(7.0, 14.0), random.uniform(5.0, 10.0),
-                            random.uniform(2.5, 5.0)};
+      // Herring and capelin schools span tens of metres, a few metres high.
+      school.semi_axes_m = {random.uniform(12.0, 25.0), random.uniform(8.0, 16.0),
+                            random.uniform(3.0, 6.0)};
       school.heading_rad = random.uniform(0.0, 2 * kPi);
       const double drift_speed = random.uniform(0.05, 0.3);
       const double drift_dir = random.uniform(0.0, 2 * kPi);
@@ -240,7 +241,7 @@ class SonarScene final : public SyntheticScene {
     double sv = density(p, time_s);
     const double depth = -p.z;
     sv += 0.012 * std::exp(-std::pow((depth - 16.0) / 3.0, 2.0));  // plankton layer
-    sv += 0.5 * std::exp(-range_m / 1.2);                           // transducer ringing
+    sv += 0.02 * std::exp(-range_m / 0.8);                          // transducer ringing
     // Intensity speckle: exponential with mean 1; noise floor below the display floor.
     const double speckle = -std::log(random.uniform());
     const double noise = 2e-4 * (1.0 + 0.5 * random.normal());

@@ -73,6 +73,7 @@ struct VolumeRenderer::Impl {
 
   GLProgram slice_program;
   GLProgram composite_program;
+  GLProgram floor_program;
   GLVertexArray empty_vao = create_vertex_array();
 
   GLFramebuffer accumulation_fbo;
@@ -85,12 +86,17 @@ struct VolumeRenderer::Impl {
 
   FrameStats stats;
 
+  // The accumulated frame over the background into RGBA8, read back (row 0 at the top).
+  io::RgbaImage composite_and_read(const RenderSettings& settings);
+
   Impl(std::uint32_t capacity, std::optional<double> ttl) : store(capacity, ttl) {
     slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
                                    {GL_GEOMETRY_SHADER, "slice.geom"},
                                    {GL_FRAGMENT_SHADER, "slice.frag"}});
     composite_program = build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
                                        {GL_FRAGMENT_SHADER, "composite.frag"}});
+    floor_program = build_program({{GL_VERTEX_SHADER, "floor.vert"},
+                                   {GL_FRAGMENT_SHADER, "floor.frag"}});
     glTextureStorage1D(transfer.get(), 1, GL_RGBA32F, kTransferTableSize);
     glTextureParameteri(transfer.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(transfer.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -315,6 +321,43 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     glDisable(GL_DEPTH_TEST);
   }
 
+  return m.composite_and_read(settings);
+}
+
+io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
+                                           std::uint64_t covered_pixels) {
+  Impl& m = *impl_;
+  m.ensure_framebuffers(settings.width, settings.height);
+  const auto w = static_cast<GLsizei>(settings.width);
+  const auto h = static_cast<GLsizei>(settings.height);
+  glViewport(0, 0, w, h);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.accumulation_fbo.get());
+  const float clear_colour[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_COLOR, 0, clear_colour);
+  // A quad of the viewport's aspect with `covered_pixels` pixels.
+  const double fraction = std::min(1.0, static_cast<double>(covered_pixels) /
+                                            (static_cast<double>(w) * h));
+  const float half = static_cast<float>(std::sqrt(fraction));
+  GLuint program = m.floor_program.get();
+  glUseProgram(program);
+  glUniform2f(glGetUniformLocation(program, "u_half_extent"), half, half);
+  glUniform1i(glGetUniformLocation(program, "u_plane_count"),
+              static_cast<GLint>(std::max(m.stats.planes, 1u)));
+  glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
+  m.store_gl.bind(0, kLayersBinding);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFuncSeparate(GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+  glBindVertexArray(m.empty_vao.get());
+  glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(m.stats.planes));
+  glDisable(GL_BLEND);
+  return m.composite_and_read(settings);
+}
+
+io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& settings) {
+  Impl& m = *this;
+  const auto w = static_cast<GLsizei>(settings.width);
+  const auto h = static_cast<GLsizei>(settings.height);
   glBindFramebuffer(GL_FRAMEBUFFER, m.output_fbo.get());
   glUseProgram(m.composite_program.get());
   glUniform1i(glGetUniformLocation(m.composite_program.get(), "u_accumulated"), 0);

@@ -32,6 +32,11 @@ class VolumeRenderer {
   // Renders and reads back one frame (one readback).
   io::RgbaImage render(const RenderSettings& settings);
 
+  // Benchmark floor (not a rendering): the same number of planes as `settings` gives, drawn
+  // as screen-aligned quads of `covered_pixels` each, one texture tap per fragment, blended,
+  // composited and read back like a frame. Call after render() with the same settings.
+  io::RgbaImage render_floor(const RenderSettings& settings, std::uint64_t covered_pixels);
+
   const reconstruction::ScanStore& store() const;
   // World bounds of the live scans.
   io::Aabb live_bounds();
