@@ -51,7 +51,7 @@ int run_bench_render(const BenchRenderOptions& options) {
     synthetic.height = options.height;
     synthetic.seed = 1;
     const io::SyntheticSurvey survey(synthetic);
-    render::VolumeRenderer renderer(options.scans);
+    render::VolumeRenderer renderer(options.scans, std::nullopt, options.tile_grid);
     fmt::print(stderr, "bench render: synthesising {} scans of {} × {} ...\n", options.scans,
                options.width, options.height);
     std::vector<double> insert_ms;
@@ -71,15 +71,16 @@ int run_bench_render(const BenchRenderOptions& options) {
                           {"scan_width", options.width},
                           {"scan_height", options.height},
                           {"viewport", {options.viewport_width, options.viewport_height}},
-                          {"repeats", options.repeats}};
+                          {"repeats", options.repeats},
+                          {"tile_grid", options.tile_grid}};
     report["insert_ms_median"] = insert_ms[insert_ms.size() / 2];
     report["cases"] = nlohmann::json::array();
 
     fmt::print("echoslice bench render — {} scans of {}×{} u8, {}×{} viewport, {}\n",
                options.scans, options.width, options.height, options.viewport_width,
                options.viewport_height, context->renderer());
-    fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10} {:>12} {:>10}\n", "planes", "skip", "hexahedra",
-               "frame ms", "floor ms", "frame/floor", "covered px");
+    fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10}\n", "planes", "skip",
+               "hexahedra", "GS runs", "frame ms", "floor ms", "frame/floor", "covered px");
     for (std::uint32_t planes : {518u, 259u}) {
       for (std::uint32_t skip : {1u, 6u}) {
         render::RenderSettings settings;
@@ -93,11 +94,13 @@ int run_bench_render(const BenchRenderOptions& options) {
         const std::uint64_t covered = covered_pixels(frame);
         const double floor_ms =
             median_ms(options.repeats, [&] { (void)renderer.render_floor(settings, covered); });
-        fmt::print("{:>7} {:>5} {:>10} {:>10.1f} {:>10.1f} {:>12.2f} {:>10}\n", stats.planes,
-                   skip, stats.hexahedra, frame_ms, floor_ms, frame_ms / floor_ms, covered);
+        fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10.1f} {:>10.1f} {:>12.2f} {:>10}\n",
+                   stats.planes, skip, stats.hexahedra, stats.plane_hexahedron_pairs, frame_ms,
+                   floor_ms, frame_ms / floor_ms, covered);
         report["cases"].push_back({{"planes", stats.planes},
                                    {"skip", skip},
                                    {"hexahedra", stats.hexahedra},
+                                   {"geometry_shader_invocations", stats.plane_hexahedron_pairs},
                                    {"frame_ms_median", frame_ms},
                                    {"floor_ms_median", floor_ms},
                                    {"frame_over_floor", frame_ms / floor_ms},

@@ -144,6 +144,10 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--capacity", render_options.capacity,
                          "Scans the store holds (default: all of the survey)")
       ->check(CLI::PositiveNumber);
+  render_cmd->add_option("--tiles", render_options.tile_grid,
+                         "Cut each scan into N × N tiles; tiles the transfer function makes "
+                         "transparent are not drawn")
+      ->check(CLI::Range(1u, 64u))->capture_default_str();
   render_cmd->add_option("--ttl", render_options.time_to_live_s,
                          "Time-to-live in seconds behind the newest scan")
       ->check(CLI::PositiveNumber);
@@ -162,6 +166,8 @@ int main(int argc, char** argv) {
   bench_render_cmd->add_option("--scans", bench_options.scans, "Scans in the store")
       ->check(CLI::Range(2u, 4096u))->capture_default_str();
   bench_render_cmd->add_option("--json", bench_json, "Write the JSON report to this file");
+  bench_render_cmd->add_option("--tiles", bench_options.tile_grid, "Tiles per scan side")
+      ->check(CLI::Range(1u, 64u))->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -31,7 +31,7 @@ int run_render_command(const RenderCommandOptions& options) {
   try {
     auto context = render::HeadlessContext::create();
     render::VolumeRenderer renderer(options.capacity.value_or(std::max(entries, 2u)),
-                                    options.time_to_live_s);
+                                    options.time_to_live_s, options.tile_grid);
     Progress progress(fmt::format("render {}", options.input.string()), entries);
     std::uint32_t accepted = 0;
     std::uint32_t frames = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include <glm/geometric.hpp>
@@ -14,8 +15,8 @@ namespace echoslice::reconstruction {
 
 namespace {
 
-std::array<HexahedronCorner, 4> face_of(const StoredScan& scan) {
-  const auto rect = proxy_rectangle(scan);
+std::array<HexahedronCorner, 4> face_of(const StoredScan& scan, const io::PixelRect& tile) {
+  const auto rect = proxy_rectangle(scan, tile);
   const std::array<glm::dvec2, 4> plane{glm::dvec2(rect[0].x, rect[0].y),
                                         glm::dvec2(rect[1].x, rect[0].y),
                                         glm::dvec2(rect[1].x, rect[1].y),
@@ -72,8 +73,12 @@ std::array<double, 2> along(const HexahedronCorner& p, const HexahedronCorner& q
 }  // namespace
 
 std::array<glm::dvec2, 2> proxy_rectangle(const StoredScan& scan) {
+  return proxy_rectangle(scan, scan.valid);
+}
+
+std::array<glm::dvec2, 2> proxy_rectangle(const StoredScan& scan, const io::PixelRect& rect) {
   const io::Aabb box =
-      io::geometry_bounds(scan.geometry, scan.width, scan.height, scan.valid, glm::dmat4(1.0));
+      io::geometry_bounds(scan.geometry, scan.width, scan.height, rect, glm::dmat4(1.0));
   return {glm::dvec2(box.min), glm::dvec2(box.max)};
 }
 
@@ -85,15 +90,32 @@ const HexahedronCorner& vertex(const Hexahedron& hexahedron, int index) {
 HexahedraBuild build_hexahedra(const ScanStore& store, const std::vector<ScanPair>& pairs) {
   HexahedraBuild build;
   build.hexahedra.reserve(pairs.size());
+  const std::uint32_t grid = store.tile_grid();
+  const std::uint32_t n = store.capacity();
   for (const ScanPair& pair : pairs) {
     const StoredScan& a = store.layer(pair.older_layer);
     const StoredScan& b = store.layer(pair.newer_layer);
+    for (std::uint32_t tile = 0; tile < grid * grid; ++tile) {
+    const std::uint32_t ti = tile % grid;
+    const std::uint32_t tj = tile / grid;
     Hexahedron whole;
-    whole.older = face_of(a);
-    whole.newer = face_of(b);
+    whole.older_tile = a.tile(ti, tj);
+    whole.newer_tile = b.tile(ti, tj);
+    if (whole.older_tile.width == 0 || whole.older_tile.height == 0 ||
+        whole.newer_tile.width == 0 || whole.newer_tile.height == 0) {
+      continue;  // fewer pixels than tiles
+    }
+    whole.tile_index = tile;
+    whole.older = face_of(a, whole.older_tile);
+    whole.newer = face_of(b, whole.newer_tile);
     whole.pair = pair;
-    whole.min_intensity = std::min(a.min_intensity, b.min_intensity);
-    whole.max_intensity = std::max(a.max_intensity, b.max_intensity);
+    whole.min_intensity = std::numeric_limits<float>::infinity();
+    whole.max_intensity = -std::numeric_limits<float>::infinity();
+    for (std::uint32_t r = pair.older_r; r <= pair.newer_r; ++r) {
+      const auto& range = store.layer(r % n).tile_ranges[tile];
+      whole.min_intensity = std::min(whole.min_intensity, range[0]);
+      whole.max_intensity = std::max(whole.max_intensity, range[1]);
+    }
 
     const Plane plane_a = plane_of(a);
     const Plane plane_b = plane_of(b);
@@ -150,6 +172,7 @@ HexahedraBuild build_hexahedra(const ScanStore& store, const std::vector<ScanPai
     far.newer = {b2, whole.newer[s1], whole.newer[first], b1};
     build.hexahedra.push_back(near);
     build.hexahedra.push_back(far);
+    }
   }
   return build;
 }

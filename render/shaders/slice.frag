@@ -3,8 +3,7 @@
 // premultiplied; the framebuffer blends front to back (under operator).
 in vec4 g_planes;
 in float g_w;
-in vec3 g_eye;
-flat in ivec4 g_info;
+flat in int g_hexahedron;
 
 uniform sampler3D u_volume;      // n + 1 layers; the parity layer n duplicates layer 0
 uniform sampler1D u_transfer;    // RGBA at intensities i / (size − 1)
@@ -12,6 +11,8 @@ uniform int u_layers;            // n
 uniform vec3 u_texture_size;     // width, height, n + 1
 uniform float u_spacing_ratio;   // plane spacing / transfer function reference spacing
 uniform bool u_perspective;
+uniform vec2 u_viewport;         // width, height in pixels
+uniform vec2 u_tan_half_fov;     // horizontal, vertical: eye-space x/−z, y/−z at the edges
 uniform bool u_overwrite;        // a clear newest sample still hides older ones (depth write)
 
 layout(location = 0) out vec4 o_colour;
@@ -20,7 +21,7 @@ const float kTransferSize = 1024.0;
 
 // Continuous pixel coordinates (column, row; centres at +0.5) of a plane point in a layer,
 // clamped half a pixel inside the valid rectangle so filtering never reads outside it.
-bool pixel_of(const Layer layer, vec2 plane, out vec2 pixel) {
+bool pixel_of(const Layer layer, vec2 plane, out vec2 pixel, out vec2 unclamped) {
   vec2 size = vec2(layer.kind.yz);
   if (layer.kind.x == 0) {
     pixel = (plane - layer.geometry.zw) / layer.geometry.xy;
@@ -30,9 +31,16 @@ bool pixel_of(const Layer layer, vec2 plane, out vec2 pixel) {
     pixel = vec2((phi - layer.geometry.x) / (layer.geometry.y - layer.geometry.x),
                  (rho - layer.geometry.z) / (layer.geometry.w - layer.geometry.z)) * size;
   }
+  unclamped = pixel;
   if (any(lessThan(pixel, layer.valid.xy)) || any(greaterThan(pixel, layer.valid.zw))) return false;
   pixel = clamp(pixel, layer.valid.xy + 0.5, layer.valid.zw - 0.5);
   return true;
+}
+
+// Whether the hexahedron's tile owns the point whose older-face pixel is `pixel`: tiles
+// partition the pixels, while their proxy rectangles overlap.
+bool owned(vec4 tile, vec2 pixel) {
+  return all(greaterThanEqual(pixel, tile.xy)) && all(lessThan(pixel, tile.zw));
 }
 
 float tap(vec2 pixel, float r) {
@@ -40,28 +48,36 @@ float tap(vec2 pixel, float r) {
 }
 
 void main() {
-  int older_r = g_info.x;
-  int newer_r = g_info.y;
+  ivec4 info = hexahedra[g_hexahedron].info;
+  vec4 tile = hexahedra[g_hexahedron].tile;
+  int older_r = info.x;
+  int newer_r = info.y;
   float value;
-  if (g_info.z != 0) {
+  if (info.z != 0) {
     // Alike layers: one trilinear tap, interpolating r across the pair (and any skipped
     // layers between its faces) in hardware.
-    vec2 pixel;
-    if (!pixel_of(layers[older_r % u_layers], mix(g_planes.xy, g_planes.zw, g_w), pixel)) discard;
+    vec2 pixel, unclamped;
+    if (!pixel_of(layers[older_r % u_layers], mix(g_planes.xy, g_planes.zw, g_w), pixel, unclamped) ||
+        !owned(tile, unclamped)) {
+      discard;
+    }
     value = tap(pixel, mix(float(older_r), float(newer_r), g_w));
   } else {
     // Faces of different geometry or size: each sampled in its own coordinates, then mixed.
-    vec2 older_pixel, newer_pixel;
-    if (!pixel_of(layers[older_r % u_layers], g_planes.xy, older_pixel) ||
-        !pixel_of(layers[newer_r % u_layers], g_planes.zw, newer_pixel)) {
+    vec2 older_pixel, newer_pixel, unclamped, unused;
+    if (!pixel_of(layers[older_r % u_layers], g_planes.xy, older_pixel, unclamped) ||
+        !owned(tile, unclamped) ||
+        !pixel_of(layers[newer_r % u_layers], g_planes.zw, newer_pixel, unused)) {
       discard;
     }
     value = mix(tap(older_pixel, float(older_r)), tap(newer_pixel, float(newer_r)), g_w);
   }
   vec4 classified =
       texture(u_transfer, (clamp(value, 0.0, 1.0) * (kTransferSize - 1.0) + 0.5) / kTransferSize);
-  // The ray crosses the slab between planes over spacing / cos θ.
-  float slant = u_perspective ? length(g_eye) / max(abs(g_eye.z), 1e-6) : 1.0;
+  // The ray crosses the slab between planes over spacing / cos θ = spacing · |p| / |p_z|,
+  // which follows from the pixel's direction (docs/rendering.md, Camera).
+  vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
+  float slant = u_perspective ? length(vec3(ndc * u_tan_half_fov, 1.0)) : 1.0;
   float alpha = 1.0 - pow(max(1.0 - classified.a, 0.0), u_spacing_ratio * slant);
   if (alpha <= 0.0 && !u_overwrite) discard;
   o_colour = vec4(classified.rgb * alpha, alpha);

@@ -14,10 +14,10 @@ uniform float u_first_depth;     // eye-space distance of plane 0
 uniform float u_spacing;         // distance between planes
 uniform int u_plane_count;
 
+// Few outputs: llvmpipe sets up interpolation per output and triangle.
 out vec4 g_planes;  // the point on the older (xy) and newer (zw) faces, plane coordinates
 out float g_w;      // 0 on the older face, 1 on the newer
-out vec3 g_eye;     // eye-space position, for the path length through the slab
-flat out ivec4 g_info;
+flat out int g_hexahedron;
 
 const int kEdges[24] = int[](0, 1, 1, 2, 2, 3, 3, 0, 4, 5, 5, 6, 6, 7, 7, 4, 0, 4, 1, 5, 2, 6, 3, 7);
 
@@ -124,8 +124,7 @@ void main() {
     gl_Position = clip;
     g_planes = planes[index];
     g_w = w[index];
-    g_eye = (u_view * vec4(position[index], 1.0)).xyz;
-    g_info = h.info;
+    g_hexahedron = v_hexahedron[0];
     EmitVertex();
   }
   EndPrimitive();

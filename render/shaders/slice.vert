@@ -1,10 +1,14 @@
-// One point per (hexahedron, plane): the geometry shader does the work. Instances are the
-// planes front to back; within one, hexahedra come newest first (the buffer's order).
+// One point per (hexahedron, plane) pair that may intersect, from the frame's work list:
+// plane-major (front plane first), newest hexahedron first within a plane, so draw order
+// is compositing order. The geometry shader does the work.
+layout(std430, binding = 2) readonly buffer WorkList { uvec2 work[]; };  // hexahedron, plane
+
 flat out int v_hexahedron;
 flat out int v_plane;
 
 void main() {
-  v_hexahedron = gl_VertexID;
-  v_plane = gl_InstanceID;
+  uvec2 item = work[gl_VertexID];
+  v_hexahedron = int(item.x);
+  v_plane = int(item.y);
   gl_Position = vec4(0.0);
 }

@@ -21,6 +21,7 @@ using namespace detail;
 
 constexpr GLuint kHexahedraBinding = 0;
 constexpr GLuint kLayersBinding = 1;
+constexpr GLuint kWorkListBinding = 2;
 constexpr std::uint32_t kMaxPlanes = 8192;
 
 // std430 image of the shaders' `Hexahedron` (common.glsl).
@@ -28,8 +29,9 @@ struct HexahedronRecord {
   std::array<std::array<float, 4>, 8> corner;
   std::array<std::array<float, 4>, 4> plane;
   std::array<std::int32_t, 4> info;
+  std::array<float, 4> tile;
 };
-static_assert(sizeof(HexahedronRecord) == 13 * 16);
+static_assert(sizeof(HexahedronRecord) == 14 * 16);
 
 bool alike(const reconstruction::StoredScan& a, const reconstruction::StoredScan& b) {
   return a.width == b.width && a.height == b.height && a.geometry == b.geometry &&
@@ -71,6 +73,12 @@ struct VolumeRenderer::Impl {
   bool cull_valid = false;
   bool culled = false;
 
+  // Eye-space corners of the visible hexahedra are not kept; their world corners are, to
+  // bucket them by plane each frame.
+  std::vector<std::array<glm::dvec3, 8>> visible_corners;
+  GLBuffer work_list;
+  std::vector<std::array<std::uint32_t, 2>> work;
+
   GLProgram slice_program;
   GLProgram composite_program;
   GLProgram floor_program;
@@ -89,7 +97,8 @@ struct VolumeRenderer::Impl {
   // The accumulated frame over the background into RGBA8, read back (row 0 at the top).
   io::RgbaImage composite_and_read(const RenderSettings& settings);
 
-  Impl(std::uint32_t capacity, std::optional<double> ttl) : store(capacity, ttl) {
+  Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
+      : store(capacity, ttl, tile_grid) {
     slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
                                    {GL_GEOMETRY_SHADER, "slice.geom"},
                                    {GL_FRAGMENT_SHADER, "slice.frag"}});
@@ -138,6 +147,7 @@ struct VolumeRenderer::Impl {
     // Newest first, so that within a plane newer polygons are drawn first (front).
     std::vector<HexahedronRecord> records;
     records.reserve(built.size());
+    visible_corners.clear();
     transparent = 0;
     for (auto it = built.rbegin(); it != built.rend(); ++it) {
       const reconstruction::Hexahedron& h = *it;
@@ -146,8 +156,10 @@ struct VolumeRenderer::Impl {
         continue;
       }
       HexahedronRecord record{};
+      std::array<glm::dvec3, 8> corners;
       for (int i = 0; i < 8; ++i) {
         const glm::dvec3 p = reconstruction::vertex(h, i).world - origin;
+        corners[i] = p;
         record.corner[i] = {static_cast<float>(p.x), static_cast<float>(p.y),
                             static_cast<float>(p.z), 1.0f};
       }
@@ -160,7 +172,16 @@ struct VolumeRenderer::Impl {
       const bool same = alike(store.layer(h.pair.older_layer), store.layer(h.pair.newer_layer));
       record.info = {static_cast<std::int32_t>(h.pair.older_r),
                      static_cast<std::int32_t>(h.pair.newer_r), same ? 1 : 0, 0};
+      // Open at the valid extent's far edges, which the valid test already closes.
+      const io::PixelRect& valid = store.layer(h.pair.older_layer).valid;
+      const io::PixelRect& t = h.older_tile;
+      const bool last_u = t.x + t.width >= valid.x + valid.width;
+      const bool last_v = t.y + t.height >= valid.y + valid.height;
+      record.tile = {static_cast<float>(t.x), static_cast<float>(t.y),
+                     last_u ? 1e30f : static_cast<float>(t.x + t.width),
+                     last_v ? 1e30f : static_cast<float>(t.y + t.height)};
       records.push_back(record);
+      visible_corners.push_back(corners);
     }
     if (!hexahedra) hexahedra = create_buffer();
     glNamedBufferData(hexahedra.get(),
@@ -195,8 +216,9 @@ struct VolumeRenderer::Impl {
   }
 };
 
-VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> time_to_live_s)
-    : impl_(std::make_unique<Impl>(capacity, time_to_live_s)) {}
+VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> time_to_live_s,
+                               std::uint32_t tile_grid)
+    : impl_(std::make_unique<Impl>(capacity, time_to_live_s, tile_grid)) {}
 
 VolumeRenderer::~VolumeRenderer() = default;
 
@@ -260,8 +282,42 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     planes = static_cast<std::uint32_t>(std::min<double>(std::ceil(span / spacing), kMaxPlanes));
     spacing = std::max(spacing, span / kMaxPlanes);
   }
+  // The (hexahedron, plane) pairs whose depth ranges overlap, plane-major and newest first:
+  // the geometry shader then runs only where a polygon may come out (llvmpipe runs it on one
+  // thread).
+  m.work.clear();
+  if (planes > 0) {
+    const double first = near_clip + 0.5 * spacing;
+    std::vector<std::uint32_t> begin(m.visible_corners.size()), end(m.visible_corners.size());
+    std::vector<std::uint32_t> starts(planes + 1, 0);
+    for (std::size_t k = 0; k < m.visible_corners.size(); ++k) {
+      double lo = 1e300, hi = -1e300;
+      for (const glm::dvec3& p : m.visible_corners[k]) {
+        const double depth = -(view * glm::dvec4(p, 1.0)).z;
+        lo = std::min(lo, depth);
+        hi = std::max(hi, depth);
+      }
+      const double i0 = std::ceil((lo - first) / spacing - 1e-6);
+      const double i1 = std::floor((hi - first) / spacing + 1e-6);
+      begin[k] = static_cast<std::uint32_t>(std::clamp(i0, 0.0, static_cast<double>(planes)));
+      end[k] = static_cast<std::uint32_t>(std::clamp(i1 + 1.0, 0.0, static_cast<double>(planes)));
+      for (std::uint32_t i = begin[k]; i < end[k]; ++i) ++starts[i + 1];
+    }
+    for (std::uint32_t i = 0; i < planes; ++i) starts[i + 1] += starts[i];
+    m.work.resize(starts[planes]);
+    std::vector<std::uint32_t> fill(starts.begin(), starts.end() - 1);
+    for (std::size_t k = 0; k < m.visible_corners.size(); ++k) {  // newest first already
+      for (std::uint32_t i = begin[k]; i < end[k]; ++i) {
+        m.work[fill[i]++] = {static_cast<std::uint32_t>(k), i};
+      }
+    }
+    if (!m.work_list) m.work_list = create_buffer();
+    glNamedBufferData(m.work_list.get(),
+                      static_cast<GLsizeiptr>(std::max<std::size_t>(m.work.size(), 1) * 8),
+                      m.work.empty() ? nullptr : m.work.data(), GL_STREAM_DRAW);
+  }
   m.stats = {planes, spacing, static_cast<std::uint32_t>(m.drawn), m.transparent, m.built_prisms,
-             m.built_unsplit};
+             m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
 
   const auto w = static_cast<GLsizei>(settings.width);
   const auto h = static_cast<GLsizei>(settings.height);
@@ -272,7 +328,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   const float clear_depth = 1.0f;
   glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_DEPTH, 0, &clear_depth);
 
-  if (planes > 0) {
+  if (planes > 0 && !m.work.empty()) {
     const glm::dmat4 projection =
         projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
                           std::max(far_depth * 1.5, near_clip + 1e-3));
@@ -295,6 +351,11 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     glUniform1f(glGetUniformLocation(program, "u_spacing_ratio"),
                 static_cast<float>(spacing / settings.transfer.reference_spacing_m()));
     glUniform1i(glGetUniformLocation(program, "u_perspective"), perspective ? 1 : 0);
+    const double tan_half = std::tan(camera.vertical_fov_deg * 3.14159265358979323846 / 360.0);
+    glUniform2f(glGetUniformLocation(program, "u_viewport"), static_cast<float>(settings.width),
+                static_cast<float>(settings.height));
+    glUniform2f(glGetUniformLocation(program, "u_tan_half_fov"),
+                static_cast<float>(tan_half * aspect), static_cast<float>(tan_half));
     glUniform1i(glGetUniformLocation(program, "u_overwrite"),
                 settings.compositing == Compositing::Overwrite ? 1 : 0);
     glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
@@ -302,6 +363,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     m.store_gl.bind(0, kLayersBinding);
     glBindTextureUnit(1, m.transfer.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kHexahedraBinding, m.hexahedra.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kWorkListBinding, m.work_list.get());
 
     glEnable(GL_BLEND);
     // Front to back, premultiplied: dst += (1 − dst.a)·src (the under operator).
@@ -315,8 +377,8 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       glDisable(GL_DEPTH_TEST);
     }
     glBindVertexArray(m.empty_vao.get());
-    // One draw call for the frame: instance = plane (front first), vertex = hexahedron.
-    glDrawArraysInstanced(GL_POINTS, 0, m.drawn, static_cast<GLsizei>(planes));
+    // One draw call for the frame, in compositing order.
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m.work.size()));
     glDisable(GL_BLEND);
     glDisable(GL_DEPTH_TEST);
   }

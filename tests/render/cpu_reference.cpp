@@ -44,7 +44,7 @@ double bilinear(const io::Scan& scan, double u, double v) {
 
 // docs/rendering.md "Sampling": plane point → pixel coordinates, or none outside the valid
 // rectangle.
-bool pixel_of(const io::Scan& scan, glm::dvec2 p, glm::dvec2& pixel) {
+bool pixel_of(const io::Scan& scan, glm::dvec2 p, glm::dvec2& pixel, glm::dvec2& unclamped) {
   if (const auto* g = std::get_if<io::CartesianGeometry>(&scan.geometry)) {
     pixel = {(p.x - g->origin_m[0]) / g->spacing_m[0], (p.y - g->origin_m[1]) / g->spacing_m[1]};
   } else {
@@ -54,6 +54,7 @@ bool pixel_of(const io::Scan& scan, glm::dvec2 p, glm::dvec2& pixel) {
     pixel = {(phi - edges[0]) / (edges[1] - edges[0]) * scan.width,
              (glm::length(p) - f.range_start_m) / (f.range_stop_m - f.range_start_m) * scan.height};
   }
+  unclamped = pixel;
   const io::PixelRect r = scan.valid_rect();
   const double x0 = r.x, y0 = r.y, x1 = r.x + r.width, y1 = r.y + r.height;
   if (pixel.x < x0 || pixel.y < y0 || pixel.x > x1 || pixel.y > y1) return false;
@@ -73,11 +74,21 @@ glm::dvec4 classify(const std::vector<float>& table, double intensity) {
   return out;
 }
 
+// A tile owns the pixels [x, x + width) × [y, y + height), and the valid extent's far edges.
+bool owns(const reconstruction::Hexahedron& h, const io::Scan& older, glm::dvec2 pixel) {
+  const io::PixelRect& t = h.older_tile;
+  const io::PixelRect v = older.valid_rect();
+  const bool last_u = t.x + t.width >= v.x + v.width;
+  const bool last_v = t.y + t.height >= v.y + v.height;
+  return pixel.x >= t.x && pixel.y >= t.y && (last_u || pixel.x < t.x + t.width) &&
+         (last_v || pixel.y < t.y + t.height);
+}
+
 }  // namespace
 
 ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_t capacity,
-                                const render::RenderSettings& settings) {
-  reconstruction::ScanStore store(capacity);
+                                const render::RenderSettings& settings, std::uint32_t tile_grid) {
+  reconstruction::ScanStore store(capacity, std::nullopt, tile_grid);
   std::map<std::uint32_t, const io::Scan*> by_layer;
   for (const io::Scan& scan : scans) by_layer[store.insert(scan).layer] = &scan;
   const std::uint32_t n = store.capacity();
@@ -128,11 +139,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
     const reconstruction::SlicePlane plane{forward, depth + glm::dot(forward, camera.eye)};
     for (auto it = hexahedra.rbegin(); it != hexahedra.rend(); ++it) {
       const auto& h = *it;
-      const auto& a = store.layer(h.pair.older_layer);
-      const auto& b = store.layer(h.pair.newer_layer);
       if (settings.compositing == render::Compositing::AlphaBlend &&
-          settings.transfer.transparent_over(std::min(a.min_intensity, b.min_intensity),
-                                             std::max(a.max_intensity, b.max_intensity))) {
+          settings.transfer.transparent_over(h.min_intensity, h.max_intensity)) {
         continue;
       }
       const auto polygon = reconstruction::slice_hexahedron(h, plane, right);
@@ -202,9 +210,12 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
           const bool same = older.width == newer.width && older.height == newer.height &&
                             older.geometry == newer.geometry && older.valid_rect() == newer.valid_rect();
           double intensity;
-          glm::dvec2 pa, pb;
+          glm::dvec2 pa, pb, ua, ub;
           if (same) {
-            if (!pixel_of(older, at.older_plane + at.w * (at.newer_plane - at.older_plane), pa)) continue;
+            if (!pixel_of(older, at.older_plane + at.w * (at.newer_plane - at.older_plane), pa, ua) ||
+                !owns(*h, older, ua)) {
+              continue;
+            }
             const double r = h->pair.older_r + at.w * (h->pair.newer_r - h->pair.older_r);
             const auto r0 = static_cast<std::uint32_t>(std::min(std::floor(r), static_cast<double>(n)));
             const double tr = r - r0;
@@ -212,7 +223,10 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
             const double i1 = tr > 0.0 ? bilinear(layer_scan(std::min(r0 + 1, n)), pa.x, pa.y) : i0;
             intensity = (1 - tr) * i0 + tr * i1;
           } else {
-            if (!pixel_of(older, at.older_plane, pa) || !pixel_of(newer, at.newer_plane, pb)) continue;
+            if (!pixel_of(older, at.older_plane, pa, ua) || !owns(*h, older, ua) ||
+                !pixel_of(newer, at.newer_plane, pb, ub)) {
+              continue;
+            }
             intensity = (1 - at.w) * bilinear(older, pa.x, pa.y) + at.w * bilinear(newer, pb.x, pb.y);
           }
           const glm::dvec4 c = classify(table, intensity);

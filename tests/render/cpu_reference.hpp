@@ -20,6 +20,7 @@ struct ReferenceFrame {
 
 // Renders `scans` (inserted in order into a store of `capacity`) as the renderer would.
 ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_t capacity,
-                                const render::RenderSettings& settings);
+                                const render::RenderSettings& settings,
+                                std::uint32_t tile_grid = 1);
 
 }  // namespace echoslice::testing

@@ -6,6 +6,7 @@
 #include "echoslice/render/volume_renderer.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include <gtest/gtest.h>
@@ -280,6 +281,64 @@ TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
                       0.05);
 }
 
+TEST_F(VolumeRendererGL, TilesPartitionTheVolumeAndCullOnlyTransparentOnes) {
+  // A transfer function transparent below 0.6 leaves most tiles of the sonar's water column
+  // out; what remains must render exactly as the untiled volume.
+  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
+  RenderSettings settings;
+  settings.width = 128;
+  settings.height = 96;
+  settings.transfer = TransferFunction(0.5, {{0.0, {0, 0, 0, 0}},
+                                             {0.6, {0.2, 0.5, 1.0, 0.0}},
+                                             {1.0, {1.0, 0.8, 0.2, 0.7}}});
+  VolumeRenderer whole(16, std::nullopt, 1);
+  VolumeRenderer tiled(16, std::nullopt, 8);
+  for (const auto& scan : scans) {
+    whole.insert(scan);
+    tiled.insert(scan);
+  }
+  const io::RgbaImage a = whole.render(settings);
+  const io::RgbaImage b = tiled.render(settings);
+  EXPECT_GT(tiled.last_frame().transparent_hexahedra, 0u);
+  EXPECT_GT(tiled.last_frame().hexahedra, whole.last_frame().hexahedra);
+  // Pitch tilts successive fans against each other: a tile's hexahedron interpolates
+  // positions across its own span, not the whole pair's, so the two differ slightly.
+  expect_images_close("tiles_vs_whole_sonar", b, a, 6, 0.03, 0.3);
+  // The tiled GL image matches the tiled reference.
+  const auto reference = testing::render_reference(scans, 16, settings, 8);
+  expect_images_close("tiles_reference", b, reference.image, kResolvedFull.levels,
+                      kResolvedFull.fraction, kResolvedFull.mean);
+}
+
+TEST_F(VolumeRendererGL, TilesOfParallelScansRenderExactlyAsTheWholeScans) {
+  // Parallel scans with random pixels: every tile's hexahedron is a box of the whole one.
+  std::vector<io::Scan> scans;
+  std::uint32_t state = 12345;
+  for (int k = 0; k <= 8; ++k) {
+    io::Scan scan = constant_scan(k, 1.0 + k, 0);
+    for (auto& value : scan.pixels) {
+      state = state * 1664525u + 1013904223u;
+      value = static_cast<std::uint8_t>(state >> 24);
+    }
+    scans.push_back(scan);
+  }
+  RenderSettings settings;
+  settings.width = 64;
+  settings.height = 48;
+  settings.transfer = TransferFunction(1.0, {{0.0, {0, 0, 0, 0}},
+                                             {0.5, {0.2, 0.5, 1.0, 0.0}},
+                                             {1.0, {1.0, 0.8, 0.2, 0.5}}});
+  VolumeRenderer whole(16, std::nullopt, 1);
+  VolumeRenderer tiled(16, std::nullopt, 4);
+  for (const auto& scan : scans) {
+    whole.insert(scan);
+    tiled.insert(scan);
+  }
+  // Float rounding where tile borders cross a pixel centre: one level.
+  expect_images_close("tiles_vs_whole_parallel", tiled.render(settings), whole.render(settings), 1,
+                      0.0, 0.02);
+}
+
 TEST_F(VolumeRendererGL, OverwriteAndAlphaBlendDifferOnlyWhereScansOverlapInAPlane) {
   const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 16, 45, 48);
   VolumeRenderer renderer(16);
@@ -307,10 +366,13 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
     testing::save_comparison("sonar_turn", image, image);
     FAIL() << golden.error().message << " (the actual image was saved to compare and add)";
   }
-  // Looked at when made: bottom, plankton layer and schools where the generator put them.
-  // Another llvmpipe or a GPU rounds filtering and blending differently: a few levels, and
-  // edge pixels of polygons may flip.
-  expect_images_close("sonar_turn", image, golden.value(), 8, 0.01, 0.5);
+  if (std::getenv("ECHOSLICE_SAVE_ACTUAL")) testing::save_comparison("sonar_turn", image, golden.value());
+  // Looked at when made (and remade when the synthetic sonar's ringing shrank and its schools
+  // grew): the bottom under both sides of the turn, the plankton layer and a school where
+  // the generator put them. Another llvmpipe or a GPU rounds filtering and blending
+  // differently, and slivers' edge pixels may flip; that change of the synthetic data moved
+  // 0.46 % of the pixels by more than 8 levels (mean 0.33), which these bounds catch.
+  expect_images_close("sonar_turn", image, golden.value(), 8, 0.003, 0.2);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ struct RenderCommandOptions {
   std::optional<std::uint32_t> frames_every;  // write a frame after every N-th scan
   std::optional<std::uint32_t> capacity;      // store size; none: every scan of the survey
   std::optional<double> time_to_live_s;
+  std::uint32_t tile_grid = 1;
   render::RenderSettings settings;
   io::ValidationLimits limits;
 };

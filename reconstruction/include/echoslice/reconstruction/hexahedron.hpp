@@ -4,7 +4,8 @@
 // bounding rectangle of a fan's sector); corners correspond, so the side faces are generally
 // not planar. Where the two scans intersect (a turn tighter than the scan is wide), the
 // hexahedron is split along the intersection line into two prisms: hexahedra whose face on
-// the line is collapsed.
+// the line is collapsed. With the store's tile grid g > 1, each pair gives g × g hexahedra,
+// one per tile, so that transparent tiles can be left out.
 
 #include <array>
 #include <cstdint>
@@ -29,7 +30,14 @@ struct Hexahedron {
   std::array<HexahedronCorner, 4> newer;
   ScanPair pair;
   bool prism = false;  // one half of a split pair
-  // Intensity range over both faces' scans, for transfer-function culling.
+  // The tile of each face's pixels this hexahedron stands for (the whole valid extent with
+  // a tile grid of 1). A point belongs to the hexahedron only where its older-face pixel
+  // lies in older_tile: the tiles' proxy rectangles overlap where a fan's do, the tiles not.
+  io::PixelRect older_tile;
+  io::PixelRect newer_tile;
+  std::uint32_t tile_index = 0;  // j·grid + i
+  // Intensity range of the tile over the pair's layers (skipped ones included), for
+  // transfer-function culling.
   float min_intensity = 0.0f;
   float max_intensity = 0.0f;
 };
@@ -41,8 +49,10 @@ struct HexahedraBuild {
   std::uint32_t unsplit_intersections = 0;
 };
 
-// The plane-space rectangle (min, max) standing in for a stored scan.
+// The plane-space rectangle (min, max) standing in for a stored scan's pixels `rect`
+// (default: its valid extent).
 std::array<glm::dvec2, 2> proxy_rectangle(const StoredScan& scan);
+std::array<glm::dvec2, 2> proxy_rectangle(const StoredScan& scan, const io::PixelRect& rect);
 
 HexahedraBuild build_hexahedra(const ScanStore& store, const std::vector<ScanPair>& pairs);
 

@@ -5,6 +5,7 @@
 // the layer of the oldest one; the entry position E is that oldest scan's layer. This class
 // decides which layers change; ScanStoreGL (render/) moves the pixels.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -28,6 +29,12 @@ struct StoredScan {
   // under the current transfer function.
   float min_intensity = 0.0f;
   float max_intensity = 0.0f;
+  // The valid extent cut into tile_grid × tile_grid tiles (row-major, tile (i, j) at
+  // j·grid + i), each with the intensity range of its pixels and their neighbours (bilinear
+  // filtering reaches half a pixel beyond a tile).
+  std::uint32_t tile_grid = 1;
+  std::vector<std::array<float, 2>> tile_ranges;
+  io::PixelRect tile(std::uint32_t i, std::uint32_t j) const;
 };
 
 // A layer whose texture contents must be replaced: `layer` receives the new scan (and so
@@ -47,13 +54,17 @@ class ScanStore {
  public:
   // `capacity` n ≥ 1 scans. Scans older than `time_to_live_s` behind the newest scan leave
   // the rendered set even while the store is not full (none: they stay until overwritten).
-  explicit ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s = std::nullopt);
+  // `tile_grid` g: each scan's valid extent is cut into g × g tiles whose hexahedra are
+  // culled one by one where the transfer function makes them transparent.
+  explicit ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s = std::nullopt,
+                     std::uint32_t tile_grid = 1);
 
   // Stores a validated scan whose timestamp is later than the newest stored one.
   LayerUpload insert(const io::Scan& scan);
 
   std::uint32_t capacity() const { return capacity_; }
   std::uint32_t layer_count() const { return capacity_ + 1; }  // with the parity layer
+  std::uint32_t tile_grid() const { return tile_grid_; }
   std::uint32_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
   // E: the layer of the oldest stored scan.
@@ -78,6 +89,7 @@ class ScanStore {
 
  private:
   std::uint32_t capacity_;
+  std::uint32_t tile_grid_;
   std::uint32_t size_ = 0;
   std::uint32_t entry_ = 0;
   std::optional<double> time_to_live_s_;

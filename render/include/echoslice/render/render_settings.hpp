@@ -38,6 +38,7 @@ struct FrameStats {
   std::uint32_t transparent_hexahedra = 0;  // culled by the transfer function
   std::uint32_t prisms = 0;
   std::uint32_t unsplit_intersections = 0;
+  std::uint32_t plane_hexahedron_pairs = 0;  // geometry-shader invocations
 };
 
 }  // namespace echoslice::render

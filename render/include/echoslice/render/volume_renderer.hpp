@@ -18,9 +18,13 @@ namespace echoslice::render {
 
 class VolumeRenderer {
  public:
-  // A store of `capacity` scans; throws std::runtime_error if the shaders do not build.
+  // A store of `capacity` scans, each cut into tile_grid × tile_grid tiles whose hexahedra
+  // are left out where the transfer function makes them transparent (docs/performance.md).
+  // Throws std::runtime_error if the shaders do not build.
   explicit VolumeRenderer(std::uint32_t capacity,
-                          std::optional<double> time_to_live_s = std::nullopt);
+                          std::optional<double> time_to_live_s = std::nullopt,
+                          std::uint32_t tile_grid = kDefaultTileGrid);
+  static constexpr std::uint32_t kDefaultTileGrid = 1;
   ~VolumeRenderer();
   VolumeRenderer(const VolumeRenderer&) = delete;
   VolumeRenderer& operator=(const VolumeRenderer&) = delete;
