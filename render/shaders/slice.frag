@@ -3,7 +3,14 @@
 // premultiplied; the framebuffer blends front to back (under operator).
 in vec4 g_planes;
 in float g_w;
-flat in int g_hexahedron;
+flat in ivec4 g_info;
+flat in vec4 g_tile;
+flat in vec4 g_older_geometry;
+flat in vec4 g_older_valid;
+flat in ivec4 g_older_kind;
+flat in vec4 g_newer_geometry;
+flat in vec4 g_newer_valid;
+flat in ivec4 g_newer_kind;
 
 uniform sampler3D u_volume;      // n + 1 layers; the parity layer n duplicates layer 0
 uniform sampler1D u_transfer;    // RGBA at intensities i / (size − 1)
@@ -21,19 +28,20 @@ const float kTransferSize = 1024.0;
 
 // Continuous pixel coordinates (column, row; centres at +0.5) of a plane point in a layer,
 // clamped half a pixel inside the valid rectangle so filtering never reads outside it.
-bool pixel_of(const Layer layer, vec2 plane, out vec2 pixel, out vec2 unclamped) {
-  vec2 size = vec2(layer.kind.yz);
-  if (layer.kind.x == 0) {
-    pixel = (plane - layer.geometry.zw) / layer.geometry.xy;
+bool pixel_of(vec4 geometry, vec4 valid, ivec4 kind, vec2 plane, out vec2 pixel,
+              out vec2 unclamped) {
+  vec2 size = vec2(kind.yz);
+  if (kind.x == 0) {
+    pixel = (plane - geometry.zw) / geometry.xy;
   } else {
     float phi = atan(plane.x, plane.y);  // φ from +y towards +x
     float rho = length(plane);
-    pixel = vec2((phi - layer.geometry.x) / (layer.geometry.y - layer.geometry.x),
-                 (rho - layer.geometry.z) / (layer.geometry.w - layer.geometry.z)) * size;
+    pixel = vec2((phi - geometry.x) / (geometry.y - geometry.x),
+                 (rho - geometry.z) / (geometry.w - geometry.z)) * size;
   }
   unclamped = pixel;
-  if (any(lessThan(pixel, layer.valid.xy)) || any(greaterThan(pixel, layer.valid.zw))) return false;
-  pixel = clamp(pixel, layer.valid.xy + 0.5, layer.valid.zw - 0.5);
+  if (any(lessThan(pixel, valid.xy)) || any(greaterThan(pixel, valid.zw))) return false;
+  pixel = clamp(pixel, valid.xy + 0.5, valid.zw - 0.5);
   return true;
 }
 
@@ -48,8 +56,8 @@ float tap(vec2 pixel, float r) {
 }
 
 void main() {
-  ivec4 info = hexahedra[g_hexahedron].info;
-  vec4 tile = hexahedra[g_hexahedron].tile;
+  ivec4 info = g_info;
+  vec4 tile = g_tile;
   int older_r = info.x;
   int newer_r = info.y;
   float value;
@@ -57,7 +65,8 @@ void main() {
     // Alike layers: one trilinear tap, interpolating r across the pair (and any skipped
     // layers between its faces) in hardware.
     vec2 pixel, unclamped;
-    if (!pixel_of(layers[older_r % u_layers], mix(g_planes.xy, g_planes.zw, g_w), pixel, unclamped) ||
+    if (!pixel_of(g_older_geometry, g_older_valid, g_older_kind, mix(g_planes.xy, g_planes.zw, g_w),
+                  pixel, unclamped) ||
         !owned(tile, unclamped)) {
       discard;
     }
@@ -65,9 +74,11 @@ void main() {
   } else {
     // Faces of different geometry or size: each sampled in its own coordinates, then mixed.
     vec2 older_pixel, newer_pixel, unclamped, unused;
-    if (!pixel_of(layers[older_r % u_layers], g_planes.xy, older_pixel, unclamped) ||
+    if (!pixel_of(g_older_geometry, g_older_valid, g_older_kind, g_planes.xy, older_pixel,
+                  unclamped) ||
         !owned(tile, unclamped) ||
-        !pixel_of(layers[newer_r % u_layers], g_planes.zw, newer_pixel, unused)) {
+        !pixel_of(g_newer_geometry, g_newer_valid, g_newer_kind, g_planes.zw, newer_pixel,
+                  unused)) {
       discard;
     }
     value = mix(tap(older_pixel, float(older_r)), tap(newer_pixel, float(newer_r)), g_w);

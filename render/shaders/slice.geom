@@ -14,10 +14,19 @@ uniform float u_first_depth;     // eye-space distance of plane 0
 uniform float u_spacing;         // distance between planes
 uniform int u_plane_count;
 
-// Few outputs: llvmpipe sets up interpolation per output and triangle.
 out vec4 g_planes;  // the point on the older (xy) and newer (zw) faces, plane coordinates
 out float g_w;      // 0 on the older face, 1 on the newer
-flat out int g_hexahedron;
+// Per-polygon constants, read here once rather than per fragment.
+flat out ivec4 g_info;
+flat out vec4 g_tile;
+flat out vec4 g_older_geometry;
+flat out vec4 g_older_valid;
+flat out ivec4 g_older_kind;
+flat out vec4 g_newer_geometry;
+flat out vec4 g_newer_valid;
+flat out ivec4 g_newer_kind;
+
+uniform int u_layers;
 
 const int kEdges[24] = int[](0, 1, 1, 2, 2, 3, 3, 0, 4, 5, 5, 6, 6, 7, 7, 4, 0, 4, 1, 5, 2, 6, 3, 7);
 
@@ -103,6 +112,9 @@ void main() {
   }
   if (size < 3) return;
 
+  Layer older = layers[h.info.x % u_layers];
+  Layer newer = layers[h.info.y % u_layers];
+
   // Plane i's depth value, decreasing front to back: with GL_LESS the first (newest)
   // polygon of a plane wins there, and every later plane passes (overwrite compositing).
   float depth_ndc = 1.0 - 2.0 * float(v_plane[0] + 1) / float(u_plane_count + 1);
@@ -124,7 +136,14 @@ void main() {
     gl_Position = clip;
     g_planes = planes[index];
     g_w = w[index];
-    g_hexahedron = v_hexahedron[0];
+    g_info = h.info;
+    g_tile = h.tile;
+    g_older_geometry = older.geometry;
+    g_older_valid = older.valid;
+    g_older_kind = older.kind;
+    g_newer_geometry = newer.geometry;
+    g_newer_valid = newer.valid;
+    g_newer_kind = newer.kind;
     EmitVertex();
   }
   EndPrimitive();

@@ -52,7 +52,7 @@ GLenum upload_type(io::PixelFormat format) {
 void ScanStoreGL::allocate(std::uint32_t width, std::uint32_t height, std::uint32_t layer_count,
                            const std::vector<reconstruction::LayerMove>& keep) {
   GLTexture texture = create_texture(GL_TEXTURE_3D);
-  glTextureStorage3D(texture.get(), 1, GL_R32F, static_cast<GLsizei>(width),
+  glTextureStorage3D(texture.get(), 1, internal_format_, static_cast<GLsizei>(width),
                      static_cast<GLsizei>(height), static_cast<GLsizei>(layer_count));
   glTextureParameteri(texture.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(texture.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -84,6 +84,11 @@ void ScanStoreGL::allocate(std::uint32_t width, std::uint32_t height, std::uint3
 
 void ScanStoreGL::upload(const io::Scan& scan, const reconstruction::LayerUpload& upload,
                          const reconstruction::ScanStore& store) {
+  if (internal_format_ == 0) {
+    internal_format_ = scan.pixel_format == io::PixelFormat::U8    ? GL_R8
+                       : scan.pixel_format == io::PixelFormat::U16 ? GL_R16
+                                                                   : GL_R32F;
+  }
   if (!texture_ || scan.width > width_ || scan.height > height_ ||
       layer_count_ != store.layer_count()) {
     // Keep every other stored layer where it is.

@@ -1,6 +1,9 @@
 #pragma once
-// The GL side of the scan store: one 3D texture of n + 1 layers (R32F; the parity layer n
+// The GL side of the scan store: one 3D texture of n + 1 layers (the parity layer n
 // duplicates layer 0) and the per-layer geometry the fragment shader maps plane points with.
+// The texture keeps the first scan's precision (R8, R16 or R32F): 8-bit texels filter
+// several times faster on llvmpipe, and a stream rarely changes pixel format; scans of
+// another format are converted on upload (to [0, 1] for the normalised formats).
 
 #include <cstdint>
 #include <vector>
@@ -29,6 +32,7 @@ class ScanStoreGL {
  private:
   void allocate(std::uint32_t width, std::uint32_t height, std::uint32_t layer_count,
                 const std::vector<reconstruction::LayerMove>& keep);
+  GLenum internal_format_ = 0;
   void write_layer_descriptors(const reconstruction::ScanStore& store);
 
   GLTexture texture_;
