@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Quick start (1): install what is missing, build, and run the main job on its built-in
-# default — synthesize a sonar survey and summarise it. Rendering joins with the renderer.
+# default: synthesize a sonar survey (a vessel turning over fish schools), summarise it, and
+# render it as a volume without a voxel grid into build/demo.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -9,3 +10,5 @@ build_dir=${ECHOSLICE_BUILD_DIR:-build}
 survey="$build_dir/demo-survey"
 "$build_dir/daemon/echoslice" synth "$survey" --kind sonar --pings 64 --track turn --seed 1 --force
 "$build_dir/daemon/echoslice" info "$survey"
+"$build_dir/daemon/echoslice" render "$survey" -o "$build_dir/demo.png"
+echo "demo: the rendered survey is $build_dir/demo.png"

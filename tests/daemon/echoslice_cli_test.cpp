@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "echoslice/io/rgba_image.hpp"
 #include "run_command.hpp"
 #include "temp_dir.hpp"
 
@@ -111,6 +112,63 @@ TEST(EchosliceCli, ArgumentErrorsNameTheOptionAndWhatIsAccepted) {
   const auto occupied = run_command(echoslice_cli("synth " + quoted(dir.path().string())));
   EXPECT_EQ(occupied.exit_status, 1);
   EXPECT_THAT(occupied.output, HasSubstr("exists and is not empty"));
+}
+
+TEST(EchosliceCli, RenderWritesAnImageOfTheSurvey) {
+  TempDir dir;
+  const std::string survey = quoted((dir / "s").string());
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 12 --height 64")).exit_status, 0);
+  const auto image_path = dir / "frame.png";
+  const auto render = run_command(echoslice_cli("render " + survey + " -o " +
+                                                quoted(image_path.string()) +
+                                                " --width 96 --height 64 --background 0,0,0.25"));
+  ASSERT_EQ(render.exit_status, 0) << render.output;
+  EXPECT_THAT(render.output, HasSubstr("rendered 12 scans (0 skipped)"));
+  const auto image = echoslice::io::read_image(image_path);
+  ASSERT_TRUE(image.ok()) << image.error().message;
+  EXPECT_EQ(image->width, 96u);
+  EXPECT_EQ(image->height, 64u);
+  std::size_t volume = 0, background = 0;
+  for (std::uint32_t y = 0; y < image->height; ++y) {
+    for (std::uint32_t x = 0; x < image->width; ++x) {
+      const std::uint8_t* p = image->at(x, y);
+      const bool is_background = p[0] == 0 && p[1] == 0 && p[2] == 64;
+      (is_background ? background : volume) += 1;
+    }
+  }
+  EXPECT_GT(volume, 50u);       // the survey shows
+  EXPECT_GT(background, 1000u);  // inside a frame of background
+}
+
+TEST(EchosliceCli, RenderFramesAsTheStreamGrowsAndSkipsBadScans) {
+  TempDir dir;
+  const std::string survey = quoted((dir / "s").string());
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 7 --height 32")).exit_status, 0);
+  std::filesystem::remove(dir / "s/scans/000003.toml");
+  const auto render = run_command(echoslice_cli("render " + survey + " -o " +
+                                                quoted((dir / "frames").string()) +
+                                                " --frames 2 --width 32 --height 24"));
+  ASSERT_EQ(render.exit_status, 0) << render.output;
+  EXPECT_THAT(render.output, HasSubstr("skipped"));
+  EXPECT_THAT(render.output, HasSubstr("000003.png: no header"));
+  // 6 valid scans, a frame after every second one.
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames/frame_000002.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "frames/frame_000003.png"));
+}
+
+TEST(EchosliceCli, RenderReportsABadTransferFunctionByFileAndLine) {
+  TempDir dir;
+  const std::string survey = quoted((dir / "s").string());
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 3 --height 16")).exit_status, 0);
+  write_file(dir / "tf.toml", "reference_spacing = 0.5\npoints = [[0.5, 0, 0, 0, 0],\n  [0.2, 1, 1, 1, 1]]\n");
+  const auto render = run_command(echoslice_cli("render " + survey + " -o " +
+                                                quoted((dir / "x.png").string()) + " --transfer " +
+                                                quoted((dir / "tf.toml").string())));
+  EXPECT_EQ(render.exit_status, 1);
+  EXPECT_THAT(render.output, HasSubstr("tf.toml:3: points[1] intensity 0.2 is not above"));
+  const auto lonely = run_command(echoslice_cli("render " + survey + " -o x.png --fov 20"));
+  EXPECT_NE(lonely.exit_status, 0);
+  EXPECT_THAT(lonely.output, HasSubstr("need --eye and --target"));
 }
 
 TEST(EchosliceCli, SynthUltrasoundWithOtherPixelFormats) {

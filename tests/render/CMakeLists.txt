@@ -15,9 +15,10 @@ add_executable(echoslice_render_gl_tests
   cpu_reference.cpp
 )
 target_include_directories(echoslice_render_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_render_gl_tests PRIVATE echoslice::render GTest::gmock
-  GTest::gtest_main)
+target_link_libraries(echoslice_render_gl_tests PRIVATE echoslice::render
+  tomlplusplus::tomlplusplus GTest::gmock GTest::gtest_main)
 target_compile_definitions(echoslice_render_gl_tests PRIVATE
-  ECHOSLICE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+  ECHOSLICE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 echoslice_target_defaults(echoslice_render_gl_tests)
 gtest_discover_tests(echoslice_render_gl_tests DISCOVERY_TIMEOUT 60)

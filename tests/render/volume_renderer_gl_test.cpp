@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <toml++/toml.h>
+
 #include "cpu_reference.hpp"
 #include "echoslice/io/synthetic_survey.hpp"
 #include "echoslice/render/headless_context.hpp"
@@ -351,6 +353,64 @@ TEST_F(VolumeRendererGL, OverwriteAndAlphaBlendDifferOnlyWhereScansOverlapInAPla
   const io::RgbaImage overwritten = renderer.render(settings);
   const auto d = testing::difference(blended, overwritten, 2);
   EXPECT_GT(d.max, 2) << "a loop's prisms overlap: the modes must differ somewhere";
+}
+
+TEST_F(VolumeRendererGL, SchoolAndBottomAppearWhereTheGeneratorPutThem) {
+  io::SyntheticOptions options;
+  options.pings = 48;
+  options.height = 128;
+  options.seed = 1;
+  const io::SyntheticSurvey survey(options);
+  VolumeRenderer renderer(48);
+  for (std::uint32_t i = 0; i < survey.size(); ++i) renderer.insert(survey.scan(i));
+  // The first school and the bottom, read from the generator's own ground-truth file.
+  const toml::table truth = toml::parse(survey.ground_truth_toml());
+  const toml::table& school = *truth["school"][0].as_table();
+  auto vec3_at = [](const toml::table& t, const char* key) {
+    const toml::array& a = *t[key].as_array();
+    return glm::dvec3(a[0].value<double>().value(), a[1].value<double>().value(),
+                      a[2].value<double>().value());
+  };
+  const io::Scan middle = survey.scan(survey.size() / 2);
+  const double t = middle.timestamp_s - truth["start_time_s"].value<double>().value();
+  const glm::dvec3 centre = vec3_at(school, "centre_m") + vec3_at(school, "drift_m_per_s") * t;
+  const double half_height = vec3_at(school, "semi_axes_m").z;
+  const double bottom_depth = truth["bottom"]["base_depth_m"].value<double>().value();
+
+  // Side-on and orthographic, looking across the track at the school's depth: 1 m a pixel.
+  const glm::dvec3 across(middle.pose[0]);
+  const glm::dvec3 along(middle.pose[2]);
+  Camera camera;
+  camera.target = {centre.x, centre.y, -60.0};
+  camera.eye = camera.target - 300.0 * glm::normalize(glm::dvec3(across.x, across.y, 0.0));
+  camera.ortho_height_m = 120.0;
+  RenderSettings settings;
+  settings.width = 120;
+  settings.height = 120;
+  settings.camera = camera;
+  auto preset = TransferFunction::from_file(ECHOSLICE_CONFIG_DIR "/transfer/schools.toml");
+  ASSERT_TRUE(preset.ok()) << preset.error().message;
+  settings.transfer = preset.value();
+  const io::RgbaImage image = renderer.render(settings);
+  if (std::getenv("ECHOSLICE_SAVE_ACTUAL")) testing::save_comparison("school_side", image, image);
+  // The view spans depths 0–120 m from the top row down: row = depth.
+  auto pixel_at_depth = [&](double depth, double along_offset) {
+    const glm::dvec3 right = glm::normalize(glm::cross(camera.target - camera.eye, camera.up));
+    const double x = glm::dot(glm::dvec3(centre.x, centre.y, 0.0) + along_offset * glm::normalize(glm::dvec3(along.x, along.y, 0.0)) -
+                                  glm::dvec3(camera.target.x, camera.target.y, 0.0),
+                              right);
+    const auto column = static_cast<std::uint32_t>(std::clamp(60.0 + x, 0.0, 119.0));
+    const auto row = static_cast<std::uint32_t>(std::clamp(depth, 0.0, 119.0));
+    const std::uint8_t* p = image.at(column, row);
+    return p[0] + p[1] + p[2];
+  };
+  const double school_depth = -centre.z;
+  EXPECT_GT(pixel_at_depth(school_depth, 0.0), 60) << "the school at " << school_depth << " m";
+  EXPECT_GT(pixel_at_depth(bottom_depth + 3.0, 0.0), 60) << "the bottom below " << bottom_depth << " m";
+  // Clear water between the school and the bottom, and beside the school along the track.
+  const double gap = 0.5 * (school_depth + half_height + bottom_depth - 8.0);
+  EXPECT_EQ(pixel_at_depth(gap, 0.0), 0) << "water at " << gap << " m";
+  EXPECT_EQ(pixel_at_depth(school_depth, 45.0), 0) << "beyond the school's along-track end";
 }
 
 TEST_F(VolumeRendererGL, GoldenSonarTurn) {
