@@ -25,7 +25,9 @@ double median_ms(std::uint32_t repeats, F&& frame) {
   for (std::uint32_t i = 0; i < repeats; ++i) {
     const auto start = std::chrono::steady_clock::now();
     frame();
-    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    times.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
   }
   std::sort(times.begin(), times.end());
   return times[times.size() / 2];
@@ -59,7 +61,9 @@ int run_bench_render(const BenchRenderOptions& options) {
       const io::Scan scan = survey.scan(i);
       const auto start = std::chrono::steady_clock::now();
       renderer.insert(scan);
-      insert_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      insert_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
     }
     std::sort(insert_ms.begin(), insert_ms.end());
 
@@ -76,9 +80,9 @@ int run_bench_render(const BenchRenderOptions& options) {
     report["insert_ms_median"] = insert_ms[insert_ms.size() / 2];
     report["cases"] = nlohmann::json::array();
 
-    fmt::print("echoslice bench render — {} scans of {}×{} u8, {}×{} viewport, {}\n",
-               options.scans, options.width, options.height, options.viewport_width,
-               options.viewport_height, context->renderer());
+    fmt::print("echoslice bench render — {} scans of {}×{} u8, {}×{} viewport, {}\n", options.scans,
+               options.width, options.height, options.viewport_width, options.viewport_height,
+               context->renderer());
     fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10}\n", "planes", "skip",
                "hexahedra", "GS runs", "frame ms", "floor ms", "frame/floor", "covered px");
     for (std::uint32_t planes : {518u, 259u}) {
@@ -89,14 +93,15 @@ int run_bench_render(const BenchRenderOptions& options) {
         settings.planes = planes;
         settings.skip = skip;
         io::RgbaImage frame;
-        const double frame_ms = median_ms(options.repeats, [&] { frame = renderer.render(settings); });
+        const double frame_ms =
+            median_ms(options.repeats, [&] { frame = renderer.render(settings); });
         const render::FrameStats stats = renderer.last_frame();
         const std::uint64_t covered = covered_pixels(frame);
         const double floor_ms =
             median_ms(options.repeats, [&] { (void)renderer.render_floor(settings, covered); });
-        fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10.1f} {:>10.1f} {:>12.2f} {:>10}\n",
-                   stats.planes, skip, stats.hexahedra, stats.plane_hexahedron_pairs, frame_ms,
-                   floor_ms, frame_ms / floor_ms, covered);
+        fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10.1f} {:>10.1f} {:>12.2f} {:>10}\n", stats.planes,
+                   skip, stats.hexahedra, stats.plane_hexahedron_pairs, frame_ms, floor_ms,
+                   frame_ms / floor_ms, covered);
         report["cases"].push_back({{"planes", stats.planes},
                                    {"skip", skip},
                                    {"hexahedra", stats.hexahedra},
@@ -107,12 +112,14 @@ int run_bench_render(const BenchRenderOptions& options) {
                                    {"covered_pixels", covered}});
       }
     }
-    fmt::print("scan insert (one layer upload): median {:.2f} ms\n", insert_ms[insert_ms.size() / 2]);
+    fmt::print("scan insert (one layer upload): median {:.2f} ms\n",
+               insert_ms[insert_ms.size() / 2]);
     if (options.json) {
       std::ofstream out(*options.json);
       out << report.dump(2) << "\n";
       if (!out) {
-        fmt::print(stderr, "echoslice bench: {}: cannot write the report\n", options.json->string());
+        fmt::print(stderr, "echoslice bench: {}: cannot write the report\n",
+                   options.json->string());
         return 1;
       }
     } else {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "echoslice/daemon/bench_command.hpp"
 #include "echoslice/daemon/info_command.hpp"
@@ -53,25 +53,29 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--pings", synth.synthetic.pings, "Number of scans (pings or frames)")
       ->check(CLI::Range(1u, 1000000u))
       ->capture_default_str();
-  synth_cmd->add_option("--track", synth_track,
-                        "straight | turn (90° sonar, 60° ultrasound) | zigzag | loop (360°, "
-                        "successive scans intersect)")
+  synth_cmd
+      ->add_option("--track", synth_track,
+                   "straight | turn (90° sonar, 60° ultrasound) | zigzag | loop (360°, "
+                   "successive scans intersect)")
       ->check(CLI::IsMember({"straight", "turn", "zigzag", "loop"}))
       ->capture_default_str();
   synth_cmd->add_option("--seed", synth.synthetic.seed, "Random seed: same seed, same bytes")
       ->capture_default_str();
-  synth_cmd->add_option("--width", synth.synthetic.width,
-                        "Image width: beams (sonar, default 45) or pixels (ultrasound, 128)")
+  synth_cmd
+      ->add_option("--width", synth.synthetic.width,
+                   "Image width: beams (sonar, default 45) or pixels (ultrasound, 128)")
       ->check(CLI::Range(1u, 8192u));
-  synth_cmd->add_option("--height", synth.synthetic.height,
-                        "Image height: range samples (sonar, default 256) or pixels "
-                        "(ultrasound, 160)")
+  synth_cmd
+      ->add_option("--height", synth.synthetic.height,
+                   "Image height: range samples (sonar, default 256) or pixels "
+                   "(ultrasound, 160)")
       ->check(CLI::Range(1u, 8192u));
   synth_cmd->add_option("--pixel-format", synth_pixel_format, "u8 | u16 | f32")
       ->check(CLI::IsMember({"u8", "u16", "f32"}))
       ->capture_default_str();
-  synth_cmd->add_option("--bitmap", synth_bitmap,
-                        "png | tif | exr (default: png for u8/u16, exr for f32)")
+  synth_cmd
+      ->add_option("--bitmap", synth_bitmap,
+                   "png | tif | exr (default: png for u8/u16, exr for f32)")
       ->check(CLI::IsMember({"png", "tif", "exr"}));
   synth_cmd->add_flag("--force", synth.overwrite,
                       "Replace survey.toml, scans/ and ground_truth.toml in a non-empty OUT");
@@ -91,8 +95,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   info_cmd->add_option("--max-height", info.limits.max_height, "Largest accepted image height")
       ->capture_default_str();
-  info_cmd->add_option("--orthonormal-tolerance", info.limits.orthonormal_tolerance,
-                       "Largest accepted |RᵀR − I| element of a pose's rotation part")
+  info_cmd
+      ->add_option("--orthonormal-tolerance", info.limits.orthonormal_tolerance,
+                   "Largest accepted |RᵀR − I| element of a pose's rotation part")
       ->capture_default_str();
 
   daemon::RenderCommandOptions render_options;
@@ -106,55 +111,73 @@ int main(int argc, char** argv) {
       "Render a survey as an illuminated volume straight from its scans (no voxel grid), as "
       "it looks after its last scan, or one frame per arriving scan (--frames).");
   render_cmd->add_option("INPUT", render_options.input, "Survey directory")->required();
-  render_cmd->add_option("-o,--output", render_options.output,
-                         "Image file (.png, .tif, .exr, .jpg); a directory with --frames")
+  render_cmd
+      ->add_option("-o,--output", render_options.output,
+                   "Image file (.png, .tif, .exr, .jpg); a directory with --frames")
       ->required();
-  render_cmd->add_option("--frames", render_options.frames_every,
-                         "Write a frame after every N-th scan into the output directory")
+  render_cmd
+      ->add_option("--frames", render_options.frames_every,
+                   "Write a frame after every N-th scan into the output directory")
       ->check(CLI::PositiveNumber);
   render_cmd->add_option("--width", render_options.settings.width, "Image width in pixels")
-      ->check(CLI::Range(1u, 16384u))->capture_default_str();
+      ->check(CLI::Range(1u, 16384u))
+      ->capture_default_str();
   render_cmd->add_option("--height", render_options.settings.height, "Image height in pixels")
-      ->check(CLI::Range(1u, 16384u))->capture_default_str();
+      ->check(CLI::Range(1u, 16384u))
+      ->capture_default_str();
   render_cmd->add_option("--eye", eye, "Camera position x,y,z in world metres")
-      ->expected(3)->delimiter(',');
+      ->expected(3)
+      ->delimiter(',');
   render_cmd->add_option("--target", target, "Point looked at, x,y,z")->expected(3)->delimiter(',');
   render_cmd->add_option("--up", up, "Up direction x,y,z (default 0,0,1)")
-      ->expected(3)->delimiter(',');
-  auto* fov = render_cmd->add_option("--fov", fov_deg, "Vertical field of view in degrees "
-                                                       "(perspective, default 35)");
+      ->expected(3)
+      ->delimiter(',');
+  auto* fov = render_cmd->add_option("--fov", fov_deg,
+                                     "Vertical field of view in degrees "
+                                     "(perspective, default 35)");
   render_cmd->add_option("--ortho", ortho_m, "Orthographic view of this height in metres")
       ->excludes(fov);
-  render_cmd->add_option("--planes", render_options.settings.planes,
-                         "Number of view-aligned planes across the volume's depth")
+  render_cmd
+      ->add_option("--planes", render_options.settings.planes,
+                   "Number of view-aligned planes across the volume's depth")
       ->check(CLI::PositiveNumber);
-  render_cmd->add_option("--spacing", render_options.settings.sample_spacing_m,
-                         "Distance between planes in metres (default: the data's resolution)")
+  render_cmd
+      ->add_option("--spacing", render_options.settings.sample_spacing_m,
+                   "Distance between planes in metres (default: the data's resolution)")
       ->check(CLI::PositiveNumber);
   render_cmd->add_option("--skip", render_options.settings.skip, "Scan skipping k")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  render_cmd->add_option("--compositing", compositing,
-                         "alpha (newer over older) | overwrite (newest wins) where polygons of "
-                         "one plane overlap")
-      ->check(CLI::IsMember({"alpha", "overwrite"}))->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  render_cmd
+      ->add_option("--compositing", compositing,
+                   "alpha (newer over older) | overwrite (newest wins) where polygons of "
+                   "one plane overlap")
+      ->check(CLI::IsMember({"alpha", "overwrite"}))
+      ->capture_default_str();
   render_cmd->add_option("--transfer", transfer_file,
                          "Transfer function file (config/transfer/*.toml; docs/rendering.md)");
   render_cmd->add_option("--background", background, "Background colour r,g,b in [0, 1]")
-      ->expected(3)->delimiter(',');
-  render_cmd->add_option("--capacity", render_options.capacity,
-                         "Scans the store holds (default: all of the survey)")
+      ->expected(3)
+      ->delimiter(',');
+  render_cmd
+      ->add_option("--capacity", render_options.capacity,
+                   "Scans the store holds (default: all of the survey)")
       ->check(CLI::PositiveNumber);
-  render_cmd->add_option("--tiles", render_options.tile_grid,
-                         "Cut each scan into N × N tiles; tiles the transfer function makes "
-                         "transparent are not drawn")
-      ->check(CLI::Range(1u, 64u))->capture_default_str();
-  render_cmd->add_option("--ttl", render_options.time_to_live_s,
-                         "Time-to-live in seconds behind the newest scan")
+  render_cmd
+      ->add_option("--tiles", render_options.tile_grid,
+                   "Cut each scan into N × N tiles; tiles the transfer function makes "
+                   "transparent are not drawn")
+      ->check(CLI::Range(1u, 64u))
+      ->capture_default_str();
+  render_cmd
+      ->add_option("--ttl", render_options.time_to_live_s,
+                   "Time-to-live in seconds behind the newest scan")
       ->check(CLI::PositiveNumber);
 
   daemon::BenchRenderOptions bench_options;
   std::string bench_json;
-  auto* bench_cmd = app.add_subcommand("bench", "Benchmarks (ratios measured side by side in one run)");
+  auto* bench_cmd =
+      app.add_subcommand("bench", "Benchmarks (ratios measured side by side in one run)");
   bench_cmd->require_subcommand(1);
   auto* bench_render_cmd = bench_cmd->add_subcommand(
       "render",
@@ -162,12 +185,15 @@ int main(int argc, char** argv) {
       "768×407, skipping 1 and 6; median frame time beside its floor (the same planes as "
       "one-tap textured quads over the same screen area)");
   bench_render_cmd->add_option("--repeats", bench_options.repeats, "Frames per case (median)")
-      ->check(CLI::Range(1u, 1000u))->capture_default_str();
+      ->check(CLI::Range(1u, 1000u))
+      ->capture_default_str();
   bench_render_cmd->add_option("--scans", bench_options.scans, "Scans in the store")
-      ->check(CLI::Range(2u, 4096u))->capture_default_str();
+      ->check(CLI::Range(2u, 4096u))
+      ->capture_default_str();
   bench_render_cmd->add_option("--json", bench_json, "Write the JSON report to this file");
   bench_render_cmd->add_option("--tiles", bench_options.tile_grid, "Tiles per scan side")
-      ->check(CLI::Range(1u, 64u))->capture_default_str();
+      ->check(CLI::Range(1u, 64u))
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);

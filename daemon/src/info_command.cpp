@@ -46,10 +46,10 @@ void print_text(const InfoReport& r) {
       fmt::print("geometry:     {} ({} scans)\n", description, count);
     }
     const io::Aabb& b = s.world_bounds();
-    fmt::print("world bounds: x {:.3f} to {:.3f}, y {:.3f} to {:.3f}, z {:.3f} to {:.3f} m "
-               "(size {:.3f} × {:.3f} × {:.3f} m)\n",
-               b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z, b.size().x, b.size().y,
-               b.size().z);
+    fmt::print(
+        "world bounds: x {:.3f} to {:.3f}, y {:.3f} to {:.3f}, z {:.3f} to {:.3f} m "
+        "(size {:.3f} × {:.3f} × {:.3f} m)\n",
+        b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z, b.size().x, b.size().y, b.size().z);
   }
   if (r.problems.empty() && r.warnings.empty()) {
     fmt::print("warnings:     none\n");

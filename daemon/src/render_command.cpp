@@ -57,7 +57,8 @@ int run_render_command(const RenderCommandOptions& options) {
     }
     if (failed) return 1;
     if (accepted == 0) {
-      fmt::print(stderr, "echoslice render: {}: no valid scans to render\n", options.input.string());
+      fmt::print(stderr, "echoslice render: {}: no valid scans to render\n",
+                 options.input.string());
       return 1;
     }
     if (!options.frames_every) {
@@ -68,13 +69,13 @@ int run_render_command(const RenderCommandOptions& options) {
       }
     }
     const render::FrameStats& stats = renderer.last_frame();
-    fmt::print("rendered {} scans ({} skipped) on {}: {} planes {:.3f} m apart, {} hexahedra "
-               "({} prisms, {} culled as transparent) → {}\n",
-               accepted, report.skipped, context->renderer(), stats.planes,
-               stats.plane_spacing_m, stats.hexahedra, stats.prisms,
-               stats.transparent_hexahedra,
-               options.frames_every ? fmt::format("{} frames in {}", frames, options.output.string())
-                                    : options.output.string());
+    fmt::print(
+        "rendered {} scans ({} skipped) on {}: {} planes {:.3f} m apart, {} hexahedra "
+        "({} prisms, {} culled as transparent) → {}\n",
+        accepted, report.skipped, context->renderer(), stats.planes, stats.plane_spacing_m,
+        stats.hexahedra, stats.prisms, stats.transparent_hexahedra,
+        options.frames_every ? fmt::format("{} frames in {}", frames, options.output.string())
+                             : options.output.string());
     return 0;
   } catch (const std::exception& error) {
     fmt::print(stderr, "echoslice render: {}\n", error.what());

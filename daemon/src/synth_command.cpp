@@ -39,8 +39,8 @@ int run_synth_command(const SynthCommandOptions& options) {
     }
   }
   progress.finish();
-  fmt::print("wrote {} {} scans to {}\n", survey.size(),
-             io::to_string(options.synthetic.kind), options.output.string());
+  fmt::print("wrote {} {} scans to {}\n", survey.size(), io::to_string(options.synthetic.kind),
+             options.output.string());
   return 0;
 }
 

@@ -13,9 +13,12 @@ namespace {
 
 OIIO::TypeDesc type_of(PixelFormat format) {
   switch (format) {
-    case PixelFormat::U8: return OIIO::TypeDesc::UINT8;
-    case PixelFormat::U16: return OIIO::TypeDesc::UINT16;
-    case PixelFormat::F32: return OIIO::TypeDesc::FLOAT;
+    case PixelFormat::U8:
+      return OIIO::TypeDesc::UINT8;
+    case PixelFormat::U16:
+      return OIIO::TypeDesc::UINT16;
+    case PixelFormat::F32:
+      return OIIO::TypeDesc::FLOAT;
   }
   ECHOSLICE_ASSERT(false, "unsupported pixel format");
   return OIIO::TypeDesc::UNKNOWN;
@@ -43,15 +46,21 @@ Result<Bitmap> read_bitmap(const std::filesystem::path& file) {
     return Error{fmt::format("{}: bitmap is a deep or volume image (scans are 2D)", name)};
   }
   if (spec.width <= 0 || spec.height <= 0) {
-    return Error{fmt::format("{}: bitmap is {}×{} (must be at least 1×1)", name, spec.width,
-                             spec.height)};
+    return Error{
+        fmt::format("{}: bitmap is {}×{} (must be at least 1×1)", name, spec.width, spec.height)};
   }
   Bitmap bitmap;
   switch (spec.format.basetype) {
-    case OIIO::TypeDesc::UINT8: bitmap.pixel_format = PixelFormat::U8; break;
-    case OIIO::TypeDesc::UINT16: bitmap.pixel_format = PixelFormat::U16; break;
+    case OIIO::TypeDesc::UINT8:
+      bitmap.pixel_format = PixelFormat::U8;
+      break;
+    case OIIO::TypeDesc::UINT16:
+      bitmap.pixel_format = PixelFormat::U16;
+      break;
     case OIIO::TypeDesc::HALF:
-    case OIIO::TypeDesc::FLOAT: bitmap.pixel_format = PixelFormat::F32; break;
+    case OIIO::TypeDesc::FLOAT:
+      bitmap.pixel_format = PixelFormat::F32;
+      break;
     default:
       return Error{fmt::format("{}: pixel type {} is not supported (uint8, uint16, half, float)",
                                name, spec.format.c_str())};
@@ -61,17 +70,16 @@ Result<Bitmap> read_bitmap(const std::filesystem::path& file) {
   bitmap.pixels.resize(static_cast<std::size_t>(bitmap.width) * bitmap.height *
                        bytes_per_pixel(bitmap.pixel_format));
   if (!input->read_image(0, 0, 0, 1, type_of(bitmap.pixel_format), bitmap.pixels.data())) {
-    return Error{fmt::format("{}: cannot read pixels: {}", name,
-                             oiio_error(input->geterror()))};
+    return Error{fmt::format("{}: cannot read pixels: {}", name, oiio_error(input->geterror()))};
   }
   return bitmap;
 }
 
 Status write_bitmap(const std::filesystem::path& file, std::uint32_t width, std::uint32_t height,
                     PixelFormat pixel_format, const std::vector<std::uint8_t>& pixels) {
-  ECHOSLICE_ASSERT(pixels.size() == static_cast<std::size_t>(width) * height *
-                                        bytes_per_pixel(pixel_format),
-                   "payload must match the dimensions");
+  ECHOSLICE_ASSERT(
+      pixels.size() == static_cast<std::size_t>(width) * height * bytes_per_pixel(pixel_format),
+      "payload must match the dimensions");
   std::filesystem::path partial = file;
   partial.replace_extension(".partial" + file.extension().string());
   const std::string name = partial.string();
@@ -79,8 +87,7 @@ Status write_bitmap(const std::filesystem::path& file, std::uint32_t width, std:
   if (!output) {
     return Error{fmt::format("{}: cannot create bitmap: {}", name, oiio_error("unknown format"))};
   }
-  OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), 1,
-                       type_of(pixel_format));
+  OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), 1, type_of(pixel_format));
   spec.channelnames = {"Y"};
   if (file.extension() == ".exr" || file.extension() == ".tif") {
     spec.attribute("compression", "zip");  // lossless; keeps float bit patterns

@@ -14,8 +14,8 @@ Status write_image(const std::filesystem::path& file, const RgbaImage& image) {
   partial.replace_extension(".partial" + file.extension().string());
   auto output = OIIO::ImageOutput::create(partial.string());
   if (!output) {
-    return Error{fmt::format("{}: cannot write images of this type: {}", file.string(),
-                             OIIO::geterror())};
+    return Error{
+        fmt::format("{}: cannot write images of this type: {}", file.string(), OIIO::geterror())};
   }
   const OIIO::ImageSpec spec(static_cast<int>(image.width), static_cast<int>(image.height), 4,
                              OIIO::TypeDesc::UINT8);
@@ -25,13 +25,15 @@ Status write_image(const std::filesystem::path& file, const RgbaImage& image) {
   }
   std::error_code ec;
   std::filesystem::rename(partial, file, ec);
-  if (ec) return Error{fmt::format("{}: cannot rename into place: {}", file.string(), ec.message())};
+  if (ec)
+    return Error{fmt::format("{}: cannot rename into place: {}", file.string(), ec.message())};
   return Success{};
 }
 
 Result<RgbaImage> read_image(const std::filesystem::path& file) {
   auto input = OIIO::ImageInput::open(file.string());
-  if (!input) return Error{fmt::format("{}: cannot read image: {}", file.string(), OIIO::geterror())};
+  if (!input)
+    return Error{fmt::format("{}: cannot read image: {}", file.string(), OIIO::geterror())};
   const OIIO::ImageSpec& spec = input->spec();
   RgbaImage image;
   image.width = static_cast<std::uint32_t>(spec.width);

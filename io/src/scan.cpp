@@ -6,9 +6,7 @@
 
 namespace echoslice::io {
 
-PixelRect Scan::valid_rect() const {
-  return valid_extent.value_or(PixelRect{0, 0, width, height});
-}
+PixelRect Scan::valid_rect() const { return valid_extent.value_or(PixelRect{0, 0, width, height}); }
 
 float Scan::intensity(std::uint32_t u, std::uint32_t v) const {
   ECHOSLICE_ASSERT(u < width && v < height, "pixel outside the image");

@@ -53,8 +53,8 @@ Aabb geometry_bounds(const ScanGeometry& geometry, std::uint32_t width, std::uin
     for (std::uint32_t corner = 0; corner < 4; ++corner) {
       const double u = (corner & 1u) ? r.x + r.width : r.x;
       const double v = (corner & 2u) ? r.y + r.height : r.y;
-      box.extend(to_world(pose, {g->origin_m[0] + u * g->spacing_m[0],
-                                      g->origin_m[1] + v * g->spacing_m[1]}));
+      box.extend(to_world(
+          pose, {g->origin_m[0] + u * g->spacing_m[0], g->origin_m[1] + v * g->spacing_m[1]}));
     }
     return box;
   }
@@ -70,8 +70,8 @@ Aabb geometry_bounds(const ScanGeometry& geometry, std::uint32_t width, std::uin
   std::vector<double> angles{phi0, phi1};
   for (int k = 0; k < 3; ++k) {
     const double stationary = std::atan2(pose[0][k], pose[1][k]);
-    for (double candidate : {stationary, stationary - std::numbers::pi,
-                             stationary + std::numbers::pi}) {
+    for (double candidate :
+         {stationary, stationary - std::numbers::pi, stationary + std::numbers::pi}) {
       if (candidate > std::min(phi0, phi1) && candidate < std::max(phi0, phi1)) {
         angles.push_back(candidate);
       }

@@ -14,7 +14,6 @@ namespace {
 using detail::line_of;
 using detail::location;
 
-
 Result<std::uint32_t> unsigned_at(const toml::table& table, std::string_view key,
                                   const std::filesystem::path& file, std::string_view field) {
   const toml::node* node = table.get(key);
@@ -28,9 +27,8 @@ Result<std::uint32_t> unsigned_at(const toml::table& table, std::string_view key
 
 // Where a validation problem's field is written: the header, or survey.toml for an
 // inherited geometry, or the bitmap for pixel properties.
-std::string where(const ScanProblem& problem, const toml::table& header,
-                  const ScanFilePair& files, const SurveyManifest& manifest,
-                  bool geometry_inherited) {
+std::string where(const ScanProblem& problem, const toml::table& header, const ScanFilePair& files,
+                  const SurveyManifest& manifest, bool geometry_inherited) {
   const std::filesystem::path& header_path = *files.header;
   if (problem.field == "width" || problem.field == "height" || problem.field == "pixels" ||
       problem.field == "pixel_format") {
@@ -55,9 +53,12 @@ std::string where(const ScanProblem& problem, const toml::table& header,
 
 const char* extension(BitmapFormat format) {
   switch (format) {
-    case BitmapFormat::Png: return ".png";
-    case BitmapFormat::Tiff: return ".tif";
-    case BitmapFormat::Exr: return ".exr";
+    case BitmapFormat::Png:
+      return ".png";
+    case BitmapFormat::Tiff:
+      return ".tif";
+    case BitmapFormat::Exr:
+      return ".exr";
   }
   return "";
 }
@@ -75,13 +76,13 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
                              files.bitmap->string(), scan_file_stem(files.number))};
   }
   if (!files.bitmap) {
-    return Error{fmt::format("{}: no bitmap {}.png, .tif or .exr beside it",
-                             files.header->string(), scan_file_stem(files.number))};
+    return Error{fmt::format("{}: no bitmap {}.png, .tif or .exr beside it", files.header->string(),
+                             scan_file_stem(files.number))};
   }
   if (!files.extra_bitmaps.empty()) {
-    return Error{fmt::format("{}: more than one bitmap for scan {} ({} and {})",
-                             files.header->string(), files.number, files.bitmap->filename().string(),
-                             files.extra_bitmaps.front().filename().string())};
+    return Error{fmt::format(
+        "{}: more than one bitmap for scan {} ({} and {})", files.header->string(), files.number,
+        files.bitmap->filename().string(), files.extra_bitmaps.front().filename().string())};
   }
   const std::filesystem::path& file = *files.header;
   auto parsed = detail::parse_toml_file(file);
@@ -90,21 +91,20 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
 
   ScanRead read;
   Scan& scan = read.scan;
-  detail::warn_unknown_keys(header,
-                            {"timestamp", "pose", "sequence", "width", "height", "geometry",
-                             "valid_extent"},
-                            file, "the scan header", read.warnings);
+  detail::warn_unknown_keys(
+      header, {"timestamp", "pose", "sequence", "width", "height", "geometry", "valid_extent"},
+      file, "the scan header", read.warnings);
 
-  auto timestamp = detail::number_at(header, "timestamp", file, "timestamp",
-                                     "a number of seconds");
+  auto timestamp = detail::number_at(header, "timestamp", file, "timestamp", "a number of seconds");
   if (!timestamp) return timestamp.error();
   scan.timestamp_s = timestamp.value();
 
   const toml::node* pose_node = header.get("pose");
   if (pose_node == nullptr) {
-    return Error{fmt::format("{}pose is missing (16 numbers, row-major, image plane metres → "
-                             "world metres)",
-                             location(file, std::nullopt))};
+    return Error{
+        fmt::format("{}pose is missing (16 numbers, row-major, image plane metres → "
+                    "world metres)",
+                    location(file, std::nullopt))};
   }
   const toml::array* pose = pose_node->as_array();
   if (pose == nullptr || pose->size() != 16) {
@@ -126,8 +126,8 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
   if (header.contains("sequence")) {
     const toml::node* node = header.get("sequence");
     if (!node->is_integer() || *node->value<std::int64_t>() < 0) {
-      return Error{fmt::format("{}sequence must be a non-negative integer",
-                               location(file, line_of(*node)))};
+      return Error{
+          fmt::format("{}sequence must be a non-negative integer", location(file, line_of(*node)))};
     }
     scan.sequence = static_cast<std::uint64_t>(*node->value<std::int64_t>());
   }
@@ -135,8 +135,8 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
   bool geometry_inherited = false;
   if (const toml::node* node = header.get("geometry")) {
     if (!node->is_table()) {
-      return Error{fmt::format("{}geometry must be a table ([geometry])",
-                               location(file, line_of(*node)))};
+      return Error{
+          fmt::format("{}geometry must be a table ([geometry])", location(file, line_of(*node)))};
     }
     std::map<std::string, int> lines;
     auto geometry = detail::parse_geometry(*node->as_table(), file, lines, read.warnings);
@@ -157,9 +157,9 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
                                location(file, line_of(*node)))};
     }
     PixelRect rect;
-    for (auto [key, target] : {std::pair{"x", &rect.x}, std::pair{"y", &rect.y},
-                               std::pair{"width", &rect.width},
-                               std::pair{"height", &rect.height}}) {
+    for (auto [key, target] :
+         {std::pair{"x", &rect.x}, std::pair{"y", &rect.y}, std::pair{"width", &rect.width},
+          std::pair{"height", &rect.height}}) {
       auto value = unsigned_at(*table, key, file, fmt::format("valid_extent.{}", key));
       if (!value) return value.error();
       *target = value.value();
@@ -209,8 +209,8 @@ Status write_scan_files(const std::filesystem::path& survey_dir, std::uint64_t n
   const std::filesystem::path scans = survey_dir / "scans";
   const std::string stem = scan_file_stem(number);
   const std::filesystem::path bitmap_path = scans / (stem + extension(format));
-  if (Status written = detail::write_bitmap(bitmap_path, scan.width, scan.height,
-                                            scan.pixel_format, scan.pixels);
+  if (Status written = detail::write_bitmap(bitmap_path, scan.width, scan.height, scan.pixel_format,
+                                            scan.pixels);
       !written) {
     return written;
   }

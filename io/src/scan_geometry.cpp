@@ -33,8 +33,7 @@ double beam_angle_deg(const FanGeometry& fan, std::uint32_t width, double column
     const double t = column - static_cast<double>(i);
     return a[i] + t * (a[i + 1] - a[i]);
   }
-  return fan.angle_start_deg +
-         (column + 0.5) / width * (fan.angle_stop_deg - fan.angle_start_deg);
+  return fan.angle_start_deg + (column + 0.5) / width * (fan.angle_stop_deg - fan.angle_start_deg);
 }
 
 std::array<double, 2> fan_edge_angles_deg(const FanGeometry& fan) {
@@ -52,19 +51,18 @@ double sample_range_m(const FanGeometry& fan, std::uint32_t height, double row) 
 
 glm::dvec2 pixel_centre_on_plane(const ScanGeometry& geometry, std::uint32_t width,
                                  std::uint32_t height, double u, double v) {
-  return std::visit(
-      Overloaded{
-          [&](const CartesianGeometry& g) {
-            return glm::dvec2(g.origin_m[0] + (u + 0.5) * g.spacing_m[0],
-                              g.origin_m[1] + (v + 0.5) * g.spacing_m[1]);
-          },
-          [&](const FanGeometry& g) {
-            const double phi = beam_angle_deg(g, width, u) * std::numbers::pi / 180.0;
-            const double rho = sample_range_m(g, height, v);
-            return glm::dvec2(rho * std::sin(phi), rho * std::cos(phi));
-          },
-      },
-      geometry);
+  return std::visit(Overloaded{
+                        [&](const CartesianGeometry& g) {
+                          return glm::dvec2(g.origin_m[0] + (u + 0.5) * g.spacing_m[0],
+                                            g.origin_m[1] + (v + 0.5) * g.spacing_m[1]);
+                        },
+                        [&](const FanGeometry& g) {
+                          const double phi = beam_angle_deg(g, width, u) * std::numbers::pi / 180.0;
+                          const double rho = sample_range_m(g, height, v);
+                          return glm::dvec2(rho * std::sin(phi), rho * std::cos(phi));
+                        },
+                    },
+                    geometry);
 }
 
 }  // namespace echoslice::io

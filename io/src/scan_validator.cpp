@@ -158,8 +158,7 @@ void check_f32_pixels(const Scan& scan, std::vector<ScanProblem>& problems) {
     add(problems, ScanProblemCode::NonFinitePixel, "pixels",
         fmt::format("pixels: {} f32 values are not finite, the first at (u, v) = ({}, {}): {} "
                     "(intensities must be finite)",
-                    bad, first % scan.width, first / scan.width,
-                    static_cast<double>(first_value)));
+                    bad, first % scan.width, first / scan.width, static_cast<double>(first_value)));
   }
 }
 
@@ -167,22 +166,38 @@ void check_f32_pixels(const Scan& scan, std::vector<ScanProblem>& problems) {
 
 const char* to_string(ScanProblemCode code) {
   switch (code) {
-    case ScanProblemCode::NonFiniteTimestamp: return "non_finite_timestamp";
-    case ScanProblemCode::NonFinitePose: return "non_finite_pose";
-    case ScanProblemCode::PoseNotAffine: return "pose_not_affine";
-    case ScanProblemCode::SingularPose: return "singular_pose";
-    case ScanProblemCode::PoseNotOrthonormal: return "pose_not_orthonormal";
-    case ScanProblemCode::ZeroDimension: return "zero_dimension";
-    case ScanProblemCode::OversizedDimension: return "oversized_dimension";
-    case ScanProblemCode::UnsupportedPixelFormat: return "unsupported_pixel_format";
-    case ScanProblemCode::PayloadSizeMismatch: return "payload_size_mismatch";
-    case ScanProblemCode::NonFinitePixel: return "non_finite_pixel";
-    case ScanProblemCode::InvalidCartesianGeometry: return "invalid_cartesian_geometry";
-    case ScanProblemCode::FanAngleOutOfRange: return "fan_angle_out_of_range";
-    case ScanProblemCode::FanAnglesNotMonotonic: return "fan_angles_not_monotonic";
-    case ScanProblemCode::BeamAngleCountMismatch: return "beam_angle_count_mismatch";
-    case ScanProblemCode::FanRangeInvalid: return "fan_range_invalid";
-    case ScanProblemCode::ValidExtentOutsideImage: return "valid_extent_outside_image";
+    case ScanProblemCode::NonFiniteTimestamp:
+      return "non_finite_timestamp";
+    case ScanProblemCode::NonFinitePose:
+      return "non_finite_pose";
+    case ScanProblemCode::PoseNotAffine:
+      return "pose_not_affine";
+    case ScanProblemCode::SingularPose:
+      return "singular_pose";
+    case ScanProblemCode::PoseNotOrthonormal:
+      return "pose_not_orthonormal";
+    case ScanProblemCode::ZeroDimension:
+      return "zero_dimension";
+    case ScanProblemCode::OversizedDimension:
+      return "oversized_dimension";
+    case ScanProblemCode::UnsupportedPixelFormat:
+      return "unsupported_pixel_format";
+    case ScanProblemCode::PayloadSizeMismatch:
+      return "payload_size_mismatch";
+    case ScanProblemCode::NonFinitePixel:
+      return "non_finite_pixel";
+    case ScanProblemCode::InvalidCartesianGeometry:
+      return "invalid_cartesian_geometry";
+    case ScanProblemCode::FanAngleOutOfRange:
+      return "fan_angle_out_of_range";
+    case ScanProblemCode::FanAnglesNotMonotonic:
+      return "fan_angles_not_monotonic";
+    case ScanProblemCode::BeamAngleCountMismatch:
+      return "beam_angle_count_mismatch";
+    case ScanProblemCode::FanRangeInvalid:
+      return "fan_range_invalid";
+    case ScanProblemCode::ValidExtentOutsideImage:
+      return "valid_extent_outside_image";
   }
   return "unknown";
 }
@@ -206,17 +221,16 @@ std::vector<ScanProblem> validate_scan(const Scan& scan, const ValidationLimits&
   check_pose(scan.pose, limits, problems);
   check_dimension("width", scan.width, limits.max_width, "scan.max_width", problems);
   check_dimension("height", scan.height, limits.max_height, "scan.max_height", problems);
-  const bool dimensions_ok =
-      scan.width > 0 && scan.height > 0 && scan.width <= limits.max_width &&
-      scan.height <= limits.max_height;
+  const bool dimensions_ok = scan.width > 0 && scan.height > 0 && scan.width <= limits.max_width &&
+                             scan.height <= limits.max_height;
 
   if (!is_supported(scan.pixel_format)) {
     add(problems, ScanProblemCode::UnsupportedPixelFormat, "pixel_format",
         fmt::format("pixel format code {} is not supported (u8 = 1, u16 = 2, f32 = 3)",
                     static_cast<int>(scan.pixel_format)));
   } else if (dimensions_ok) {
-    const std::size_t expected = static_cast<std::size_t>(scan.width) * scan.height *
-                                 bytes_per_pixel(scan.pixel_format);
+    const std::size_t expected =
+        static_cast<std::size_t>(scan.width) * scan.height * bytes_per_pixel(scan.pixel_format);
     if (scan.pixels.size() != expected) {
       add(problems, ScanProblemCode::PayloadSizeMismatch, "pixels",
           fmt::format("pixel payload is {} bytes but {}×{} {} needs {}", scan.pixels.size(),
@@ -238,8 +252,8 @@ std::vector<ScanProblem> validate_scan(const Scan& scan, const ValidationLimits&
     } else if (std::uint64_t{r.x} + r.width > scan.width ||
                std::uint64_t{r.y} + r.height > scan.height) {
       add(problems, ScanProblemCode::ValidExtentOutsideImage, "valid_extent",
-          fmt::format("valid_extent x {} + width {}, y {} + height {} exceeds the {}×{} image",
-                      r.x, r.width, r.y, r.height, scan.width, scan.height));
+          fmt::format("valid_extent x {} + width {}, y {} + height {} exceeds the {}×{} image", r.x,
+                      r.width, r.y, r.height, scan.width, scan.height));
     }
   }
   return problems;

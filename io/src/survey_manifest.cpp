@@ -30,8 +30,8 @@ Result<SurveyManifest> read_survey_manifest(const std::filesystem::path& survey_
     }
     manifest.format_version = static_cast<int>(*value);
   }
-  for (auto [key, target] : {std::pair{"name", &manifest.name},
-                             std::pair{"description", &manifest.description}}) {
+  for (auto [key, target] :
+       {std::pair{"name", &manifest.name}, std::pair{"description", &manifest.description}}) {
     if (const toml::node* node = table.get(key)) {
       if (!node->is_string()) {
         return Error{fmt::format("{}{} must be a string",
@@ -45,8 +45,8 @@ Result<SurveyManifest> read_survey_manifest(const std::filesystem::path& survey_
       return Error{fmt::format("{}geometry must be a table ([geometry])",
                                detail::location(file, detail::line_of(*node)))};
     }
-    auto geometry = detail::parse_geometry(*node->as_table(), file, manifest.geometry_lines,
-                                           warnings);
+    auto geometry =
+        detail::parse_geometry(*node->as_table(), file, manifest.geometry_lines, warnings);
     if (!geometry) return geometry.error();
     manifest.default_geometry = geometry.value();
   }
@@ -82,8 +82,8 @@ Status write_survey_manifest(const std::filesystem::path& survey_dir,
     out += "\n[source]\n";
     for (const auto& [key, value] : manifest.source) {
       const bool bare = !key.empty() && key.find_first_not_of(
-                                             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                             "0123456789_-") == std::string::npos;
+                                            "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                            "0123456789_-") == std::string::npos;
       out += fmt::format("{} = {}\n", bare ? key : detail::toml_string(key),
                          detail::toml_string(value));
     }

@@ -33,8 +33,8 @@ Result<std::vector<ScanFilePair>> list_scan_files(const std::filesystem::path& s
                                                   std::vector<std::string>& warnings) {
   std::error_code ec;
   if (!std::filesystem::is_directory(scans_dir, ec)) {
-    return Error{fmt::format("{}: no such directory (a survey keeps its scans there)",
-                             scans_dir.string())};
+    return Error{
+        fmt::format("{}: no such directory (a survey keeps its scans there)", scans_dir.string())};
   }
   std::map<std::uint64_t, ScanFilePair> pairs;
   std::vector<std::filesystem::path> files;
@@ -52,9 +52,10 @@ Result<std::vector<ScanFilePair>> list_scan_files(const std::filesystem::path& s
     const bool header = ext == ".toml";
     if (!number || !(header || is_bitmap_extension(ext)) ||
         !std::filesystem::is_regular_file(path, ec)) {
-      warnings.push_back(fmt::format("{}: ignored (scans/ holds NNNNNN.toml headers and "
-                                     "NNNNNN.png|tif|tiff|exr bitmaps)",
-                                     path.string()));
+      warnings.push_back(
+          fmt::format("{}: ignored (scans/ holds NNNNNN.toml headers and "
+                      "NNNNNN.png|tif|tiff|exr bitmaps)",
+                      path.string()));
       continue;
     }
     ScanFilePair& pair = pairs[*number];
@@ -77,9 +78,10 @@ Result<SurveyReader> SurveyReader::open(const std::filesystem::path& survey_dir,
                                         ValidationLimits limits) {
   std::error_code ec;
   if (!std::filesystem::is_directory(survey_dir, ec)) {
-    return Error{fmt::format("{}: not a directory (a recorded survey is a directory holding "
-                             "survey.toml and scans/)",
-                             survey_dir.string())};
+    return Error{
+        fmt::format("{}: not a directory (a recorded survey is a directory holding "
+                    "survey.toml and scans/)",
+                    survey_dir.string())};
   }
   SurveyReader reader;
   reader.directory_ = survey_dir;
@@ -98,8 +100,7 @@ Result<ScanRead> SurveyReader::read(std::size_t index) const {
   return read_scan_files(entries_[index], manifest_, limits_);
 }
 
-SurveyReadReport read_scans(const SurveyReader& reader,
-                            const std::function<void(Scan&&)>& on_scan,
+SurveyReadReport read_scans(const SurveyReader& reader, const std::function<void(Scan&&)>& on_scan,
                             const std::function<void(std::size_t)>& on_progress) {
   SurveyReadReport report;
   report.warnings = reader.warnings();
@@ -111,8 +112,8 @@ SurveyReadReport read_scans(const SurveyReader& reader,
       ++report.skipped;
     } else if (Status admitted = order.admit(read->scan.sequence, read->scan.timestamp_s);
                !admitted) {
-      report.problems.push_back(fmt::format("{}: {}", reader.entries()[i].header->string(),
-                                            admitted.error().message));
+      report.problems.push_back(
+          fmt::format("{}: {}", reader.entries()[i].header->string(), admitted.error().message));
       ++report.skipped;
     } else {
       report.warnings.insert(report.warnings.end(), read->warnings.begin(), read->warnings.end());

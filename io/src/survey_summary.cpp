@@ -1,7 +1,7 @@
 #include "echoslice/io/survey_summary.hpp"
 
-#include <glm/geometric.hpp>
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 
 namespace echoslice::io {
 
@@ -35,11 +35,11 @@ double SurveySummary::mean_speed_m_s() const {
 std::string describe_geometry(const ScanGeometry& geometry, std::uint32_t width,
                               std::uint32_t height) {
   if (const auto* g = std::get_if<CartesianGeometry>(&geometry)) {
-    return fmt::format("cartesian: {:g} × {:g} mm pixels, origin ({:g}, {:g}) m, image "
-                       "{:g} × {:g} mm",
-                       g->spacing_m[0] * 1e3, g->spacing_m[1] * 1e3, g->origin_m[0],
-                       g->origin_m[1], width * g->spacing_m[0] * 1e3,
-                       height * g->spacing_m[1] * 1e3);
+    return fmt::format(
+        "cartesian: {:g} × {:g} mm pixels, origin ({:g}, {:g}) m, image "
+        "{:g} × {:g} mm",
+        g->spacing_m[0] * 1e3, g->spacing_m[1] * 1e3, g->origin_m[0], g->origin_m[1],
+        width * g->spacing_m[0] * 1e3, height * g->spacing_m[1] * 1e3);
   }
   const auto& g = std::get<FanGeometry>(geometry);
   const auto edges = fan_edge_angles_deg(g);

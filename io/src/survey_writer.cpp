@@ -18,9 +18,10 @@ Result<SurveyWriter> SurveyWriter::create(const std::filesystem::path& survey_di
     }
     if (!fs::is_empty(survey_dir, ec)) {
       if (!options.overwrite) {
-        return Error{fmt::format("{}: exists and is not empty (choose another directory, or "
-                                 "overwrite it with --force)",
-                                 survey_dir.string())};
+        return Error{
+            fmt::format("{}: exists and is not empty (choose another directory, or "
+                        "overwrite it with --force)",
+                        survey_dir.string())};
       }
       // Only what a survey consists of is removed, never unrelated files.
       fs::remove_all(survey_dir / "scans", ec);
@@ -48,8 +49,8 @@ Status SurveyWriter::write(const Scan& scan) {
   if (!problems.empty()) {
     return Error{fmt::format("scan {} not written: {}", scan.sequence, problems.front().message)};
   }
-  Status written = write_scan_files(directory_, next_number_, scan, manifest_,
-                                    options_.bitmap_format);
+  Status written =
+      write_scan_files(directory_, next_number_, scan, manifest_, options_.bitmap_format);
   if (written) ++next_number_;
   return written;
 }

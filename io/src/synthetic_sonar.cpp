@@ -20,7 +20,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kStartTime_s = 1700000000.0;
-constexpr double kDraft_m = 6.0;           // transducer depth below the surface
+constexpr double kDraft_m = 6.0;            // transducer depth below the surface
 constexpr double kDisplayFloor_dB = -35.0;  // Sv mapped to intensity 0 (0 dB → 1)
 
 struct Lobe {
@@ -30,7 +30,7 @@ struct Lobe {
 };
 
 struct School {
-  glm::dvec3 centre_m;  // at kStartTime_s
+  glm::dvec3 centre_m;     // at kStartTime_s
   glm::dvec3 semi_axes_m;  // along its heading, across, vertical
   double heading_rad;
   glm::dvec3 drift_m_per_s;
@@ -84,25 +84,30 @@ class SonarScene final : public SyntheticScene {
     const double dt = 1.0 / ping_rate_hz_;
     const double turn = [&] {
       switch (options.track) {
-        case SyntheticTrack::Straight: return 0.0;
-        case SyntheticTrack::Turn: return random.sign() * kPi / 2;
-        case SyntheticTrack::Zigzag: return 70.0 * kDeg;
-        case SyntheticTrack::Loop: return random.sign() * 2 * kPi;
+        case SyntheticTrack::Straight:
+          return 0.0;
+        case SyntheticTrack::Turn:
+          return random.sign() * kPi / 2;
+        case SyntheticTrack::Zigzag:
+          return 70.0 * kDeg;
+        case SyntheticTrack::Loop:
+          return random.sign() * 2 * kPi;
       }
       return 0.0;
     }();
     track_ = integrate_track(options.track, options.pings, dt, speed_m_s_, heading0_rad_, turn,
                              std::max(8u, options.pings / 4));
 
-    bottom_ = {random.uniform(60.0, 80.0), random.uniform(-0.03, 0.03), random.uniform(2.0, 5.0),
-               random.uniform(80.0, 160.0), random.uniform(100.0, 200.0),
-               random.uniform(0.0, 2 * kPi)};
+    bottom_ = {random.uniform(60.0, 80.0),   random.uniform(-0.03, 0.03),
+               random.uniform(2.0, 5.0),     random.uniform(80.0, 160.0),
+               random.uniform(100.0, 200.0), random.uniform(0.0, 2 * kPi)};
 
     const int school_count = 1 + static_cast<int>(random.uniform() * 3.0);
     for (int s = 0; s < school_count; ++s) {
       School school;
       const double fraction = (s + 1.0) / (school_count + 1.0);
-      const TrackSample& at = track_[static_cast<std::size_t>(fraction * static_cast<double>(track_.size() - 1))];
+      const TrackSample& at =
+          track_[static_cast<std::size_t>(fraction * static_cast<double>(track_.size() - 1))];
       const glm::dvec3 across(std::cos(at.heading_rad), -std::sin(at.heading_rad), 0.0);
       const double depth = random.uniform(18.0, 40.0);
       school.centre_m = at.position_m + random.uniform(-15.0, 15.0) * across;
@@ -121,9 +126,10 @@ class SonarScene final : public SyntheticScene {
       school.peak_density = random.uniform(0.7, 1.0);
       const int lobe_count = 4 + static_cast<int>(random.uniform() * 5.0);
       for (int l = 0; l < lobe_count; ++l) {
-        school.lobes.push_back({{random.uniform(-0.6, 0.6), random.uniform(-0.6, 0.6),
-                                 random.uniform(-0.5, 0.5)},
-                                random.uniform(0.15, 0.35), random.uniform(0.3, 0.8)});
+        school.lobes.push_back(
+            {{random.uniform(-0.6, 0.6), random.uniform(-0.6, 0.6), random.uniform(-0.5, 0.5)},
+             random.uniform(0.15, 0.35),
+             random.uniform(0.3, 0.8)});
       }
       schools_.push_back(std::move(school));
     }
@@ -204,8 +210,8 @@ class SonarScene final : public SyntheticScene {
           s.drift_m_per_s.z, s.peak_density);
       out += "lobes = [\n";
       for (const Lobe& l : s.lobes) {
-        out += fmt::format("  {{ offset = [{}, {}, {}], radius = {}, weight = {} }},\n",
-                           l.offset.x, l.offset.y, l.offset.z, l.radius, l.weight);
+        out += fmt::format("  {{ offset = [{}, {}, {}], radius = {}, weight = {} }},\n", l.offset.x,
+                           l.offset.y, l.offset.z, l.radius, l.weight);
       }
       out += "]\n";
     }
@@ -241,7 +247,7 @@ class SonarScene final : public SyntheticScene {
     double sv = density(p, time_s);
     const double depth = -p.z;
     sv += 0.012 * std::exp(-std::pow((depth - 16.0) / 3.0, 2.0));  // plankton layer
-    sv += 0.02 * std::exp(-range_m / 0.8);                          // transducer ringing
+    sv += 0.02 * std::exp(-range_m / 0.8);                         // transducer ringing
     // Intensity speckle: exponential with mean 1; noise floor below the display floor.
     const double speckle = -std::log(random.uniform());
     const double noise = 2e-4 * (1.0 + 0.5 * random.normal());

@@ -30,10 +30,14 @@ const char* to_string(SyntheticKind kind) {
 
 const char* to_string(SyntheticTrack track) {
   switch (track) {
-    case SyntheticTrack::Straight: return "straight";
-    case SyntheticTrack::Turn: return "turn";
-    case SyntheticTrack::Zigzag: return "zigzag";
-    case SyntheticTrack::Loop: return "loop";
+    case SyntheticTrack::Straight:
+      return "straight";
+    case SyntheticTrack::Turn:
+      return "turn";
+    case SyntheticTrack::Zigzag:
+      return "zigzag";
+    case SyntheticTrack::Loop:
+      return "loop";
   }
   return "unknown";
 }
@@ -101,8 +105,7 @@ std::vector<TrackSample> integrate_track(SyntheticTrack track, std::uint32_t cou
   const double duration_s = std::max(1.0, static_cast<double>(count - 1)) * dt_s;
   const double turn_rate = total_turn_rad / duration_s;
   // Zigzag turns between legs take 40 % of a leg.
-  const double max_turn_rate =
-      std::abs(total_turn_rad) / (0.4 * std::max(1u, zigzag_leg) * dt_s);
+  const double max_turn_rate = std::abs(total_turn_rad) / (0.4 * std::max(1u, zigzag_leg) * dt_s);
   std::vector<TrackSample> samples;
   samples.reserve(count);
   glm::dvec3 position(0.0);

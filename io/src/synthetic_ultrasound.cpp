@@ -47,10 +47,14 @@ class UltrasoundScene final : public SyntheticScene {
     const double dt = 1.0 / frame_rate_hz_;
     const double turn = [&] {
       switch (options.track) {
-        case SyntheticTrack::Straight: return 0.0;
-        case SyntheticTrack::Turn: return random.sign() * kPi / 3;
-        case SyntheticTrack::Zigzag: return 50.0 * kDeg;
-        case SyntheticTrack::Loop: return random.sign() * 2 * kPi;
+        case SyntheticTrack::Straight:
+          return 0.0;
+        case SyntheticTrack::Turn:
+          return random.sign() * kPi / 3;
+        case SyntheticTrack::Zigzag:
+          return 50.0 * kDeg;
+        case SyntheticTrack::Loop:
+          return random.sign() * 2 * kPi;
       }
       return 0.0;
     }();
@@ -65,14 +69,27 @@ class UltrasoundScene final : public SyntheticScene {
     const double length = std::max(6e-3, high.y - low.y);
     auto jitter = [&](double amount) { return random.uniform(-amount, amount); };
     objects_ = {
-        {"sphere", Shape::Sphere,
+        {"sphere",
+         Shape::Sphere,
          {mid.x + 6e-3 + jitter(2e-3), mid.y + jitter(0.1 * length), -20e-3 + jitter(3e-3)},
-         std::min(5e-3, 0.45 * length + 1e-3), 0.9, 0.0, 0.0},
-        {"cyst", Shape::Sphere,
+         std::min(5e-3, 0.45 * length + 1e-3),
+         0.9,
+         0.0,
+         0.0},
+        {"cyst",
+         Shape::Sphere,
          {mid.x - 8e-3 + jitter(2e-3), mid.y + jitter(0.1 * length), -30e-3 + jitter(3e-3)},
-         std::min(4e-3, 0.4 * length + 1e-3), 0.02, 0.0, 0.0},
-        {"vessel", Shape::CylinderY, {mid.x - 2e-3 + jitter(2e-3), 0.0, -12e-3 + jitter(2e-3)},
-         2.2e-3, 0.03, 0.7e-3, 0.85},
+         std::min(4e-3, 0.4 * length + 1e-3),
+         0.02,
+         0.0,
+         0.0},
+        {"vessel",
+         Shape::CylinderY,
+         {mid.x - 2e-3 + jitter(2e-3), 0.0, -12e-3 + jitter(2e-3)},
+         2.2e-3,
+         0.03,
+         0.7e-3,
+         0.85},
         {"wire_left", Shape::CylinderY, {mid.x - 10e-3, 0.0, -38e-3}, 0.5e-3, 1.0, 0.0, 0.0},
         {"wire_centre", Shape::CylinderY, {mid.x, 0.0, -40e-3}, 0.5e-3, 1.0, 0.0, 0.0},
         {"wire_right", Shape::CylinderY, {mid.x + 10e-3, 0.0, -42e-3}, 0.5e-3, 1.0, 0.0, 0.0},
@@ -146,10 +163,8 @@ class UltrasoundScene final : public SyntheticScene {
       out += fmt::format(
           "\n[[object]]\nname = \"{}\"\nshape = \"{}\"\ncentre_m = [{}, {}, {}]\nradius_m = {}\n"
           "echogenicity = {}\nwall_m = {}\nwall_echogenicity = {}\n",
-          o.name,
-          o.shape == Shape::Sphere ? "sphere" : "cylinder along y",
-          o.centre_m.x, o.centre_m.y, o.centre_m.z, o.radius_m, o.echogenicity, o.wall_m,
-          o.wall_echogenicity);
+          o.name, o.shape == Shape::Sphere ? "sphere" : "cylinder along y", o.centre_m.x,
+          o.centre_m.y, o.centre_m.z, o.radius_m, o.echogenicity, o.wall_m, o.wall_echogenicity);
     }
     return out;
   }

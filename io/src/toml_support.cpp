@@ -12,28 +12,38 @@ namespace {
 
 const char* type_name(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      return "nothing";
   }
   return "unknown";
 }
 
 Result<std::vector<double>> number_array(const toml::table& table, std::string_view key,
-                                         const std::filesystem::path& file,
-                                         std::string_view field, std::optional<std::size_t> size,
+                                         const std::filesystem::path& file, std::string_view field,
+                                         std::optional<std::size_t> size,
                                          std::string_view accepted) {
   const toml::node* node = table.get(key);
   if (node == nullptr) {
-    return Error{fmt::format("{}{} is missing ({})", location(file, std::nullopt), field,
-                             accepted)};
+    return Error{
+        fmt::format("{}{} is missing ({})", location(file, std::nullopt), field, accepted)};
   }
   const toml::array* array = node->as_array();
   if (array == nullptr) {
@@ -41,8 +51,8 @@ Result<std::vector<double>> number_array(const toml::table& table, std::string_v
                              type_name(*node), accepted)};
   }
   if (size && array->size() != *size) {
-    return Error{fmt::format("{}{} has {} elements (must be {})",
-                             location(file, line_of(*node)), field, array->size(), accepted)};
+    return Error{fmt::format("{}{} has {} elements (must be {})", location(file, line_of(*node)),
+                             field, array->size(), accepted)};
   }
   std::vector<double> values;
   values.reserve(array->size());
@@ -78,8 +88,8 @@ Result<toml::table> parse_toml_file(const std::filesystem::path& file) {
   try {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& error) {
-    return Error{fmt::format("{}:{}: not valid TOML: {}", file.string(),
-                             error.source().begin.line, error.description())};
+    return Error{fmt::format("{}:{}: not valid TOML: {}", file.string(), error.source().begin.line,
+                             error.description())};
   }
 }
 
@@ -88,8 +98,8 @@ Result<double> number_at(const toml::table& table, std::string_view key,
                          std::string_view accepted) {
   const toml::node* node = table.get(key);
   if (node == nullptr) {
-    return Error{fmt::format("{}{} is missing ({})", location(file, std::nullopt), field,
-                             accepted)};
+    return Error{
+        fmt::format("{}{} is missing ({})", location(file, std::nullopt), field, accepted)};
   }
   if (!node->is_number()) {
     return Error{fmt::format("{}{} is {} (must be {})", location(file, line_of(*node)), field,
@@ -106,7 +116,8 @@ void warn_unknown_keys(const toml::table& table, std::initializer_list<std::stri
     for (std::string_view k : known) is_known = is_known || key.str() == k;
     if (!is_known) {
       std::string accepted;
-      for (std::string_view k : known) accepted += fmt::format("{}{}", accepted.empty() ? "" : ", ", k);
+      for (std::string_view k : known)
+        accepted += fmt::format("{}{}", accepted.empty() ? "" : ", ", k);
       warnings.push_back(fmt::format("{}unknown key '{}' in {} (ignored; known keys: {})",
                                      location(file, line_of(node)), key.str(), table_name,
                                      accepted));
@@ -122,9 +133,10 @@ Result<ScanGeometry> parse_geometry(const toml::table& table, const std::filesys
   }
   const auto type = table["type"].value<std::string>();
   if (!type) {
-    return Error{fmt::format("{}geometry.type is missing or not a string (must be \"cartesian\" "
-                             "or \"fan\")",
-                             location(file, line_of(table)))};
+    return Error{
+        fmt::format("{}geometry.type is missing or not a string (must be \"cartesian\" "
+                    "or \"fan\")",
+                    location(file, line_of(table)))};
   }
   if (*type == "cartesian") {
     warn_unknown_keys(table, {"type", "spacing", "origin"}, file, "[geometry]", warnings);
@@ -169,13 +181,13 @@ Result<ScanGeometry> parse_geometry(const toml::table& table, const std::filesys
     }
     g.range_start_m = 0.0;
     if (table.contains("range_start_m")) {
-      auto start = number_at(table, "range_start_m", file, "geometry.range_start_m",
-                             "a number of metres");
+      auto start =
+          number_at(table, "range_start_m", file, "geometry.range_start_m", "a number of metres");
       if (!start) return start.error();
       g.range_start_m = start.value();
     }
-    auto stop = number_at(table, "range_stop_m", file, "geometry.range_stop_m",
-                          "a number of metres");
+    auto stop =
+        number_at(table, "range_stop_m", file, "geometry.range_stop_m", "a number of metres");
     if (!stop) return stop.error();
     g.range_stop_m = stop.value();
     return ScanGeometry{g};
@@ -194,11 +206,21 @@ std::string toml_string(std::string_view value) {
   std::string out = "\"";
   for (char c : value) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           out += fmt::format("\\u{:04x}", static_cast<int>(c));
@@ -216,8 +238,8 @@ std::string format_geometry(const ScanGeometry& geometry) {
     out += "type = \"cartesian\"\n";
     out += fmt::format("spacing = [{}, {}]\n", toml_float(g->spacing_m[0]),
                        toml_float(g->spacing_m[1]));
-    out += fmt::format("origin = [{}, {}]\n", toml_float(g->origin_m[0]),
-                       toml_float(g->origin_m[1]));
+    out +=
+        fmt::format("origin = [{}, {}]\n", toml_float(g->origin_m[0]), toml_float(g->origin_m[1]));
     return out;
   }
   const auto& g = std::get<FanGeometry>(geometry);
@@ -249,7 +271,8 @@ Status write_text_file_atomically(const std::filesystem::path& file, const std::
   }
   std::error_code ec;
   std::filesystem::rename(partial, file, ec);
-  if (ec) return Error{fmt::format("{}: cannot rename into place: {}", file.string(), ec.message())};
+  if (ec)
+    return Error{fmt::format("{}: cannot rename into place: {}", file.string(), ec.message())};
   return Success{};
 }
 

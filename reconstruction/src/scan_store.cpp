@@ -59,16 +59,22 @@ StoredScan describe(const io::Scan& scan, std::uint32_t grid) {
 
 io::PixelRect StoredScan::tile(std::uint32_t i, std::uint32_t j) const {
   ECHOSLICE_ASSERT(i < tile_grid && j < tile_grid, "tile beyond the grid");
-  const std::uint32_t x0 = valid.x + static_cast<std::uint32_t>(std::uint64_t{i} * valid.width / tile_grid);
-  const std::uint32_t x1 = valid.x + static_cast<std::uint32_t>(std::uint64_t{i + 1} * valid.width / tile_grid);
-  const std::uint32_t y0 = valid.y + static_cast<std::uint32_t>(std::uint64_t{j} * valid.height / tile_grid);
-  const std::uint32_t y1 = valid.y + static_cast<std::uint32_t>(std::uint64_t{j + 1} * valid.height / tile_grid);
+  const std::uint32_t x0 =
+      valid.x + static_cast<std::uint32_t>(std::uint64_t{i} * valid.width / tile_grid);
+  const std::uint32_t x1 =
+      valid.x + static_cast<std::uint32_t>(std::uint64_t{i + 1} * valid.width / tile_grid);
+  const std::uint32_t y0 =
+      valid.y + static_cast<std::uint32_t>(std::uint64_t{j} * valid.height / tile_grid);
+  const std::uint32_t y1 =
+      valid.y + static_cast<std::uint32_t>(std::uint64_t{j + 1} * valid.height / tile_grid);
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
 ScanStore::ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s,
                      std::uint32_t tile_grid)
-    : capacity_(capacity), tile_grid_(tile_grid), time_to_live_s_(time_to_live_s),
+    : capacity_(capacity),
+      tile_grid_(tile_grid),
+      time_to_live_s_(time_to_live_s),
       layers_(capacity) {
   ECHOSLICE_ASSERT(capacity >= 1, "the store holds at least one scan");
   ECHOSLICE_ASSERT(tile_grid >= 1, "at least one tile");

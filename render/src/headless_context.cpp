@@ -42,8 +42,8 @@ bool has_client_extension(const char* name) {
 std::unique_ptr<HeadlessContext> HeadlessContext::create(const HeadlessContextOptions& options) {
   auto impl = std::make_unique<Impl>();
   if (has_client_extension("EGL_MESA_platform_surfaceless")) {
-    impl->display = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-                                             nullptr);
+    impl->display =
+        eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     impl->platform = "surfaceless";
   }
   if (impl->display == EGL_NO_DISPLAY && has_client_extension("EGL_EXT_platform_device")) {
@@ -62,17 +62,18 @@ std::unique_ptr<HeadlessContext> HeadlessContext::create(const HeadlessContextOp
   EGLint major = 0, minor = 0;
   if (!eglInitialize(impl->display, &major, &minor)) fail("eglInitialize");
   if (!eglBindAPI(EGL_OPENGL_API)) fail("eglBindAPI(EGL_OPENGL_API)");
-  std::vector<EGLint> attributes{EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                 EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                 EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT};
+  std::vector<EGLint> attributes{
+      EGL_CONTEXT_MAJOR_VERSION,       4,
+      EGL_CONTEXT_MINOR_VERSION,       5,
+      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT};
   if (options.debug_output) {
     attributes.push_back(EGL_CONTEXT_OPENGL_DEBUG);
     attributes.push_back(EGL_TRUE);
   }
   attributes.push_back(EGL_NONE);
   // No config and no surface: rendering goes to framebuffer objects only.
-  impl->context = eglCreateContext(impl->display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT,
-                                   attributes.data());
+  impl->context =
+      eglCreateContext(impl->display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes.data());
   if (impl->context == EGL_NO_CONTEXT) fail("eglCreateContext (OpenGL 4.5 core, no config)");
   if (!eglMakeCurrent(impl->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl->context)) {
     fail("eglMakeCurrent (surfaceless)");

@@ -40,9 +40,12 @@ LayerDescriptor describe(const reconstruction::StoredScan& scan) {
 
 GLenum upload_type(io::PixelFormat format) {
   switch (format) {
-    case io::PixelFormat::U8: return GL_UNSIGNED_BYTE;
-    case io::PixelFormat::U16: return GL_UNSIGNED_SHORT;
-    case io::PixelFormat::F32: return GL_FLOAT;
+    case io::PixelFormat::U8:
+      return GL_UNSIGNED_BYTE;
+    case io::PixelFormat::U16:
+      return GL_UNSIGNED_SHORT;
+    case io::PixelFormat::F32:
+      return GL_FLOAT;
   }
   return GL_UNSIGNED_BYTE;
 }
@@ -67,8 +70,8 @@ void ScanStoreGL::allocate(std::uint32_t width, std::uint32_t height, std::uint3
     const auto copy_h = static_cast<GLsizei>(std::min(height, height_));
     for (const auto& move : keep) {
       glCopyImageSubData(texture_.get(), GL_TEXTURE_3D, 0, 0, 0, static_cast<GLint>(move.from),
-                         texture.get(), GL_TEXTURE_3D, 0, 0, 0, static_cast<GLint>(move.to),
-                         copy_w, copy_h, 1);
+                         texture.get(), GL_TEXTURE_3D, 0, 0, 0, static_cast<GLint>(move.to), copy_w,
+                         copy_h, 1);
       if (move.to == 0 && layer_count > 1) {
         glCopyImageSubData(texture_.get(), GL_TEXTURE_3D, 0, 0, 0, static_cast<GLint>(move.from),
                            texture.get(), GL_TEXTURE_3D, 0, 0, 0,
@@ -134,7 +137,8 @@ void ScanStoreGL::write_layer_descriptors(const reconstruction::ScanStore& store
   }
   if (!layers_) layers_ = create_buffer();
   // Small (48 bytes a layer) and changed only when a scan arrives.
-  glNamedBufferData(layers_.get(), static_cast<GLsizeiptr>(descriptors.size() * sizeof(LayerDescriptor)),
+  glNamedBufferData(layers_.get(),
+                    static_cast<GLsizeiptr>(descriptors.size() * sizeof(LayerDescriptor)),
                     descriptors.data(), GL_DYNAMIC_DRAW);
 }
 

@@ -43,7 +43,8 @@ GLProgram build_program(const std::vector<ShaderStage>& stages,
       const std::string log = info_log(shader, false);
       glDeleteShader(shader);
       for (GLuint s : shaders) glDeleteShader(s);
-      throw std::runtime_error(fmt::format("render/shaders/{}: does not compile:\n{}", stage.file, log));
+      throw std::runtime_error(
+          fmt::format("render/shaders/{}: does not compile:\n{}", stage.file, log));
     }
     glAttachShader(program.get(), shader);
     shaders.push_back(shader);

@@ -13,8 +13,8 @@ namespace echoslice::render::detail {
 std::string_view shader_source(std::string_view name);  // embedded_shaders.cpp (generated)
 
 struct ShaderStage {
-  GLenum type;             // GL_VERTEX_SHADER, GL_GEOMETRY_SHADER, GL_FRAGMENT_SHADER
-  std::string_view file;   // e.g. "slice.geom"
+  GLenum type;            // GL_VERTEX_SHADER, GL_GEOMETRY_SHADER, GL_FRAGMENT_SHADER
+  std::string_view file;  // e.g. "slice.geom"
 };
 
 // Compiles and links; throws std::runtime_error with the GL info log, naming the file, on

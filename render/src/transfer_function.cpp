@@ -32,14 +32,15 @@ io::Result<TransferFunction> TransferFunction::parse(std::string_view toml_text,
   };
   const toml::node* spacing = table.get("reference_spacing");
   if (spacing == nullptr || !spacing->is_number() || !(spacing->value<double>().value() > 0.0)) {
-    return io::Error{fmt::format("{}:{}: reference_spacing must be a positive number of metres "
-                                 "(the path length the opacities refer to)",
-                                 source, line(spacing))};
+    return io::Error{
+        fmt::format("{}:{}: reference_spacing must be a positive number of metres "
+                    "(the path length the opacities refer to)",
+                    source, line(spacing))};
   }
   const toml::array* array = table["points"].as_array();
   if (array == nullptr || array->empty()) {
-    return io::Error{fmt::format("{}: points must be an array of [intensity, r, g, b, opacity]",
-                                 source)};
+    return io::Error{
+        fmt::format("{}: points must be an array of [intensity, r, g, b, opacity]", source)};
   }
   std::vector<TransferPoint> points;
   for (std::size_t i = 0; i < array->size(); ++i) {
@@ -60,9 +61,10 @@ io::Result<TransferFunction> TransferFunction::parse(std::string_view toml_text,
       values[k] = v->value<double>().value();
     }
     if (!points.empty() && !(values[0] > points.back().intensity)) {
-      return io::Error{fmt::format("{}:{}: points[{}] intensity {} is not above the previous "
-                                   "point's {} (intensities ascend)",
-                                   source, line(node), i, values[0], points.back().intensity)};
+      return io::Error{
+          fmt::format("{}:{}: points[{}] intensity {} is not above the previous "
+                      "point's {} (intensities ascend)",
+                      source, line(node), i, values[0], points.back().intensity)};
     }
     points.push_back({values[0], glm::dvec4(values[1], values[2], values[3], values[4])});
   }
@@ -86,9 +88,9 @@ io::Result<TransferFunction> TransferFunction::from_file(const std::filesystem::
 glm::dvec4 TransferFunction::evaluate(double intensity) const {
   if (intensity <= points_.front().intensity) return points_.front().rgba;
   if (intensity >= points_.back().intensity) return points_.back().rgba;
-  const auto upper = std::upper_bound(
-      points_.begin(), points_.end(), intensity,
-      [](double value, const TransferPoint& p) { return value < p.intensity; });
+  const auto upper =
+      std::upper_bound(points_.begin(), points_.end(), intensity,
+                       [](double value, const TransferPoint& p) { return value < p.intensity; });
   const TransferPoint& b = *upper;
   const TransferPoint& a = *(upper - 1);
   const double t = (intensity - a.intensity) / (b.intensity - a.intensity);
@@ -99,7 +101,8 @@ std::vector<float> TransferFunction::tabulate(int count) const {
   std::vector<float> table(static_cast<std::size_t>(count) * 4);
   for (int i = 0; i < count; ++i) {
     const glm::dvec4 rgba = evaluate(static_cast<double>(i) / (count - 1));
-    for (int c = 0; c < 4; ++c) table[static_cast<std::size_t>(4 * i + c)] = static_cast<float>(rgba[c]);
+    for (int c = 0; c < 4; ++c)
+      table[static_cast<std::size_t>(4 * i + c)] = static_cast<float>(rgba[c]);
   }
   return table;
 }

@@ -102,10 +102,10 @@ struct VolumeRenderer::Impl {
     slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
                                    {GL_GEOMETRY_SHADER, "slice.geom"},
                                    {GL_FRAGMENT_SHADER, "slice.frag"}});
-    composite_program = build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
-                                       {GL_FRAGMENT_SHADER, "composite.frag"}});
-    floor_program = build_program({{GL_VERTEX_SHADER, "floor.vert"},
-                                   {GL_FRAGMENT_SHADER, "floor.frag"}});
+    composite_program = build_program(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "composite.frag"}});
+    floor_program =
+        build_program({{GL_VERTEX_SHADER, "floor.vert"}, {GL_FRAGMENT_SHADER, "floor.frag"}});
     glTextureStorage1D(transfer.get(), 1, GL_RGBA32F, kTransferTableSize);
     glTextureParameteri(transfer.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(transfer.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -123,8 +123,8 @@ struct VolumeRenderer::Impl {
     bounds = io::Aabb{};
     for (std::uint32_t layer : store.live_layers()) {
       const auto& scan = store.layer(layer);
-      bounds.extend(io::geometry_bounds(scan.geometry, scan.width, scan.height, scan.valid,
-                                        scan.pose));
+      bounds.extend(
+          io::geometry_bounds(scan.geometry, scan.width, scan.height, scan.valid, scan.pose));
     }
     origin = bounds.empty() ? glm::dvec3(0.0) : 0.5 * (bounds.min + bounds.max);
     built_generation = store.generation();
@@ -164,10 +164,9 @@ struct VolumeRenderer::Impl {
                             static_cast<float>(p.z), 1.0f};
       }
       for (int i = 0; i < 4; ++i) {
-        record.plane[i] = {static_cast<float>(h.older[i].plane.x),
-                           static_cast<float>(h.older[i].plane.y),
-                           static_cast<float>(h.newer[i].plane.x),
-                           static_cast<float>(h.newer[i].plane.y)};
+        record.plane[i] = {
+            static_cast<float>(h.older[i].plane.x), static_cast<float>(h.older[i].plane.y),
+            static_cast<float>(h.newer[i].plane.x), static_cast<float>(h.newer[i].plane.y)};
       }
       const bool same = alike(store.layer(h.pair.older_layer), store.layer(h.pair.newer_layer));
       record.info = {static_cast<std::int32_t>(h.pair.older_r),
@@ -266,8 +265,8 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     }
   }
   const bool perspective = !camera.ortho_height_m.has_value();
-  const double near_clip = perspective ? std::max(1e-3 * std::max(far_depth, 1e-3), near_depth)
-                                       : near_depth;
+  const double near_clip =
+      perspective ? std::max(1e-3 * std::max(far_depth, 1e-3), near_depth) : near_depth;
   const double span = far_depth - near_clip;
   double spacing = 0.0;
   std::uint32_t planes = 0;
@@ -316,8 +315,9 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
                       static_cast<GLsizeiptr>(std::max<std::size_t>(m.work.size(), 1) * 8),
                       m.work.empty() ? nullptr : m.work.data(), GL_STREAM_DRAW);
   }
-  m.stats = {planes, spacing, static_cast<std::uint32_t>(m.drawn), m.transparent, m.built_prisms,
-             m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
+  m.stats = {
+      planes,         spacing,         static_cast<std::uint32_t>(m.drawn),      m.transparent,
+      m.built_prisms, m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
 
   const auto w = static_cast<GLsizei>(settings.width);
   const auto h = static_cast<GLsizei>(settings.height);
@@ -329,22 +329,21 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_DEPTH, 0, &clear_depth);
 
   if (planes > 0 && !m.work.empty()) {
-    const glm::dmat4 projection =
-        projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
-                          std::max(far_depth * 1.5, near_clip + 1e-3));
+    const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
+                                                    std::max(far_depth * 1.5, near_clip + 1e-3));
     GLuint program = m.slice_program.get();
     glUseProgram(program);
     const glm::mat4 view_projection = to_float(projection * view);
     const glm::mat4 view_f = to_float(view);
     glUniformMatrix4fv(glGetUniformLocation(program, "u_view_projection"), 1, GL_FALSE,
                        glm::value_ptr(view_projection));
-    glUniformMatrix4fv(glGetUniformLocation(program, "u_view"), 1, GL_FALSE, glm::value_ptr(view_f));
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_view"), 1, GL_FALSE,
+                       glm::value_ptr(view_f));
     glUniform1f(glGetUniformLocation(program, "u_first_depth"),
                 static_cast<float>(near_clip + 0.5 * spacing));
     glUniform1f(glGetUniformLocation(program, "u_spacing"), static_cast<float>(spacing));
     glUniform1i(glGetUniformLocation(program, "u_plane_count"), static_cast<GLint>(planes));
-    glUniform1i(glGetUniformLocation(program, "u_layers"),
-                static_cast<GLint>(m.store.capacity()));
+    glUniform1i(glGetUniformLocation(program, "u_layers"), static_cast<GLint>(m.store.capacity()));
     glUniform3f(glGetUniformLocation(program, "u_texture_size"),
                 static_cast<float>(m.store_gl.width()), static_cast<float>(m.store_gl.height()),
                 static_cast<float>(m.store_gl.layer_count()));
@@ -397,8 +396,8 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
   const float clear_colour[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_COLOR, 0, clear_colour);
   // A quad of the viewport's aspect with `covered_pixels` pixels.
-  const double fraction = std::min(1.0, static_cast<double>(covered_pixels) /
-                                            (static_cast<double>(w) * h));
+  const double fraction =
+      std::min(1.0, static_cast<double>(covered_pixels) / (static_cast<double>(w) * h));
   const float half = static_cast<float>(std::sqrt(fraction));
   GLuint program = m.floor_program.get();
   glUseProgram(program);
@@ -440,9 +439,10 @@ io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& set
   // GL's row 0 is the bottom; images have row 0 at the top.
   const std::size_t row = std::size_t{settings.width} * 4;
   for (std::uint32_t y = 0; y < settings.height / 2; ++y) {
-    std::swap_ranges(image.pixels.begin() + static_cast<std::ptrdiff_t>(y * row),
-                     image.pixels.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
-                     image.pixels.begin() + static_cast<std::ptrdiff_t>((settings.height - 1 - y) * row));
+    std::swap_ranges(
+        image.pixels.begin() + static_cast<std::ptrdiff_t>(y * row),
+        image.pixels.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
+        image.pixels.begin() + static_cast<std::ptrdiff_t>((settings.height - 1 - y) * row));
   }
   return image;
 }

@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include <epoxy/gl.h>
+// epoxy provides the GL declarations; GLFW must not include its own.
+#define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <fmt/format.h>
 
@@ -39,9 +41,8 @@ std::unique_ptr<WindowContext> WindowContext::create(const WindowOptions& option
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_OPENGL_DEBUG_CONTEXT, options.debug_output ? GLFW_TRUE : GLFW_FALSE);
-  impl->window = glfwCreateWindow(static_cast<int>(options.width),
-                                  static_cast<int>(options.height), options.title.c_str(),
-                                  nullptr, nullptr);
+  impl->window = glfwCreateWindow(static_cast<int>(options.width), static_cast<int>(options.height),
+                                  options.title.c_str(), nullptr, nullptr);
   if (impl->window == nullptr) {
     throw std::runtime_error("GLFW: cannot create an OpenGL 4.5 core window: " + glfw_error());
   }

@@ -14,12 +14,12 @@
 
 namespace {
 
-using ::testing::HasSubstr;
 using echoslice::testing::quoted;
 using echoslice::testing::read_file;
 using echoslice::testing::run_command;
 using echoslice::testing::TempDir;
 using echoslice::testing::write_file;
+using ::testing::HasSubstr;
 
 std::string echoslice_cli(const std::string& arguments) {
   return quoted(ECHOSLICE_CLI_PATH) + " " + arguments;
@@ -98,8 +98,8 @@ TEST(EchosliceCli, HelpExplainsTheCommands) {
 
 TEST(EchosliceCli, ArgumentErrorsNameTheOptionAndWhatIsAccepted) {
   TempDir dir;
-  const auto bad_track = run_command(echoslice_cli("synth " + quoted((dir / "s").string()) +
-                                                   " --track spiral"));
+  const auto bad_track =
+      run_command(echoslice_cli("synth " + quoted((dir / "s").string()) + " --track spiral"));
   EXPECT_NE(bad_track.exit_status, 0);
   EXPECT_THAT(bad_track.output, HasSubstr("--track"));
   EXPECT_THAT(bad_track.output, HasSubstr("spiral"));
@@ -117,11 +117,12 @@ TEST(EchosliceCli, ArgumentErrorsNameTheOptionAndWhatIsAccepted) {
 TEST(EchosliceCli, RenderWritesAnImageOfTheSurvey) {
   TempDir dir;
   const std::string survey = quoted((dir / "s").string());
-  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 12 --height 64")).exit_status, 0);
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 12 --height 64")).exit_status,
+            0);
   const auto image_path = dir / "frame.png";
-  const auto render = run_command(echoslice_cli("render " + survey + " -o " +
-                                                quoted(image_path.string()) +
-                                                " --width 96 --height 64 --background 0,0,0.25"));
+  const auto render =
+      run_command(echoslice_cli("render " + survey + " -o " + quoted(image_path.string()) +
+                                " --width 96 --height 64 --background 0,0,0.25"));
   ASSERT_EQ(render.exit_status, 0) << render.output;
   EXPECT_THAT(render.output, HasSubstr("rendered 12 scans (0 skipped)"));
   const auto image = echoslice::io::read_image(image_path);
@@ -136,18 +137,19 @@ TEST(EchosliceCli, RenderWritesAnImageOfTheSurvey) {
       (is_background ? background : volume) += 1;
     }
   }
-  EXPECT_GT(volume, 50u);       // the survey shows
+  EXPECT_GT(volume, 50u);        // the survey shows
   EXPECT_GT(background, 1000u);  // inside a frame of background
 }
 
 TEST(EchosliceCli, RenderFramesAsTheStreamGrowsAndSkipsBadScans) {
   TempDir dir;
   const std::string survey = quoted((dir / "s").string());
-  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 7 --height 32")).exit_status, 0);
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 7 --height 32")).exit_status,
+            0);
   std::filesystem::remove(dir / "s/scans/000003.toml");
-  const auto render = run_command(echoslice_cli("render " + survey + " -o " +
-                                                quoted((dir / "frames").string()) +
-                                                " --frames 2 --width 32 --height 24"));
+  const auto render =
+      run_command(echoslice_cli("render " + survey + " -o " + quoted((dir / "frames").string()) +
+                                " --frames 2 --width 32 --height 24"));
   ASSERT_EQ(render.exit_status, 0) << render.output;
   EXPECT_THAT(render.output, HasSubstr("skipped"));
   EXPECT_THAT(render.output, HasSubstr("000003.png: no header"));
@@ -159,11 +161,13 @@ TEST(EchosliceCli, RenderFramesAsTheStreamGrowsAndSkipsBadScans) {
 TEST(EchosliceCli, RenderReportsABadTransferFunctionByFileAndLine) {
   TempDir dir;
   const std::string survey = quoted((dir / "s").string());
-  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 3 --height 16")).exit_status, 0);
-  write_file(dir / "tf.toml", "reference_spacing = 0.5\npoints = [[0.5, 0, 0, 0, 0],\n  [0.2, 1, 1, 1, 1]]\n");
-  const auto render = run_command(echoslice_cli("render " + survey + " -o " +
-                                                quoted((dir / "x.png").string()) + " --transfer " +
-                                                quoted((dir / "tf.toml").string())));
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 3 --height 16")).exit_status,
+            0);
+  write_file(dir / "tf.toml",
+             "reference_spacing = 0.5\npoints = [[0.5, 0, 0, 0, 0],\n  [0.2, 1, 1, 1, 1]]\n");
+  const auto render =
+      run_command(echoslice_cli("render " + survey + " -o " + quoted((dir / "x.png").string()) +
+                                " --transfer " + quoted((dir / "tf.toml").string())));
   EXPECT_EQ(render.exit_status, 1);
   EXPECT_THAT(render.output, HasSubstr("tf.toml:3: points[1] intensity 0.2 is not above"));
   const auto lonely = run_command(echoslice_cli("render " + survey + " -o x.png --fov 20"));

@@ -3,9 +3,9 @@
 
 #include <cstring>
 
+#include <Imath/half.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <Imath/half.h>
 
 #include "echoslice/io/scan_files.hpp"
 #include "oiio_bitmaps.hpp"
@@ -14,10 +14,10 @@
 namespace echoslice::io {
 namespace {
 
-using ::testing::HasSubstr;
 using echoslice::testing::TempDir;
 using echoslice::testing::write_file;
 using echoslice::testing::write_oiio_image;
+using ::testing::HasSubstr;
 
 constexpr int kWidth = 5;
 constexpr int kHeight = 3;
@@ -55,7 +55,8 @@ TEST(BitmapPixelTypes, Uint16PngAndTiffNormalisedBy65535) {
   for (const char* name : {"b.png", "b.tif"}) {
     TempDir dir;
     std::vector<std::uint16_t> values(kWidth * kHeight);
-    for (std::size_t i = 0; i < values.size(); ++i) values[i] = static_cast<std::uint16_t>(i * 4000 + 7);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      values[i] = static_cast<std::uint16_t>(i * 4000 + 7);
     write_oiio_image(dir / name, kWidth, kHeight, 1, OIIO::TypeDesc::UINT16, values);
     auto read = read_with_header(dir, name);
     ASSERT_TRUE(read.ok()) << read.error().message;
@@ -68,7 +69,8 @@ TEST(BitmapPixelTypes, FloatExrAndTiffAsStored) {
   for (const char* name : {"c.exr", "c.tif"}) {
     TempDir dir;
     std::vector<float> values(kWidth * kHeight);
-    for (std::size_t i = 0; i < values.size(); ++i) values[i] = 0.1f * static_cast<float>(i) - 0.25f;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      values[i] = 0.1f * static_cast<float>(i) - 0.25f;
     write_oiio_image(dir / name, kWidth, kHeight, 1, OIIO::TypeDesc::FLOAT, values);
     auto read = read_with_header(dir, name);
     ASSERT_TRUE(read.ok()) << read.error().message;
@@ -80,7 +82,8 @@ TEST(BitmapPixelTypes, FloatExrAndTiffAsStored) {
 TEST(BitmapPixelTypes, HalfExrWidenedToFloat) {
   TempDir dir;
   std::vector<Imath::half> values(kWidth * kHeight);
-  for (std::size_t i = 0; i < values.size(); ++i) values[i] = Imath::half(0.125f * static_cast<float>(i));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    values[i] = Imath::half(0.125f * static_cast<float>(i));
   write_oiio_image(dir / "d.exr", kWidth, kHeight, 1, OIIO::TypeDesc::HALF, values);
   auto read = read_with_header(dir, "d.exr");
   ASSERT_TRUE(read.ok()) << read.error().message;

@@ -11,15 +11,16 @@
 namespace echoslice::io {
 namespace {
 
+using echoslice::testing::TempDir;
+using echoslice::testing::write_file;
+using echoslice::testing::write_grey_u8;
 using ::testing::AllOf;
 using ::testing::Contains;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-using echoslice::testing::TempDir;
-using echoslice::testing::write_file;
-using echoslice::testing::write_grey_u8;
 
-constexpr const char* kIdentityPose = "pose = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n";
+constexpr const char* kIdentityPose =
+    "pose = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n";
 
 void write_survey_toml(const TempDir& dir, const std::string& geometry) {
   std::filesystem::create_directories(dir / "scans");
@@ -48,8 +49,8 @@ TEST(PartialFailure, ReportsFileAndFieldForEachBadScanAndLoadsTheGoodOnes) {
              "timestamp = 12.0\npose = [1, 0, 0, nan,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n");
   // 3: the header says 50 beams wide, the bitmap is 45.
   write_grey_u8(dir / "scans/000003.png", 45, 10);
-  write_file(dir / "scans/000003.toml", std::string("timestamp = 13.0\n") + kIdentityPose +
-                                            "width = 50\n");
+  write_file(dir / "scans/000003.toml",
+             std::string("timestamp = 13.0\n") + kIdentityPose + "width = 50\n");
   write_good_scan(dir, "000004", 14.0);
   // 5: not TOML at all.
   write_grey_u8(dir / "scans/000005.png", 45, 10);
@@ -82,16 +83,16 @@ TEST(PartialFailure, ReportsFileAndFieldForEachBadScanAndLoadsTheGoodOnes) {
   EXPECT_EQ(survey->problems[1], scans + "/000002.toml:2: pose[3] is nan (must be finite)");
   EXPECT_EQ(survey->problems[2],
             scans + "/000003.toml:3: width is 50 but the bitmap 000003.png is 45 pixels wide");
-  EXPECT_THAT(survey->problems[3],
-              AllOf(HasSubstr(scans + "/000005.toml:1: not valid TOML")));
+  EXPECT_THAT(survey->problems[3], AllOf(HasSubstr(scans + "/000005.toml:1: not valid TOML")));
   EXPECT_EQ(survey->problems[4],
             scans + "/000006.toml: no bitmap 000006.png, .tif or .exr beside it");
   EXPECT_THAT(survey->problems[5],
               HasSubstr(scans + "/000007.toml: timestamp 13.5 s of scan 7 is not later than "
                                 "14 s of the newest accepted scan 4"));
   EXPECT_EQ(survey->problems[6],
-            scans + "/000008.toml:5: geometry.beam_angles_deg lists 3 beams but the image is 45 "
-                    "columns wide (one angle per column)");
+            scans +
+                "/000008.toml:5: geometry.beam_angles_deg lists 3 beams but the image is 45 "
+                "columns wide (one angle per column)");
   EXPECT_THAT(survey->warnings, Contains(HasSubstr("notes.txt: ignored")));
 }
 

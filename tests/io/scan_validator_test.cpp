@@ -15,8 +15,8 @@
 namespace echoslice::io {
 namespace {
 
-using ::testing::HasSubstr;
 using echoslice::testing::make_scan;
+using ::testing::HasSubstr;
 
 // The single problem of `scan`, asserting there is exactly one.
 ScanProblem only_problem(const Scan& scan, const ValidationLimits& limits = {}) {
@@ -52,8 +52,8 @@ TEST(ScanValidator, AcceptsRigidPoseWithRotationAndTranslation) {
   Scan scan = make_scan();
   const double a = 0.3;
   // Rotation about z by 0.3 rad, then translation (10, −20, −5).
-  scan.pose = glm::dmat4(std::cos(a), std::sin(a), 0, 0, -std::sin(a), std::cos(a), 0, 0, 0, 0,
-                         1, 0, 10, -20, -5, 1);
+  scan.pose = glm::dmat4(std::cos(a), std::sin(a), 0, 0, -std::sin(a), std::cos(a), 0, 0, 0, 0, 1,
+                         0, 10, -20, -5, 1);
   EXPECT_TRUE(validate_scan(scan).empty());
 }
 
@@ -241,7 +241,8 @@ TEST(ScanValidator, FanRangeStopMustExceedStart) {
   const ScanProblem p = only_problem(scan);
   EXPECT_EQ(p.code, ScanProblemCode::FanRangeInvalid);
   EXPECT_EQ(p.field, "geometry.range_stop_m");
-  EXPECT_THAT(p.message, HasSubstr("geometry.range_stop_m 20 is not greater than range_start_m 20"));
+  EXPECT_THAT(p.message,
+              HasSubstr("geometry.range_stop_m 20 is not greater than range_start_m 20"));
 
   fan.range_start_m = -1.0;
   scan.geometry = fan;

@@ -15,11 +15,11 @@
 namespace echoslice::io {
 namespace {
 
-using ::testing::HasSubstr;
-using ::testing::Not;
 using echoslice::testing::make_scan;
 using echoslice::testing::read_file;
 using echoslice::testing::TempDir;
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 // A rigid pose with awkward doubles (full mantissas), varying per scan.
 glm::dmat4 awkward_pose(int i) {
@@ -48,8 +48,7 @@ SurveyManifest fan_manifest() {
   return manifest;
 }
 
-class SurveyRoundTrip
-    : public ::testing::TestWithParam<std::tuple<PixelFormat, BitmapFormat>> {};
+class SurveyRoundTrip : public ::testing::TestWithParam<std::tuple<PixelFormat, BitmapFormat>> {};
 
 TEST_P(SurveyRoundTrip, PixelsBitExactPosesAndTimestampsTo1e12) {
   const auto [pixel_format, bitmap_format] = GetParam();
@@ -96,20 +95,19 @@ TEST_P(SurveyRoundTrip, PixelsBitExactPosesAndTimestampsTo1e12) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllPixelAndBitmapFormats, SurveyRoundTrip,
-    ::testing::Values(std::tuple{PixelFormat::U8, BitmapFormat::Png},
-                      std::tuple{PixelFormat::U8, BitmapFormat::Tiff},
-                      std::tuple{PixelFormat::U16, BitmapFormat::Png},
-                      std::tuple{PixelFormat::U16, BitmapFormat::Tiff},
-                      std::tuple{PixelFormat::F32, BitmapFormat::Exr},
-                      std::tuple{PixelFormat::F32, BitmapFormat::Tiff}),
-    [](const auto& test_info) {
-      return std::string(to_string(std::get<0>(test_info.param))) +
-             (std::get<1>(test_info.param) == BitmapFormat::Png    ? "Png"
-              : std::get<1>(test_info.param) == BitmapFormat::Tiff ? "Tiff"
-                                                              : "Exr");
-    });
+INSTANTIATE_TEST_SUITE_P(AllPixelAndBitmapFormats, SurveyRoundTrip,
+                         ::testing::Values(std::tuple{PixelFormat::U8, BitmapFormat::Png},
+                                           std::tuple{PixelFormat::U8, BitmapFormat::Tiff},
+                                           std::tuple{PixelFormat::U16, BitmapFormat::Png},
+                                           std::tuple{PixelFormat::U16, BitmapFormat::Tiff},
+                                           std::tuple{PixelFormat::F32, BitmapFormat::Exr},
+                                           std::tuple{PixelFormat::F32, BitmapFormat::Tiff}),
+                         [](const auto& test_info) {
+                           return std::string(to_string(std::get<0>(test_info.param))) +
+                                  (std::get<1>(test_info.param) == BitmapFormat::Png    ? "Png"
+                                   : std::get<1>(test_info.param) == BitmapFormat::Tiff ? "Tiff"
+                                                                                        : "Exr");
+                         });
 
 TEST(SurveyWriter, HeaderOmitsGeometryInheritedFromTheManifest) {
   TempDir dir;

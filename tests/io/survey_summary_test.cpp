@@ -14,7 +14,7 @@ TEST(SurveySummary, CountsSpanRateTrackAndSizes) {
   for (int i = 0; i < 5; ++i) {
     Scan scan = testing::make_scan(i < 3 ? 8 : 4, 6);
     scan.sequence = 100 + static_cast<std::uint64_t>(i);
-    scan.timestamp_s = 50.0 + 0.5 * i;           // 2 scans/s
+    scan.timestamp_s = 50.0 + 0.5 * i;                      // 2 scans/s
     scan.pose[3] = glm::dvec4(3.0 * i, 4.0 * i, 0.0, 1.0);  // 5 m between scans
     summary.add(scan);
   }

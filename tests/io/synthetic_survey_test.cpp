@@ -103,7 +103,7 @@ TEST(SyntheticSurvey, SonarIsAnMe70LikeFanFromAMovingRollingVessel) {
   EXPECT_LE(summary.mean_rate_hz(), 2.0);
   EXPECT_GE(summary.mean_speed_m_s(), 2.0);
   EXPECT_LE(summary.mean_speed_m_s(), 5.0);
-  EXPECT_GT(max_origin_z - min_origin_z, 0.05);  // heave
+  EXPECT_GT(max_origin_z - min_origin_z, 0.05);                   // heave
   EXPECT_GT(max_tilt, std::sin(1.0 * std::numbers::pi / 180.0));  // roll beyond 1°
   // The fan looks down: the central beam's far end is ~100 m below the transducer.
   const glm::dvec3 down = -glm::dvec3(first.pose[1]);
@@ -121,7 +121,7 @@ TEST(SyntheticSurvey, UltrasoundIsAFreehandSweepOfCartesianFrames) {
   }
   EXPECT_GE(summary.mean_rate_hz(), 20.0);
   EXPECT_LE(summary.mean_rate_hz(), 60.0);
-  EXPECT_GT(summary.mean_speed_m_s(), 5e-3);   // metres per second: a hand's sweep
+  EXPECT_GT(summary.mean_speed_m_s(), 5e-3);  // metres per second: a hand's sweep
   EXPECT_LT(summary.mean_speed_m_s(), 30e-3);
 }
 
@@ -137,8 +137,8 @@ TEST(SyntheticSurvey, TracksTurnAndLoopAsNamed) {
   const SyntheticSurvey loop(options(SyntheticKind::Sonar, 60, 9, SyntheticTrack::Loop));
   SurveySummary summary;
   for (std::uint32_t i = 0; i < loop.size(); ++i) summary.add(loop.scan(i));
-  const double closing = glm::distance(glm::dvec2(loop.scan(0).pose[3]),
-                                       glm::dvec2(loop.scan(59).pose[3]));
+  const double closing =
+      glm::distance(glm::dvec2(loop.scan(0).pose[3]), glm::dvec2(loop.scan(59).pose[3]));
   EXPECT_LT(closing, 0.1 * summary.track_length_m());  // back near the start
 
   const SyntheticSurvey zigzag(options(SyntheticKind::Sonar, 64, 9, SyntheticTrack::Zigzag));

@@ -96,10 +96,9 @@ TEST(Hexahedron, IntersectingScansSplitIntoTwoPrismsMeetingOnTheCommonLine) {
     EXPECT_EQ(on_line, 2);
   }
   // The prisms keep opposite sides of both scans: together they cover each face once.
-  const double width_a = std::abs(build.hexahedra[0].older[1].plane.x -
-                                  build.hexahedra[0].older[0].plane.x) +
-                         std::abs(build.hexahedra[1].older[1].plane.x -
-                                  build.hexahedra[1].older[0].plane.x);
+  const double width_a =
+      std::abs(build.hexahedra[0].older[1].plane.x - build.hexahedra[0].older[0].plane.x) +
+      std::abs(build.hexahedra[1].older[1].plane.x - build.hexahedra[1].older[0].plane.x);
   EXPECT_NEAR(width_a, 0.10, 1e-12);
 }
 

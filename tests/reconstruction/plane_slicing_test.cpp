@@ -26,8 +26,14 @@ Hexahedron hexahedron_from(const std::array<glm::dvec3, 8>& corners) {
 
 // Unit box [0,1]³: older face at z = 0, newer face at z = 1.
 Hexahedron unit_box() {
-  return hexahedron_from({glm::dvec3(0, 0, 0), {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
-                          {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}});
+  return hexahedron_from({glm::dvec3(0, 0, 0),
+                          {1, 0, 0},
+                          {1, 1, 0},
+                          {0, 1, 0},
+                          {0, 0, 1},
+                          {1, 0, 1},
+                          {1, 1, 1},
+                          {0, 1, 1}});
 }
 
 double polygon_area(const std::vector<glm::dvec3>& points, const glm::dvec3& normal) {
@@ -112,8 +118,8 @@ TEST(PlaneSlicing, PlaneThroughAFaceAndThroughVerticesCountsEachPointOnce) {
   ASSERT_EQ(through.size(), 4u);
   EXPECT_NEAR(polygon_area(worlds(through), diagonal.normal), std::sqrt(2.0), 1e-12);
   // Touching only an edge or a corner is no polygon.
-  EXPECT_TRUE(slice_hexahedron(unit_box(), SlicePlane{glm::normalize(glm::dvec3(1, 1, 0)),
-                                                      2.0 / std::sqrt(2.0)})
+  EXPECT_TRUE(slice_hexahedron(
+                  unit_box(), SlicePlane{glm::normalize(glm::dvec3(1, 1, 0)), 2.0 / std::sqrt(2.0)})
                   .empty());
   EXPECT_TRUE(slice_hexahedron(unit_box(), SlicePlane{{0, 0, 1}, 2.0}).empty());
 }
@@ -135,8 +141,7 @@ TEST(PlaneSlicing, ConvexHexahedraAgreeWithTheTetrahedralClip) {
     const SlicePlane plane{normal, offset};
     const auto polygon = slice_hexahedron(h, plane);
     const double reference = tetrahedral_section_area(h, plane);
-    EXPECT_NEAR(polygon.size() >= 3 ? polygon_area(worlds(polygon), normal) : 0.0, reference,
-                1e-9)
+    EXPECT_NEAR(polygon.size() >= 3 ? polygon_area(worlds(polygon), normal) : 0.0, reference, 1e-9)
         << "trial " << trial;
     checked += reference > 0.0 ? 1 : 0;
   }
@@ -146,8 +151,8 @@ TEST(PlaneSlicing, ConvexHexahedraAgreeWithTheTetrahedralClip) {
 TEST(PlaneSlicing, TwistedPairGivesASimplePolygonInsideTheHull) {
   // Non-parallel, twisted faces: the newer face turned 30° in its plane and tilted.
   const double a = 30.0 * 3.14159265358979 / 180.0;
-  std::array<glm::dvec3, 8> c{glm::dvec3(-0.5, -0.5, 0), {0.5, -0.5, 0}, {0.5, 0.5, 0},
-                              {-0.5, 0.5, 0}};
+  std::array<glm::dvec3, 8> c{
+      glm::dvec3(-0.5, -0.5, 0), {0.5, -0.5, 0}, {0.5, 0.5, 0}, {-0.5, 0.5, 0}};
   for (int i = 0; i < 4; ++i) {
     const glm::dvec3 p = c[i];
     c[i + 4] = glm::dvec3(p.x * std::cos(a) - p.y * std::sin(a),
@@ -161,7 +166,8 @@ TEST(PlaneSlicing, TwistedPairGivesASimplePolygonInsideTheHull) {
   double sign = 0.0;
   for (std::size_t i = 0; i < polygon.size(); ++i) {
     const glm::dvec3 e1 = polygon[(i + 1) % polygon.size()].world - polygon[i].world;
-    const glm::dvec3 e2 = polygon[(i + 2) % polygon.size()].world - polygon[(i + 1) % polygon.size()].world;
+    const glm::dvec3 e2 =
+        polygon[(i + 2) % polygon.size()].world - polygon[(i + 1) % polygon.size()].world;
     const double turn = glm::dot(glm::cross(e1, e2), plane.normal);
     if (sign == 0.0) sign = turn;
     EXPECT_GT(turn * sign, 0.0) << "vertex " << i;
@@ -175,9 +181,14 @@ TEST(PlaneSlicing, TwistedPairGivesASimplePolygonInsideTheHull) {
 
 TEST(PlaneSlicing, CollapsedPrismFaceYieldsNoDuplicatePoints) {
   // A wedge: corners 0 and 3 of both faces coincide (the collapsed face on the line x = 0).
-  const Hexahedron prism =
-      hexahedron_from({glm::dvec3(0, 0, 0), {1, 0, 0}, {1, 0, -1}, {0, 0, -1},
-                       {0, 0, 0}, {1, 0.5, 0}, {1, 0.5, -1}, {0, 0, -1}});
+  const Hexahedron prism = hexahedron_from({glm::dvec3(0, 0, 0),
+                                            {1, 0, 0},
+                                            {1, 0, -1},
+                                            {0, 0, -1},
+                                            {0, 0, 0},
+                                            {1, 0.5, 0},
+                                            {1, 0.5, -1},
+                                            {0, 0, -1}});
   const SlicePlane plane{{0, 0, 1}, -0.5};
   const auto polygon = slice_hexahedron(prism, plane);
   ASSERT_EQ(polygon.size(), 3u);  // a triangle: the collapsed edge contributes one point

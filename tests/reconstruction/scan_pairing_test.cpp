@@ -38,9 +38,15 @@ TEST(ScanPairing, Fig4aWithoutSkippingUsesTheParityLayerAtTheWrap) {
   // 10 layers, 13 scans: E = 3; time order runs through layers 3..9, then 0..2.
   const ScanStore store = store_with(10, 13);
   ASSERT_EQ(store.entry_position(), 3u);
-  expect_pairs(pair_scans(store, 1), {{3, 4, 3, 4}, {4, 5, 4, 5}, {5, 6, 5, 6}, {6, 7, 6, 7},
-                                      {7, 8, 7, 8}, {8, 9, 8, 9}, {9, 0, 9, 10},  // parity
-                                      {0, 1, 0, 1}, {1, 2, 1, 2}});
+  expect_pairs(pair_scans(store, 1), {{3, 4, 3, 4},
+                                      {4, 5, 4, 5},
+                                      {5, 6, 5, 6},
+                                      {6, 7, 6, 7},
+                                      {7, 8, 7, 8},
+                                      {8, 9, 8, 9},
+                                      {9, 0, 9, 10},  // parity
+                                      {0, 1, 0, 1},
+                                      {1, 2, 1, 2}});
 }
 
 TEST(ScanPairing, Fig4bSkippingClosesTheChainOnTheNewestScan) {
@@ -57,8 +63,8 @@ TEST(ScanPairing, SkippingNeverSpansTheWrap) {
   // 9 into 0, so the chain stops at 9, takes (9, parity) alone, and resumes at 0.
   expect_pairs(pair_scans(store_with(10, 13), 2),
                {{3, 5, 3, 5}, {5, 7, 5, 7}, {7, 9, 7, 9}, {9, 0, 9, 10}, {0, 2, 0, 2}});
-  expect_pairs(pair_scans(store_with(10, 13), 4), {{3, 7, 3, 7}, {7, 9, 7, 9}, {9, 0, 9, 10},
-                                                   {0, 2, 0, 2}});
+  expect_pairs(pair_scans(store_with(10, 13), 4),
+               {{3, 7, 3, 7}, {7, 9, 7, 9}, {9, 0, 9, 10}, {0, 2, 0, 2}});
 }
 
 TEST(ScanPairing, SkippingBreaksWhereTheGeometryChanges) {

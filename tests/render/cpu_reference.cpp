@@ -97,7 +97,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
   const auto pairs = reconstruction::pair_scans(store, settings.skip);
   const auto hexahedra = reconstruction::build_hexahedra(store, pairs).hexahedra;
   io::Aabb bounds;
-  for (std::uint32_t layer : store.live_layers()) bounds.extend(io::world_bounds(layer_scan(layer)));
+  for (std::uint32_t layer : store.live_layers())
+    bounds.extend(io::world_bounds(layer_scan(layer)));
 
   const double W = settings.width, H = settings.height, aspect = W / H;
   const render::Camera camera = settings.camera.value_or(render::default_camera(bounds, aspect));
@@ -171,7 +172,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
       const double y_ndc = 1.0 - 2.0 * (j + 0.5) / H;
       glm::dvec3 origin = camera.eye, direction = forward;
       if (perspective) {
-        direction = glm::normalize(x_ndc * tan_half * aspect * right + y_ndc * tan_half * up + forward);
+        direction =
+            glm::normalize(x_ndc * tan_half * aspect * right + y_ndc * tan_half * up + forward);
       } else {
         const double h = *camera.ortho_height_m / 2.0;
         origin += x_ndc * h * aspect * right + y_ndc * h * up;
@@ -180,7 +182,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
       double alpha = 0.0;
       for (int k = 0; k < planes && alpha < 1.0; ++k) {
         const double depth = d0 + (k + 0.5) * spacing;
-        const double t = (depth - glm::dot(origin - camera.eye, forward)) / glm::dot(direction, forward);
+        const double t =
+            (depth - glm::dot(origin - camera.eye, forward)) / glm::dot(direction, forward);
         const glm::dvec3 p = origin + t * direction;
         const double path = perspective ? spacing * glm::length(p - camera.eye) / depth : spacing;
         for (const auto& [h, triangles] : polygons[static_cast<std::size_t>(k)]) {
@@ -198,8 +201,10 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
             const double b2 = (d11 * q2 - d12 * q1) / det;
             const double b0 = 1.0 - b1 - b2;
             if (b0 < 0 || b1 < 0 || b2 < 0) continue;
-            at.older_plane = b0 * tri.v[0].older_plane + b1 * tri.v[1].older_plane + b2 * tri.v[2].older_plane;
-            at.newer_plane = b0 * tri.v[0].newer_plane + b1 * tri.v[1].newer_plane + b2 * tri.v[2].newer_plane;
+            at.older_plane =
+                b0 * tri.v[0].older_plane + b1 * tri.v[1].older_plane + b2 * tri.v[2].older_plane;
+            at.newer_plane =
+                b0 * tri.v[0].newer_plane + b1 * tri.v[1].newer_plane + b2 * tri.v[2].newer_plane;
             at.w = b0 * tri.v[0].w + b1 * tri.v[1].w + b2 * tri.v[2].w;
             covered = true;
             break;
@@ -208,16 +213,19 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
           const io::Scan& older = layer_scan(h->pair.older_r);
           const io::Scan& newer = layer_scan(h->pair.newer_r);
           const bool same = older.width == newer.width && older.height == newer.height &&
-                            older.geometry == newer.geometry && older.valid_rect() == newer.valid_rect();
+                            older.geometry == newer.geometry &&
+                            older.valid_rect() == newer.valid_rect();
           double intensity;
           glm::dvec2 pa, pb, ua, ub;
           if (same) {
-            if (!pixel_of(older, at.older_plane + at.w * (at.newer_plane - at.older_plane), pa, ua) ||
+            if (!pixel_of(older, at.older_plane + at.w * (at.newer_plane - at.older_plane), pa,
+                          ua) ||
                 !owns(*h, older, ua)) {
               continue;
             }
             const double r = h->pair.older_r + at.w * (h->pair.newer_r - h->pair.older_r);
-            const auto r0 = static_cast<std::uint32_t>(std::min(std::floor(r), static_cast<double>(n)));
+            const auto r0 =
+                static_cast<std::uint32_t>(std::min(std::floor(r), static_cast<double>(n)));
             const double tr = r - r0;
             const double i0 = bilinear(layer_scan(r0), pa.x, pa.y);
             const double i1 = tr > 0.0 ? bilinear(layer_scan(std::min(r0 + 1, n)), pa.x, pa.y) : i0;
@@ -227,7 +235,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
                 !pixel_of(newer, at.newer_plane, pb, ub)) {
               continue;
             }
-            intensity = (1 - at.w) * bilinear(older, pa.x, pa.y) + at.w * bilinear(newer, pb.x, pb.y);
+            intensity =
+                (1 - at.w) * bilinear(older, pa.x, pa.y) + at.w * bilinear(newer, pb.x, pb.y);
           }
           const glm::dvec4 c = classify(table, intensity);
           const double a = 1.0 - std::pow(std::max(1.0 - c.a, 0.0),

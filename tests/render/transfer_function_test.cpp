@@ -46,8 +46,9 @@ TEST(TransferFunction, ErrorsNameFileLineAndWhatIsAccepted) {
   auto unsorted = TransferFunction::parse(
       "reference_spacing = 1.0\npoints = [[0.5, 0, 0, 0, 0],\n  [0.4, 0, 0, 0, 0]]\n", "tf.toml");
   ASSERT_FALSE(unsorted.ok());
-  EXPECT_THAT(unsorted.error().message,
-              HasSubstr("tf.toml:3: points[1] intensity 0.4 is not above the previous point's 0.5"));
+  EXPECT_THAT(
+      unsorted.error().message,
+      HasSubstr("tf.toml:3: points[1] intensity 0.4 is not above the previous point's 0.5"));
   auto no_spacing = TransferFunction::parse("points = [[0, 0, 0, 0, 0]]\n", "tf.toml");
   ASSERT_FALSE(no_spacing.ok());
   EXPECT_THAT(no_spacing.error().message, HasSubstr("reference_spacing must be a positive number"));
@@ -72,9 +73,9 @@ TEST(TransferFunction, ShippedDefaultPresetEqualsTheBuiltInDefault) {
     EXPECT_EQ(preset->points()[i].rgba, builtin.points()[i].rgba);
   }
   for (const char* name : {"schools", "ultrasound"}) {
-    EXPECT_TRUE(TransferFunction::from_file(std::string(ECHOSLICE_CONFIG_DIR "/transfer/") + name +
-                                            ".toml")
-                    .ok())
+    EXPECT_TRUE(
+        TransferFunction::from_file(std::string(ECHOSLICE_CONFIG_DIR "/transfer/") + name + ".toml")
+            .ok())
         << name;
   }
 }

@@ -47,8 +47,8 @@ io::Scan constant_scan(double y, double timestamp, std::uint8_t value) {
 }
 
 TransferFunction constant_transfer(glm::dvec3 colour, double opacity, double reference_m) {
-  return TransferFunction(reference_m, {{0.0, glm::dvec4(colour, opacity)},
-                                        {1.0, glm::dvec4(colour, opacity)}});
+  return TransferFunction(reference_m,
+                          {{0.0, glm::dvec4(colour, opacity)}, {1.0, glm::dvec4(colour, opacity)}});
 }
 
 TEST_F(VolumeRendererGL, ContextIsOpenGL45Core) {
@@ -131,7 +131,9 @@ TEST_F(VolumeRendererGL, PerspectiveRaysAreCorrectedForTheirSlant) {
       // The ray crosses x = 10 … 0; it must stay inside y, z ∈ (0.3, 9.7) all the way.
       const double t_in = 30.0, t_out = 40.0;
       const glm::dvec3 enter = camera.eye + t_in * d, leave = camera.eye + t_out * d;
-      auto ok = [](const glm::dvec3& p) { return p.y > 0.3 && p.y < 9.7 && p.z < -0.3 && p.z > -9.7; };
+      auto ok = [](const glm::dvec3& p) {
+        return p.y > 0.3 && p.y < 9.7 && p.z < -0.3 && p.z > -9.7;
+      };
       if (!ok(enter) || !ok(leave)) continue;
       const double length = 10.0 * glm::length(d);  // path through the 10 m slab
       const double expected = 255.0 * (1.0 - std::pow(0.95, length));
@@ -180,7 +182,8 @@ void expect_matches_reference(const std::string& name, const std::vector<io::Sca
   // Both must show something: a comparison of two empty frames proves nothing.
   std::size_t covered = 0;
   for (double a : reference.alpha) covered += a > 0.05 ? 1 : 0;
-  EXPECT_GT(covered, reference.alpha.size() / 50) << name << ": the reference frame is nearly empty";
+  EXPECT_GT(covered, reference.alpha.size() / 50)
+      << name << ": the reference frame is nearly empty";
   expect_images_close(name, gl, reference.image, full.levels, full.fraction, full.mean);
   expect_images_close(name + "_4x4", testing::downsample(gl, 4),
                       testing::downsample(reference.image, 4), blocks.levels, blocks.fraction,
@@ -198,10 +201,10 @@ TEST_F(VolumeRendererGL, SonarSurveyMatchesTheCpuReference) {
   RenderSettings settings;
   settings.width = 128;
   settings.height = 96;
-  expect_matches_reference("sonar_straight",
-                           synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight,
-                                           12, 45, 64),
-                           16, settings, kResolvedFull, kResolvedBlocks);
+  expect_matches_reference(
+      "sonar_straight",
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64), 16,
+      settings, kResolvedFull, kResolvedBlocks);
 }
 
 TEST_F(VolumeRendererGL, LoopingSonarWithPrismsSkippingAndOverwriteMatchesTheCpuReference) {
@@ -210,15 +213,15 @@ TEST_F(VolumeRendererGL, LoopingSonarWithPrismsSkippingAndOverwriteMatchesTheCpu
   settings.height = 48;
   settings.skip = 3;
   settings.compositing = Compositing::Overwrite;
-  expect_matches_reference("sonar_loop_skip3_overwrite",
-                           synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 14,
-                                           45, 48),
-                           16, settings, kSliversFull, kSliversBlocks);
+  expect_matches_reference(
+      "sonar_loop_skip3_overwrite",
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 14, 45, 48), 16, settings,
+      kSliversFull, kSliversBlocks);
 }
 
 TEST_F(VolumeRendererGL, UltrasoundSweepMatchesTheCpuReference) {
-  const auto scans = synthetic_scans(io::SyntheticKind::Ultrasound, io::SyntheticTrack::Straight,
-                                     10, 32, 40);
+  const auto scans =
+      synthetic_scans(io::SyntheticKind::Ultrasound, io::SyntheticTrack::Straight, 10, 32, 40);
   RenderSettings settings;
   settings.width = 64;
   settings.height = 64;
@@ -233,11 +236,9 @@ TEST_F(VolumeRendererGL, UltrasoundSweepMatchesTheCpuReference) {
   camera.eye = centre + 0.1 * glm::dvec3(-std::sin(0.44), -std::cos(0.44), 0.35);
   camera.ortho_height_m = 0.03;
   settings.camera = camera;
-  settings.transfer = TransferFunction(5e-4, {{0.0, {0, 0, 0, 0}},
-                                              {0.4, {0.3, 0.3, 0.3, 0.0}},
-                                              {1.0, {1.0, 0.9, 0.8, 0.6}}});
-  expect_matches_reference("ultrasound_sweep", scans, 12, settings, kResolvedFull,
-                           kResolvedBlocks);
+  settings.transfer = TransferFunction(
+      5e-4, {{0.0, {0, 0, 0, 0}}, {0.4, {0.3, 0.3, 0.3, 0.0}}, {1.0, {1.0, 0.9, 0.8, 0.6}}});
+  expect_matches_reference("ultrasound_sweep", scans, 12, settings, kResolvedFull, kResolvedBlocks);
 }
 
 TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
@@ -286,13 +287,13 @@ TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
 TEST_F(VolumeRendererGL, TilesPartitionTheVolumeAndCullOnlyTransparentOnes) {
   // A transfer function transparent below 0.6 leaves most tiles of the sonar's water column
   // out; what remains must render exactly as the untiled volume.
-  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
+  const auto scans =
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
   RenderSettings settings;
   settings.width = 128;
   settings.height = 96;
-  settings.transfer = TransferFunction(0.5, {{0.0, {0, 0, 0, 0}},
-                                             {0.6, {0.2, 0.5, 1.0, 0.0}},
-                                             {1.0, {1.0, 0.8, 0.2, 0.7}}});
+  settings.transfer = TransferFunction(
+      0.5, {{0.0, {0, 0, 0, 0}}, {0.6, {0.2, 0.5, 1.0, 0.0}}, {1.0, {1.0, 0.8, 0.2, 0.7}}});
   VolumeRenderer whole(16, std::nullopt, 1);
   VolumeRenderer tiled(16, std::nullopt, 8);
   for (const auto& scan : scans) {
@@ -327,9 +328,8 @@ TEST_F(VolumeRendererGL, TilesOfParallelScansRenderExactlyAsTheWholeScans) {
   RenderSettings settings;
   settings.width = 64;
   settings.height = 48;
-  settings.transfer = TransferFunction(1.0, {{0.0, {0, 0, 0, 0}},
-                                             {0.5, {0.2, 0.5, 1.0, 0.0}},
-                                             {1.0, {1.0, 0.8, 0.2, 0.5}}});
+  settings.transfer = TransferFunction(
+      1.0, {{0.0, {0, 0, 0, 0}}, {0.5, {0.2, 0.5, 1.0, 0.0}}, {1.0, {1.0, 0.8, 0.2, 0.5}}});
   VolumeRenderer whole(16, std::nullopt, 1);
   VolumeRenderer tiled(16, std::nullopt, 4);
   for (const auto& scan : scans) {
@@ -342,7 +342,8 @@ TEST_F(VolumeRendererGL, TilesOfParallelScansRenderExactlyAsTheWholeScans) {
 }
 
 TEST_F(VolumeRendererGL, OverwriteAndAlphaBlendDifferOnlyWhereScansOverlapInAPlane) {
-  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 16, 45, 48);
+  const auto scans =
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 16, 45, 48);
   VolumeRenderer renderer(16);
   for (const auto& scan : scans) renderer.insert(scan);
   RenderSettings settings;
@@ -396,7 +397,8 @@ TEST_F(VolumeRendererGL, SchoolAndBottomAppearWhereTheGeneratorPutThem) {
   // The view spans depths 0–120 m from the top row down: row = depth.
   auto pixel_at_depth = [&](double depth, double along_offset) {
     const glm::dvec3 right = glm::normalize(glm::cross(camera.target - camera.eye, camera.up));
-    const double x = glm::dot(glm::dvec3(centre.x, centre.y, 0.0) + along_offset * glm::normalize(glm::dvec3(along.x, along.y, 0.0)) -
+    const double x = glm::dot(glm::dvec3(centre.x, centre.y, 0.0) +
+                                  along_offset * glm::normalize(glm::dvec3(along.x, along.y, 0.0)) -
                                   glm::dvec3(camera.target.x, camera.target.y, 0.0),
                               right);
     const auto column = static_cast<std::uint32_t>(std::clamp(60.0 + x, 0.0, 119.0));
@@ -406,7 +408,8 @@ TEST_F(VolumeRendererGL, SchoolAndBottomAppearWhereTheGeneratorPutThem) {
   };
   const double school_depth = -centre.z;
   EXPECT_GT(pixel_at_depth(school_depth, 0.0), 60) << "the school at " << school_depth << " m";
-  EXPECT_GT(pixel_at_depth(bottom_depth + 3.0, 0.0), 60) << "the bottom below " << bottom_depth << " m";
+  EXPECT_GT(pixel_at_depth(bottom_depth + 3.0, 0.0), 60)
+      << "the bottom below " << bottom_depth << " m";
   // Clear water between the school and the bottom, and beside the school along the track.
   const double gap = 0.5 * (school_depth + half_height + bottom_depth - 8.0);
   EXPECT_EQ(pixel_at_depth(gap, 0.0), 0) << "water at " << gap << " m";
@@ -414,7 +417,8 @@ TEST_F(VolumeRendererGL, SchoolAndBottomAppearWhereTheGeneratorPutThem) {
 }
 
 TEST_F(VolumeRendererGL, GoldenSonarTurn) {
-  const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 32, 45, 96);
+  const auto scans =
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 32, 45, 96);
   VolumeRenderer renderer(32);
   for (const auto& scan : scans) renderer.insert(scan);
   RenderSettings settings;
@@ -426,7 +430,8 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
     testing::save_comparison("sonar_turn", image, image);
     FAIL() << golden.error().message << " (the actual image was saved to compare and add)";
   }
-  if (std::getenv("ECHOSLICE_SAVE_ACTUAL")) testing::save_comparison("sonar_turn", image, golden.value());
+  if (std::getenv("ECHOSLICE_SAVE_ACTUAL"))
+    testing::save_comparison("sonar_turn", image, golden.value());
   // Looked at when made (and remade when the synthetic sonar's ringing shrank and its schools
   // grew): the bottom under both sides of the turn, the plankton layer and a school where
   // the generator put them. Another llvmpipe or a GPU rounds filtering and blending

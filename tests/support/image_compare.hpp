@@ -16,9 +16,9 @@
 namespace echoslice::testing {
 
 struct ImageDifference {
-  int max = 0;                     // largest |difference| of any RGB channel, in levels
-  double mean = 0.0;               // mean |difference| over all RGB channels
-  double fraction_above = 0.0;     // fraction of pixels with a channel beyond `outlier_levels`
+  int max = 0;                  // largest |difference| of any RGB channel, in levels
+  double mean = 0.0;            // mean |difference| over all RGB channels
+  double fraction_above = 0.0;  // fraction of pixels with a channel beyond `outlier_levels`
 };
 
 inline ImageDifference difference(const io::RgbaImage& a, const io::RgbaImage& b,
@@ -53,7 +53,8 @@ inline io::RgbaImage downsample(const io::RgbaImage& image, std::uint32_t factor
       for (int c = 0; c < 4; ++c) {
         double sum = 0.0;
         for (std::uint32_t j = 0; j < factor; ++j) {
-          for (std::uint32_t i = 0; i < factor; ++i) sum += image.at(x * factor + i, y * factor + j)[c];
+          for (std::uint32_t i = 0; i < factor; ++i)
+            sum += image.at(x * factor + i, y * factor + j)[c];
         }
         out.at(x, y)[c] = static_cast<std::uint8_t>(std::lround(sum / (factor * factor)));
       }
@@ -65,10 +66,10 @@ inline io::RgbaImage downsample(const io::RgbaImage& image, std::uint32_t factor
 inline std::filesystem::path test_output_dir() {
   const char* configured = std::getenv("ECHOSLICE_TEST_OUTPUT");
   const char* tmp = std::getenv("TMPDIR");
-  std::filesystem::path dir = configured && *configured
-                                  ? std::filesystem::path(configured)
-                                  : std::filesystem::path(tmp && *tmp ? tmp : "/tmp") /
-                                        "echoslice-test-output";
+  std::filesystem::path dir =
+      configured && *configured
+          ? std::filesystem::path(configured)
+          : std::filesystem::path(tmp && *tmp ? tmp : "/tmp") / "echoslice-test-output";
   std::filesystem::create_directories(dir);
   return dir;
 }

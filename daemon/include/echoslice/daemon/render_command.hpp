@@ -13,7 +13,7 @@ namespace echoslice::daemon {
 
 struct RenderCommandOptions {
   std::filesystem::path input;
-  std::filesystem::path output;  // an image file; a directory with `frames_every`
+  std::filesystem::path output;               // an image file; a directory with `frames_every`
   std::optional<std::uint32_t> frames_every;  // write a frame after every N-th scan
   std::optional<std::uint32_t> capacity;      // store size; none: every scan of the survey
   std::optional<double> time_to_live_s;

@@ -11,8 +11,8 @@ namespace echoslice::io {
 
 }  // namespace echoslice::io
 
-#define ECHOSLICE_ASSERT(condition, message)                                                  \
-  do {                                                                                        \
-    if (!(condition)) [[unlikely]]                                                            \
+#define ECHOSLICE_ASSERT(condition, message)                                                   \
+  do {                                                                                         \
+    if (!(condition)) [[unlikely]]                                                             \
       ::echoslice::io::assertion_failed(#condition, message, std::source_location::current()); \
   } while (false)

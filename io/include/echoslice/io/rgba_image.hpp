@@ -14,7 +14,9 @@ struct RgbaImage {
   std::uint32_t height = 0;
   std::vector<std::uint8_t> pixels;  // width·height·4 bytes
 
-  std::uint8_t* at(std::uint32_t x, std::uint32_t y) { return pixels.data() + 4 * (std::size_t{y} * width + x); }
+  std::uint8_t* at(std::uint32_t x, std::uint32_t y) {
+    return pixels.data() + 4 * (std::size_t{y} * width + x);
+  }
   const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const {
     return pixels.data() + 4 * (std::size_t{y} * width + x);
   }

@@ -22,19 +22,19 @@ struct ValidationLimits {
 enum class ScanProblemCode {
   NonFiniteTimestamp,
   NonFinitePose,
-  PoseNotAffine,          // bottom row is not (0, 0, 0, 1)
-  SingularPose,           // rotation part has (near) zero determinant
+  PoseNotAffine,  // bottom row is not (0, 0, 0, 1)
+  SingularPose,   // rotation part has (near) zero determinant
   PoseNotOrthonormal,
   ZeroDimension,
   OversizedDimension,
   UnsupportedPixelFormat,
   PayloadSizeMismatch,
-  NonFinitePixel,         // f32 pixels that are nan or infinite
+  NonFinitePixel,  // f32 pixels that are nan or infinite
   InvalidCartesianGeometry,
-  FanAngleOutOfRange,     // outside (−90°, 90°)
+  FanAngleOutOfRange,  // outside (−90°, 90°)
   FanAnglesNotMonotonic,
   BeamAngleCountMismatch,
-  FanRangeInvalid,        // range stop ≤ start, negative or non-finite range
+  FanRangeInvalid,  // range stop ≤ start, negative or non-finite range
   ValidExtentOutsideImage,
 };
 

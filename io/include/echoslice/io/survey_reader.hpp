@@ -54,8 +54,7 @@ struct SurveyReadReport {
 // Reads every scan in file-number order, skipping (and reporting) bad ones and those that
 // break the TimestampOrder policy; each accepted scan goes to `on_scan`, and `on_progress`
 // hears the number of entries done after each one.
-SurveyReadReport read_scans(const SurveyReader& reader,
-                            const std::function<void(Scan&&)>& on_scan,
+SurveyReadReport read_scans(const SurveyReader& reader, const std::function<void(Scan&&)>& on_scan,
                             const std::function<void(std::size_t)>& on_progress = {});
 
 struct LoadedSurvey {

@@ -22,7 +22,7 @@ struct StoredScan {
   double timestamp_s = 0.0;
   glm::dmat4 pose{1.0};
   io::ScanGeometry geometry;
-  std::uint32_t width = 0;   // the scan's own extent within the layer (sizes may change)
+  std::uint32_t width = 0;  // the scan's own extent within the layer (sizes may change)
   std::uint32_t height = 0;
   io::PixelRect valid;
   // Intensity range over the valid extent, for skipping hexahedra that are transparent

@@ -15,7 +15,7 @@ struct Camera {
   glm::dvec3 eye{0.0, -1.0, 0.0};
   glm::dvec3 target{0.0};
   glm::dvec3 up{0.0, 0.0, 1.0};
-  double vertical_fov_deg = 35.0;         // perspective, unless:
+  double vertical_fov_deg = 35.0;        // perspective, unless:
   std::optional<double> ortho_height_m;  // orthographic: the view's height in metres
 };
 

@@ -34,7 +34,7 @@ struct RenderSettings {
 struct FrameStats {
   std::uint32_t planes = 0;
   double plane_spacing_m = 0.0;
-  std::uint32_t hexahedra = 0;          // drawn
+  std::uint32_t hexahedra = 0;              // drawn
   std::uint32_t transparent_hexahedra = 0;  // culled by the transfer function
   std::uint32_t prisms = 0;
   std::uint32_t unsplit_intersections = 0;
