@@ -22,3 +22,13 @@ target_compile_definitions(echoslice_render_gl_tests PRIVATE
   ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 echoslice_target_defaults(echoslice_render_gl_tests)
 gtest_discover_tests(echoslice_render_gl_tests DISCOVERY_TIMEOUT 60)
+
+# The window context needs an X server: run it under xvfb-run (installed by
+# scripts/install-deps.sh), with a server of its own.
+add_executable(echoslice_window_gl_tests window_context_gl_test.cpp)
+target_include_directories(echoslice_window_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_window_gl_tests PRIVATE echoslice::render GTest::gtest_main)
+echoslice_target_defaults(echoslice_window_gl_tests)
+find_program(XVFB_RUN xvfb-run REQUIRED)
+add_test(NAME WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders
+  COMMAND ${XVFB_RUN} -a -s "-screen 0 320x240x24" $<TARGET_FILE:echoslice_window_gl_tests>)
