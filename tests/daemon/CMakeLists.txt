@@ -7,4 +7,6 @@ target_compile_definitions(echoslice_cli_tests PRIVATE
   ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>")
 add_dependencies(echoslice_cli_tests echoslice)
 echoslice_target_defaults(echoslice_cli_tests)
-gtest_discover_tests(echoslice_cli_tests DISCOVERY_TIMEOUT 60)
+# `echoslice render` creates GL contexts.
+gtest_discover_tests(echoslice_cli_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")

@@ -21,7 +21,8 @@ target_compile_definitions(echoslice_render_gl_tests PRIVATE
   ECHOSLICE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
   ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 echoslice_target_defaults(echoslice_render_gl_tests)
-gtest_discover_tests(echoslice_render_gl_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(echoslice_render_gl_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 
 # The window context needs an X server: run it under xvfb-run (installed by
 # scripts/install-deps.sh), with a server of its own.
@@ -32,3 +33,5 @@ echoslice_target_defaults(echoslice_window_gl_tests)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders
   COMMAND ${XVFB_RUN} -a -s "-screen 0 320x240x24" $<TARGET_FILE:echoslice_window_gl_tests>)
+set_tests_properties(WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders PROPERTIES
+  ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
