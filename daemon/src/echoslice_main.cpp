@@ -14,6 +14,7 @@
 #include "echoslice/daemon/bench_command.hpp"
 #include "echoslice/daemon/info_command.hpp"
 #include "echoslice/daemon/render_command.hpp"
+#include "echoslice/daemon/render_config.hpp"
 #include "echoslice/daemon/synth_command.hpp"
 
 namespace {
@@ -100,7 +101,10 @@ int main(int argc, char** argv) {
                    "Largest accepted |RᵀR − I| element of a pose's rotation part")
       ->capture_default_str();
 
-  daemon::RenderCommandOptions render_options;
+  daemon::RenderCommandOptions render_options;  // defaults, then --config, --set, flags
+  daemon::RenderCommandOptions render_cli;      // what the flags say
+  std::string render_config;
+  std::vector<std::string> render_sets;
   std::vector<double> eye, target, up;
   std::optional<double> fov_deg, ortho_m;
   std::string compositing = "alpha";
@@ -110,19 +114,19 @@ int main(int argc, char** argv) {
       "render",
       "Render a survey as an illuminated volume straight from its scans (no voxel grid), as "
       "it looks after its last scan, or one frame per arriving scan (--frames).");
-  render_cmd->add_option("INPUT", render_options.input, "Survey directory")->required();
+  render_cmd->add_option("INPUT", render_cli.input, "Survey directory")->required();
   render_cmd
-      ->add_option("-o,--output", render_options.output,
+      ->add_option("-o,--output", render_cli.output,
                    "Image file (.png, .tif, .exr, .jpg); a directory with --frames")
       ->required();
   render_cmd
-      ->add_option("--frames", render_options.frames_every,
+      ->add_option("--frames", render_cli.frames_every,
                    "Write a frame after every N-th scan into the output directory")
       ->check(CLI::PositiveNumber);
-  render_cmd->add_option("--width", render_options.settings.width, "Image width in pixels")
+  render_cmd->add_option("--width", render_cli.settings.width, "Image width in pixels")
       ->check(CLI::Range(1u, 16384u))
       ->capture_default_str();
-  render_cmd->add_option("--height", render_options.settings.height, "Image height in pixels")
+  render_cmd->add_option("--height", render_cli.settings.height, "Image height in pixels")
       ->check(CLI::Range(1u, 16384u))
       ->capture_default_str();
   render_cmd->add_option("--eye", eye, "Camera position x,y,z in world metres")
@@ -138,14 +142,14 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--ortho", ortho_m, "Orthographic view of this height in metres")
       ->excludes(fov);
   render_cmd
-      ->add_option("--planes", render_options.settings.planes,
+      ->add_option("--planes", render_cli.settings.planes,
                    "Number of view-aligned planes across the volume's depth")
       ->check(CLI::PositiveNumber);
   render_cmd
-      ->add_option("--spacing", render_options.settings.sample_spacing_m,
+      ->add_option("--spacing", render_cli.settings.sample_spacing_m,
                    "Distance between planes in metres (default: the data's resolution)")
       ->check(CLI::PositiveNumber);
-  render_cmd->add_option("--skip", render_options.settings.skip, "Scan skipping k")
+  render_cmd->add_option("--skip", render_cli.settings.skip, "Scan skipping k")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   render_cmd
@@ -160,17 +164,24 @@ int main(int argc, char** argv) {
       ->expected(3)
       ->delimiter(',');
   render_cmd
-      ->add_option("--capacity", render_options.capacity,
+      ->add_option("--capacity", render_cli.capacity,
                    "Scans the store holds (default: all of the survey)")
       ->check(CLI::PositiveNumber);
   render_cmd
-      ->add_option("--tiles", render_options.tile_grid,
+      ->add_option("--tiles", render_cli.tile_grid,
                    "Cut each scan into N × N tiles; tiles the transfer function makes "
                    "transparent are not drawn")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
   render_cmd
-      ->add_option("--ttl", render_options.time_to_live_s,
+      ->add_option("--config", render_config,
+                   "Configuration file (config/echoslice.toml documents the keys)")
+      ->check(CLI::ExistingFile);
+  render_cmd->add_option("--set", render_sets,
+                         "Override one configuration key: section.key=value (repeatable); "
+                         "flags given on the command line win over both");
+  render_cmd
+      ->add_option("--ttl", render_cli.time_to_live_s,
                    "Time-to-live in seconds behind the newest scan")
       ->check(CLI::PositiveNumber);
 
@@ -221,7 +232,24 @@ int main(int argc, char** argv) {
       return daemon::run_bench_render(bench_options);
     }
     if (*render_cmd) {
+      render_options.input = render_cli.input;
+      render_options.output = render_cli.output;
+      render_options.frames_every = render_cli.frames_every;
+      if (!render_config.empty()) daemon::apply_render_config_file(render_config, render_options);
+      for (const std::string& assignment : render_sets) {
+        daemon::apply_render_override(assignment, render_options);
+      }
+      // Flags given explicitly win over the configuration.
+      auto given = [&](const char* name) { return render_cmd->count(name) > 0; };
       render::RenderSettings& settings = render_options.settings;
+      if (given("--width")) settings.width = render_cli.settings.width;
+      if (given("--height")) settings.height = render_cli.settings.height;
+      if (given("--planes")) settings.planes = render_cli.settings.planes;
+      if (given("--spacing")) settings.sample_spacing_m = render_cli.settings.sample_spacing_m;
+      if (given("--skip")) settings.skip = render_cli.settings.skip;
+      if (given("--tiles")) render_options.tile_grid = render_cli.tile_grid;
+      if (given("--capacity")) render_options.capacity = render_cli.capacity;
+      if (given("--ttl")) render_options.time_to_live_s = render_cli.time_to_live_s;
       if (!eye.empty() || !target.empty()) {
         if (eye.empty() || target.empty()) {
           fmt::print(stderr, "echoslice render: --eye and --target go together\n");
@@ -235,11 +263,20 @@ int main(int argc, char** argv) {
         camera.ortho_height_m = ortho_m;
         settings.camera = camera;
       } else if (fov_deg || ortho_m || !up.empty()) {
-        fmt::print(stderr, "echoslice render: --fov, --ortho and --up need --eye and --target\n");
-        return 1;
+        if (!settings.camera) {
+          fmt::print(stderr,
+                     "echoslice render: --fov, --ortho and --up need --eye and --target (or "
+                     "camera.eye and camera.target in the configuration)\n");
+          return 1;
+        }
+        if (!up.empty()) settings.camera->up = {up[0], up[1], up[2]};
+        if (fov_deg) settings.camera->vertical_fov_deg = *fov_deg;
+        if (ortho_m) settings.camera->ortho_height_m = ortho_m;
       }
-      settings.compositing = compositing == "overwrite" ? render::Compositing::Overwrite
-                                                        : render::Compositing::AlphaBlend;
+      if (given("--compositing")) {
+        settings.compositing = compositing == "overwrite" ? render::Compositing::Overwrite
+                                                          : render::Compositing::AlphaBlend;
+      }
       if (!background.empty()) settings.background = {background[0], background[1], background[2]};
       if (!transfer_file.empty()) {
         auto transfer = render::TransferFunction::from_file(transfer_file);

@@ -1,5 +1,6 @@
 #include "echoslice/daemon/render_command.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 
@@ -13,6 +14,13 @@
 namespace echoslice::daemon {
 
 int run_render_command(const RenderCommandOptions& options) {
+  if (options.settings.camera && (std::isnan(options.settings.camera->eye.x) ||
+                                  std::isnan(options.settings.camera->target.x))) {
+    fmt::print(stderr,
+               "echoslice render: camera.eye and camera.target go together (set both, "
+               "or neither for the default view)\n");
+    return 1;
+  }
   auto reader = io::SurveyReader::open(options.input, options.limits);
   if (!reader) {
     fmt::print(stderr, "echoslice render: {}\n", reader.error().message);

@@ -175,6 +175,27 @@ TEST(EchosliceCli, RenderReportsABadTransferFunctionByFileAndLine) {
   EXPECT_THAT(lonely.output, HasSubstr("need --eye and --target"));
 }
 
+TEST(EchosliceCli, RenderFlagsWinOverSetAndConfiguration) {
+  TempDir dir;
+  const std::string survey = quoted((dir / "s").string());
+  ASSERT_EQ(run_command(echoslice_cli("synth " + survey + " --pings 3 --height 16")).exit_status,
+            0);
+  write_file(dir / "c.toml", "[render]\nwidth = 40\nheight = 30\n");
+  const auto image_path = dir / "x.png";
+  const auto render = run_command(
+      echoslice_cli("render " + survey + " -o " + quoted(image_path.string()) + " --config " +
+                    quoted((dir / "c.toml").string()) + " --set render.height=20 --width 24"));
+  ASSERT_EQ(render.exit_status, 0) << render.output;
+  const auto image = echoslice::io::read_image(image_path);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(image->width, 24u);   // the flag
+  EXPECT_EQ(image->height, 20u);  // --set over the file
+  const auto typo =
+      run_command(echoslice_cli("render " + survey + " -o x.png --set render.widht=3"));
+  EXPECT_EQ(typo.exit_status, 1);
+  EXPECT_THAT(typo.output, HasSubstr("render.widht: unknown key"));
+}
+
 TEST(EchosliceCli, SynthUltrasoundWithOtherPixelFormats) {
   TempDir dir;
   const std::string survey = quoted((dir / "u").string());

@@ -19,6 +19,7 @@ struct RenderCommandOptions {
   std::optional<double> time_to_live_s;
   std::uint32_t tile_grid = 1;
   render::RenderSettings settings;
+  bool camera_from_config = false;  // the camera was set key by key, not by --eye/--target
   io::ValidationLimits limits;
 };
 

@@ -1,0 +1,220 @@
+#include "echoslice/daemon/render_config.hpp"
+
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace echoslice::daemon {
+
+namespace {
+
+struct Where {
+  std::string source;  // file or "--set"
+  std::optional<int> line;
+  std::string key;
+  std::string prefix() const {
+    return line ? fmt::format("{}:{}: {}: ", source, *line, key)
+                : fmt::format("{}: {}: ", source, key);
+  }
+};
+
+[[noreturn]] void fail(const Where& where, const std::string& message) {
+  throw ConfigError(where.prefix() + message);
+}
+
+std::uint32_t positive_integer(const toml::node& node, const Where& where, std::uint32_t max) {
+  const auto value = node.value<std::int64_t>();
+  if (!node.is_integer() || *value < 1 || *value > max) {
+    fail(where, fmt::format("must be an integer from 1 to {}", max));
+  }
+  return static_cast<std::uint32_t>(*value);
+}
+
+double positive_number(const toml::node& node, const Where& where) {
+  if (!node.is_number() || !(node.value<double>().value() > 0.0)) {
+    fail(where, "must be a positive number");
+  }
+  return node.value<double>().value();
+}
+
+glm::dvec3 vector3(const toml::node& node, const Where& where) {
+  const toml::array* array = node.as_array();
+  if (array == nullptr || array->size() != 3) fail(where, "must be an array of 3 numbers");
+  glm::dvec3 v;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const toml::node* element = array->get(i);
+    if (element == nullptr || !element->is_number()) fail(where, "must be an array of 3 numbers");
+    v[static_cast<int>(i)] = element->value<double>().value();
+  }
+  return v;
+}
+
+std::string text(const toml::node& node, const Where& where, const char* what) {
+  if (!node.is_string()) fail(where, fmt::format("must be a string ({})", what));
+  return node.value<std::string>().value();
+}
+
+// A camera set key by key starts with neither eye nor target (both are required).
+render::Camera& camera_of(RenderCommandOptions& options) {
+  if (!options.settings.camera || !options.camera_from_config) {
+    render::Camera camera;
+    camera.eye = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
+    camera.target = glm::dvec3(std::numeric_limits<double>::quiet_NaN());
+    options.settings.camera = camera;
+    options.camera_from_config = true;
+  }
+  return *options.settings.camera;
+}
+
+using Setter = std::function<void(const toml::node&, const Where&, RenderCommandOptions&,
+                                  const std::filesystem::path& base)>;
+
+const std::map<std::string, Setter, std::less<>>& setters() {
+  static const std::map<std::string, Setter, std::less<>> kSetters = {
+      {"render.width", [](const auto& n, const auto& w, auto& o,
+                          const auto&) { o.settings.width = positive_integer(n, w, 16384); }},
+      {"render.height", [](const auto& n, const auto& w, auto& o,
+                           const auto&) { o.settings.height = positive_integer(n, w, 16384); }},
+      {"render.planes", [](const auto& n, const auto& w, auto& o,
+                           const auto&) { o.settings.planes = positive_integer(n, w, 8192); }},
+      {"render.sample_spacing",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.settings.sample_spacing_m = positive_number(n, w);
+       }},
+      {"render.skip", [](const auto& n, const auto& w, auto& o,
+                         const auto&) { o.settings.skip = positive_integer(n, w, 1u << 20); }},
+      {"render.tiles", [](const auto& n, const auto& w, auto& o,
+                          const auto&) { o.tile_grid = positive_integer(n, w, 64); }},
+      {"render.compositing",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const std::string mode = text(n, w, "\"alpha\" or \"overwrite\"");
+         if (mode == "alpha") {
+           o.settings.compositing = render::Compositing::AlphaBlend;
+         } else if (mode == "overwrite") {
+           o.settings.compositing = render::Compositing::Overwrite;
+         } else {
+           fail(w, fmt::format("is \"{}\" (must be \"alpha\" or \"overwrite\")", mode));
+         }
+       }},
+      {"render.background",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const glm::dvec3 c = vector3(n, w);
+         for (int i = 0; i < 3; ++i) {
+           if (!(c[i] >= 0.0 && c[i] <= 1.0)) fail(w, "colour components must lie in [0, 1]");
+         }
+         o.settings.background = c;
+       }},
+      {"render.transfer_function",
+       [](const auto& n, const auto& w, auto& o, const auto& base) {
+         std::filesystem::path file = text(n, w, "a transfer-function file");
+         if (file.is_relative()) file = base / file;
+         auto transfer = render::TransferFunction::from_file(file);
+         if (!transfer) fail(w, transfer.error().message);
+         o.settings.transfer = transfer.value();
+       }},
+      {"camera.eye", [](const auto& n, const auto& w, auto& o,
+                        const auto&) { camera_of(o).eye = vector3(n, w); }},
+      {"camera.target", [](const auto& n, const auto& w, auto& o,
+                           const auto&) { camera_of(o).target = vector3(n, w); }},
+      {"camera.up",
+       [](const auto& n, const auto& w, auto& o, const auto&) { camera_of(o).up = vector3(n, w); }},
+      {"camera.fov_deg",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double fov = positive_number(n, w);
+         if (fov >= 180.0) fail(w, "must be below 180 degrees");
+         camera_of(o).vertical_fov_deg = fov;
+       }},
+      {"camera.ortho_height_m",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         camera_of(o).ortho_height_m = positive_number(n, w);
+       }},
+      {"store.capacity", [](const auto& n, const auto& w, auto& o,
+                            const auto&) { o.capacity = positive_integer(n, w, 1u << 16); }},
+      {"store.time_to_live_s", [](const auto& n, const auto& w, auto& o,
+                                  const auto&) { o.time_to_live_s = positive_number(n, w); }},
+      {"scan.max_width",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.limits.max_width = positive_integer(n, w, 1u << 20);
+       }},
+      {"scan.max_height",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.limits.max_height = positive_integer(n, w, 1u << 20);
+       }},
+      {"scan.orthonormal_tolerance",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.limits.orthonormal_tolerance = positive_number(n, w);
+       }},
+  };
+  return kSetters;
+}
+
+std::string known_keys_of(std::string_view section) {
+  std::string keys;
+  for (const auto& [key, setter] : setters()) {
+    if (section.empty() || key.starts_with(std::string(section) + ".")) {
+      keys += (keys.empty() ? "" : ", ") + key;
+    }
+  }
+  return keys;
+}
+
+void apply(const std::string& key, const toml::node& node, const Where& where,
+           RenderCommandOptions& options, const std::filesystem::path& base) {
+  const auto it = setters().find(key);
+  if (it == setters().end()) {
+    const std::string section = key.substr(0, key.find('.'));
+    const std::string known = known_keys_of(section);
+    fail(where, fmt::format("unknown key (known: {})", known.empty() ? known_keys_of("") : known));
+  }
+  it->second(node, where, options, base);
+}
+
+}  // namespace
+
+void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options) {
+  toml::table table;
+  try {
+    table = toml::parse_file(file.string());
+  } catch (const toml::parse_error& error) {
+    throw ConfigError(fmt::format("{}:{}: not valid TOML: {}", file.string(),
+                                  error.source().begin.line, error.description()));
+  }
+  const std::filesystem::path base = file.parent_path();
+  for (const auto& [section, node] : table) {
+    const toml::table* keys = node.as_table();
+    if (keys == nullptr) {
+      fail({file.string(), static_cast<int>(node.source().begin.line), std::string(section.str())},
+           "must be a section ([render], [camera], [store] or [scan])");
+    }
+    for (const auto& [key, value] : *keys) {
+      const std::string full = fmt::format("{}.{}", section.str(), key.str());
+      apply(full, value, {file.string(), static_cast<int>(value.source().begin.line), full},
+            options, base);
+    }
+  }
+}
+
+void apply_render_override(std::string_view assignment, RenderCommandOptions& options) {
+  const auto equals = assignment.find('=');
+  if (equals == std::string_view::npos || equals == 0) {
+    throw ConfigError(fmt::format("--set {}: expected section.key=value", assignment));
+  }
+  const std::string key(assignment.substr(0, equals));
+  const std::string value(assignment.substr(equals + 1));
+  const Where where{"--set", std::nullopt, key};
+  toml::table parsed;
+  try {
+    parsed = toml::parse("value = " + value);
+  } catch (const toml::parse_error&) {
+    // A bare word such as `overwrite` is a string.
+    parsed = toml::table{{"value", value}};
+  }
+  apply(key, *parsed.get("value"), where, options, std::filesystem::current_path());
+}
+
+}  // namespace echoslice::daemon
