@@ -85,13 +85,26 @@ int run_bench_render(const BenchRenderOptions& options) {
                context->renderer());
     fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10}\n", "planes", "skip",
                "hexahedra", "GS runs", "frame ms", "floor ms", "frame/floor", "covered px");
+    struct Case {
+      std::uint32_t planes;
+      std::uint32_t skip;
+      std::optional<double> tolerance;
+    };
+    std::vector<Case> cases;
     for (std::uint32_t planes : {518u, 259u}) {
-      for (std::uint32_t skip : {1u, 6u}) {
+      for (std::uint32_t skip : {1u, 6u}) cases.push_back({planes, skip, std::nullopt});
+      if (options.skip_tolerance_m) cases.push_back({planes, 1u, options.skip_tolerance_m});
+    }
+    for (const Case& c : cases) {
+      {
+        const std::uint32_t planes = c.planes;
+        const std::uint32_t skip = c.skip;
         render::RenderSettings settings;
         settings.width = options.viewport_width;
         settings.height = options.viewport_height;
         settings.planes = planes;
         settings.skip = skip;
+        settings.skip_tolerance_m = c.tolerance;
         io::RgbaImage frame;
         const double frame_ms =
             median_ms(options.repeats, [&] { frame = renderer.render(settings); });
@@ -99,17 +112,21 @@ int run_bench_render(const BenchRenderOptions& options) {
         const std::uint64_t covered = covered_pixels(frame);
         const double floor_ms =
             median_ms(options.repeats, [&] { (void)renderer.render_floor(settings, covered); });
+        const std::string skip_label =
+            c.tolerance ? fmt::format("≤{}m", *c.tolerance) : fmt::format("{}", skip);
         fmt::print("{:>7} {:>5} {:>10} {:>10} {:>10.1f} {:>10.1f} {:>12.2f} {:>10}\n", stats.planes,
-                   skip, stats.hexahedra, stats.plane_hexahedron_pairs, frame_ms, floor_ms,
+                   skip_label, stats.hexahedra, stats.plane_hexahedron_pairs, frame_ms, floor_ms,
                    frame_ms / floor_ms, covered);
-        report["cases"].push_back({{"planes", stats.planes},
-                                   {"skip", skip},
-                                   {"hexahedra", stats.hexahedra},
-                                   {"geometry_shader_invocations", stats.plane_hexahedron_pairs},
-                                   {"frame_ms_median", frame_ms},
-                                   {"floor_ms_median", floor_ms},
-                                   {"frame_over_floor", frame_ms / floor_ms},
-                                   {"covered_pixels", covered}});
+        report["cases"].push_back(
+            {{"planes", stats.planes},
+             {"skip", skip},
+             {"skip_tolerance_m", c.tolerance ? nlohmann::json(*c.tolerance) : nlohmann::json()},
+             {"hexahedra", stats.hexahedra},
+             {"geometry_shader_invocations", stats.plane_hexahedron_pairs},
+             {"frame_ms_median", frame_ms},
+             {"floor_ms_median", floor_ms},
+             {"frame_over_floor", frame_ms / floor_ms},
+             {"covered_pixels", covered}});
       }
     }
     fmt::print("scan insert (one layer upload): median {:.2f} ms\n",

@@ -149,6 +149,11 @@ int main(int argc, char** argv) {
       ->add_option("--spacing", render_cli.settings.sample_spacing_m,
                    "Distance between planes in metres (default: the data's resolution)")
       ->check(CLI::PositiveNumber);
+  render_cmd
+      ->add_option("--skip-tolerance", render_cli.settings.skip_tolerance_m,
+                   "Error-bounded skipping: pairs span as many scans (up to --skip, default 32) "
+                   "as keep each skipped scan within this many metres of its interpolation")
+      ->check(CLI::PositiveNumber);
   render_cmd->add_option("--skip", render_cli.settings.skip, "Scan skipping k")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -202,6 +207,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2u, 4096u))
       ->capture_default_str();
   bench_render_cmd->add_option("--json", bench_json, "Write the JSON report to this file");
+  bench_render_cmd->add_option("--skip-tolerance", bench_options.skip_tolerance_m,
+                               "Add rows with error-bounded skipping at this tolerance (m)");
   bench_render_cmd->add_option("--tiles", bench_options.tile_grid, "Tiles per scan side")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
@@ -247,6 +254,8 @@ int main(int argc, char** argv) {
       if (given("--planes")) settings.planes = render_cli.settings.planes;
       if (given("--spacing")) settings.sample_spacing_m = render_cli.settings.sample_spacing_m;
       if (given("--skip")) settings.skip = render_cli.settings.skip;
+      if (given("--skip-tolerance"))
+        settings.skip_tolerance_m = render_cli.settings.skip_tolerance_m;
       if (given("--tiles")) render_options.tile_grid = render_cli.tile_grid;
       if (given("--capacity")) render_options.capacity = render_cli.capacity;
       if (given("--ttl")) render_options.time_to_live_s = render_cli.time_to_live_s;

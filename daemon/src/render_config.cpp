@@ -88,6 +88,10 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        }},
       {"render.skip", [](const auto& n, const auto& w, auto& o,
                          const auto&) { o.settings.skip = positive_integer(n, w, 1u << 20); }},
+      {"render.skip_tolerance",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.settings.skip_tolerance_m = positive_number(n, w);
+       }},
       {"render.tiles", [](const auto& n, const auto& w, auto& o,
                           const auto&) { o.tile_grid = positive_integer(n, w, 64); }},
       {"render.compositing",

@@ -1,6 +1,13 @@
 #include "echoslice/reconstruction/scan_pairing.hpp"
 
+#include <algorithm>
+#include <array>
+
+#include <glm/geometric.hpp>
+#include <glm/vec4.hpp>
+
 #include "echoslice/io/assert.hpp"
+#include "echoslice/io/scan_bounds.hpp"
 
 namespace echoslice::reconstruction {
 
@@ -10,10 +17,41 @@ bool alike(const StoredScan& a, const StoredScan& b) {
   return a.width == b.width && a.height == b.height && a.geometry == b.geometry;
 }
 
+std::array<glm::dvec3, 4> proxy_corners(const StoredScan& scan) {
+  const io::Aabb box =
+      io::geometry_bounds(scan.geometry, scan.width, scan.height, scan.valid, glm::dmat4(1.0));
+  std::array<glm::dvec3, 4> corners;
+  for (int c = 0; c < 4; ++c) {
+    const glm::dvec2 p((c & 1) ? box.max.x : box.min.x, (c & 2) ? box.max.y : box.min.y);
+    corners[c] = glm::dvec3(scan.pose * glm::dvec4(p, 0.0, 1.0));
+  }
+  return corners;
+}
+
 }  // namespace
 
-std::vector<ScanPair> pair_scans(const ScanStore& store, std::uint32_t skip) {
-  ECHOSLICE_ASSERT(skip >= 1, "scan skipping k is at least 1");
+double skipping_error_m(const ScanStore& store, const std::vector<std::uint32_t>& layers) {
+  if (layers.size() < 3) return 0.0;
+  const auto first = proxy_corners(store.layer(layers.front()));
+  const auto last = proxy_corners(store.layer(layers.back()));
+  const double span = static_cast<double>(layers.size() - 1);
+  double worst = 0.0;
+  for (std::size_t m = 1; m + 1 < layers.size(); ++m) {
+    // r-interpolation places skipped scan m at w = m / span between the faces.
+    const double w = static_cast<double>(m) / span;
+    const auto corners = proxy_corners(store.layer(layers[m]));
+    for (int c = 0; c < 4; ++c) {
+      worst = std::max(worst, glm::distance(corners[c], first[c] + w * (last[c] - first[c])));
+    }
+  }
+  return worst;
+}
+
+namespace {
+
+// Pairs the live scans, extending each pair while `may_extend(current, next)` allows.
+template <class MayExtend>
+std::vector<ScanPair> pair_with(const ScanStore& store, MayExtend&& may_extend) {
   const std::vector<std::uint32_t> live = store.live_layers();
   std::vector<ScanPair> pairs;
   if (live.size() < 2) return pairs;
@@ -30,7 +68,7 @@ std::vector<ScanPair> pair_scans(const ScanStore& store, std::uint32_t skip) {
   while (current < last) {
     std::size_t next = current + 1;
     if (!breaking(current)) {
-      while (next < last && next - current < skip && !breaking(next)) ++next;
+      while (next < last && !breaking(next) && may_extend(live, current, next + 1)) ++next;
     }
     const std::uint32_t older = live[current];
     const auto span = static_cast<std::uint32_t>(next - current);
@@ -40,6 +78,27 @@ std::vector<ScanPair> pair_scans(const ScanStore& store, std::uint32_t skip) {
     current = next;
   }
   return pairs;
+}
+
+}  // namespace
+
+std::vector<ScanPair> pair_scans(const ScanStore& store, std::uint32_t skip) {
+  ECHOSLICE_ASSERT(skip >= 1, "scan skipping k is at least 1");
+  return pair_with(store, [&](const std::vector<std::uint32_t>&, std::size_t current,
+                              std::size_t candidate) { return candidate - current <= skip; });
+}
+
+std::vector<ScanPair> pair_scans_within(const ScanStore& store, double tolerance_m,
+                                        std::uint32_t max_skip) {
+  ECHOSLICE_ASSERT(max_skip >= 1 && tolerance_m >= 0.0, "a positive span and tolerance");
+  return pair_with(store, [&](const std::vector<std::uint32_t>& live, std::size_t current,
+                              std::size_t candidate) {
+    if (candidate - current > max_skip) return false;
+    const std::vector<std::uint32_t> span(
+        live.begin() + static_cast<std::ptrdiff_t>(current),
+        live.begin() + static_cast<std::ptrdiff_t>(candidate) + 1);
+    return skipping_error_m(store, span) <= tolerance_m;
+  });
 }
 
 }  // namespace echoslice::reconstruction

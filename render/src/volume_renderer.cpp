@@ -60,6 +60,7 @@ struct VolumeRenderer::Impl {
   std::vector<reconstruction::Hexahedron> built;
   std::uint64_t built_generation = ~0ull;
   std::uint32_t built_skip = 0;
+  std::optional<double> built_tolerance;
   std::uint32_t built_prisms = 0;
   std::uint32_t built_unsplit = 0;
   io::Aabb bounds;
@@ -112,9 +113,14 @@ struct VolumeRenderer::Impl {
     glTextureParameteri(transfer.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   }
 
-  void rebuild_hexahedra(std::uint32_t skip) {
-    if (built_generation == store.generation() && built_skip == skip) return;
-    const auto pairs = reconstruction::pair_scans(store, skip);
+  void rebuild_hexahedra(std::uint32_t skip, std::optional<double> tolerance) {
+    if (built_generation == store.generation() && built_skip == skip &&
+        built_tolerance == tolerance) {
+      return;
+    }
+    const auto pairs =
+        tolerance ? reconstruction::pair_scans_within(store, *tolerance, skip == 1 ? 32 : skip)
+                  : reconstruction::pair_scans(store, skip);
     auto build = reconstruction::build_hexahedra(store, pairs);
     built = std::move(build.hexahedra);
     built_unsplit = build.unsplit_intersections;
@@ -129,6 +135,7 @@ struct VolumeRenderer::Impl {
     origin = bounds.empty() ? glm::dvec3(0.0) : 0.5 * (bounds.min + bounds.max);
     built_generation = store.generation();
     built_skip = skip;
+    built_tolerance = tolerance;
     cull_valid = false;
   }
 
@@ -235,7 +242,7 @@ const reconstruction::ScanStore& VolumeRenderer::store() const { return impl_->s
 const FrameStats& VolumeRenderer::last_frame() const { return impl_->stats; }
 
 io::Aabb VolumeRenderer::live_bounds() {
-  impl_->rebuild_hexahedra(impl_->built_skip == 0 ? 1 : impl_->built_skip);
+  impl_->rebuild_hexahedra(impl_->built_skip == 0 ? 1 : impl_->built_skip, impl_->built_tolerance);
   return impl_->bounds;
 }
 
@@ -243,7 +250,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   ECHOSLICE_ASSERT(settings.width > 0 && settings.height > 0, "a frame has pixels");
   ECHOSLICE_ASSERT(settings.skip >= 1, "scan skipping k is at least 1");
   Impl& m = *impl_;
-  m.rebuild_hexahedra(settings.skip);
+  m.rebuild_hexahedra(settings.skip, settings.skip_tolerance_m);
   m.upload_visible(settings.transfer, settings.compositing == Compositing::AlphaBlend);
   m.ensure_framebuffers(settings.width, settings.height);
 

@@ -97,3 +97,51 @@ TEST(ScanPairing, OnlyLiveScansArePaired) {
 
 }  // namespace
 }  // namespace echoslice::reconstruction
+
+namespace echoslice::reconstruction {
+namespace {
+
+// Scans 1 cm apart along y whose x position follows `offset_m(i)`.
+template <class Offset>
+ScanStore moving_store(int scans, Offset offset_m) {
+  ScanStore store(64);
+  for (int i = 0; i < scans; ++i) {
+    io::Scan scan = testing::make_scan();
+    scan.timestamp_s = 1.0 + i;
+    scan.pose[3] = glm::dvec4(offset_m(i), 0.01 * i, 0.0, 1.0);
+    store.insert(scan);
+  }
+  return store;
+}
+
+TEST(ScanPairingWithin, SteadyStraightTrackMergesUpToTheLargestSpan) {
+  const ScanStore store = moving_store(20, [](int) { return 0.0; });
+  const auto pairs = pair_scans_within(store, 1e-9, 8);
+  // 19 steps in spans of at most 8, ending on the newest scan: 8 + 8 + 3.
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(pairs[0].newer_r - pairs[0].older_r, 8u);
+  EXPECT_EQ(pairs[2].newer_layer, 19u);
+}
+
+TEST(ScanPairingWithin, SkippedScanOffTheLineLimitsTheSpan) {
+  // Scan 5 sits 2 mm to the side; every pair spanning it errs by up to 2 mm.
+  const ScanStore store = moving_store(11, [](int i) { return i == 5 ? 0.002 : 0.0; });
+  std::vector<std::uint32_t> across{3, 4, 5, 6, 7};
+  EXPECT_NEAR(skipping_error_m(store, across), 0.002, 1e-12);
+  for (const ScanPair& pair : pair_scans_within(store, 0.001, 32)) {
+    const bool spans_5 = pair.older_r < 5 && pair.newer_r > 5;
+    EXPECT_FALSE(spans_5) << pair.older_r << "–" << pair.newer_r;
+  }
+  // With a looser tolerance one pair covers everything.
+  EXPECT_EQ(pair_scans_within(store, 0.0025, 32).size(), 1u);
+}
+
+TEST(ScanPairingWithin, AcceleratingTrackErrsByTheDeviationFromLinear) {
+  // x = 0.001 i²: over scans 0..4, scan 2 is at 0.004 against the interpolated 0.008.
+  const ScanStore store = moving_store(5, [](int i) { return 0.001 * i * i; });
+  EXPECT_NEAR(skipping_error_m(store, {0, 1, 2, 3, 4}), 0.004, 1e-12);
+  EXPECT_EQ(skipping_error_m(store, {0, 1}), 0.0);
+}
+
+}  // namespace
+}  // namespace echoslice::reconstruction

@@ -94,7 +94,10 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
   const std::uint32_t n = store.capacity();
   auto layer_scan = [&](std::uint32_t r) -> const io::Scan& { return *by_layer.at(r % n); };
 
-  const auto pairs = reconstruction::pair_scans(store, settings.skip);
+  const auto pairs = settings.skip_tolerance_m ? reconstruction::pair_scans_within(
+                                                     store, *settings.skip_tolerance_m,
+                                                     settings.skip == 1 ? 32 : settings.skip)
+                                               : reconstruction::pair_scans(store, settings.skip);
   const auto hexahedra = reconstruction::build_hexahedra(store, pairs).hexahedra;
   io::Aabb bounds;
   for (std::uint32_t layer : store.live_layers())

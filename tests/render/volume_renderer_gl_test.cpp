@@ -201,10 +201,17 @@ TEST_F(VolumeRendererGL, SonarSurveyMatchesTheCpuReference) {
   RenderSettings settings;
   settings.width = 128;
   settings.height = 96;
-  expect_matches_reference(
-      "sonar_straight",
-      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64), 16,
-      settings, kResolvedFull, kResolvedBlocks);
+  const auto scans =
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
+  expect_matches_reference("sonar_straight", scans, 16, settings, kResolvedFull, kResolvedBlocks);
+  // Error-bounded skipping: longer pairs interpolating across the skipped layers.
+  settings.skip_tolerance_m = 3.0;
+  VolumeRenderer probe(16);
+  for (const auto& scan : scans) probe.insert(scan);
+  (void)probe.render(settings);
+  EXPECT_LT(probe.last_frame().hexahedra, 11u) << "a 3 m tolerance must merge some pairs";
+  expect_matches_reference("sonar_straight_skip_within_3m", scans, 16, settings, kResolvedFull,
+                           kResolvedBlocks);
 }
 
 TEST_F(VolumeRendererGL, LoopingSonarWithPrismsSkippingAndOverwriteMatchesTheCpuReference) {

@@ -14,8 +14,9 @@ struct BenchRenderOptions {
   std::uint32_t height = 343;
   std::uint32_t viewport_width = 768;  // Paper A's viewport
   std::uint32_t viewport_height = 407;
-  std::uint32_t tile_grid = 1;  // tiles per scan side for transfer-function culling
-  std::uint32_t repeats = 7;    // frames per case, after one warm-up; the median is reported
+  std::uint32_t tile_grid = 1;             // tiles per scan side for transfer-function culling
+  std::optional<double> skip_tolerance_m;  // adds rows with error-bounded skipping
+  std::uint32_t repeats = 7;  // frames per case, after one warm-up; the median is reported
   std::optional<std::filesystem::path> json;  // also write the report here
 };
 

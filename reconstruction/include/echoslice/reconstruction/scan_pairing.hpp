@@ -25,4 +25,15 @@ struct ScanPair {
 // The pairs of the store's live scans, oldest first. `skip` k ≥ 1.
 std::vector<ScanPair> pair_scans(const ScanStore& store, std::uint32_t skip);
 
+// Error-bounded skipping (Paper D, Fig. 5): each pair spans as many scans as it can (at most
+// `max_skip`) while every skipped scan's proxy corners lie within `tolerance_m` of where the
+// pair's interpolation puts them — along a straight track at steady speed that is many
+// scans, in a turn or where the vessel pitches, few. The same breaks apply as with a fixed k.
+std::vector<ScanPair> pair_scans_within(const ScanStore& store, double tolerance_m,
+                                        std::uint32_t max_skip = 32);
+
+// The largest distance between a skipped scan's proxy corners and their interpolation
+// between the pair's two scans (0 for a pair of neighbours).
+double skipping_error_m(const ScanStore& store, const std::vector<std::uint32_t>& layers_in_order);
+
 }  // namespace echoslice::reconstruction

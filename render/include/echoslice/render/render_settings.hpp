@@ -27,7 +27,10 @@ struct RenderSettings {
   std::optional<double> sample_spacing_m;
   std::optional<std::uint32_t> planes;
   Compositing compositing = Compositing::AlphaBlend;
-  std::uint32_t skip = 1;  // scan skipping k
+  std::uint32_t skip = 1;  // scan skipping k (with skip_tolerance_m: the largest span, 1 → 32)
+  // Error-bounded skipping: pairs span as many scans as keep every skipped scan within this
+  // distance of its interpolated position (render.skip_tolerance; none: a fixed k).
+  std::optional<double> skip_tolerance_m;
   TransferFunction transfer = default_transfer_function();
 };
 
