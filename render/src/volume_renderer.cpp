@@ -95,6 +95,23 @@ struct VolumeRenderer::Impl {
 
   FrameStats stats;
 
+  // Binds the accumulation buffer, cleared, for a frame of the settings' size.
+  void begin_accumulation(const RenderSettings& settings) {
+    glViewport(0, 0, static_cast<GLsizei>(settings.width), static_cast<GLsizei>(settings.height));
+    glBindFramebuffer(GL_FRAMEBUFFER, accumulation_fbo.get());
+    const float clear_colour[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    glClearNamedFramebufferfv(accumulation_fbo.get(), GL_COLOR, 0, clear_colour);
+    const float clear_depth = 1.0f;
+    glClearNamedFramebufferfv(accumulation_fbo.get(), GL_DEPTH, 0, &clear_depth);
+  }
+
+  // Front to back, premultiplied: dst += (1 − dst.a)·src (the under operator).
+  static void enable_under_blending() {
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFuncSeparate(GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+  }
+
   // The accumulated frame over the background into RGBA8, read back (row 0 at the top).
   io::RgbaImage composite_and_read(const RenderSettings& settings);
 
@@ -326,14 +343,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       planes,         spacing,         static_cast<std::uint32_t>(m.drawn),      m.transparent,
       m.built_prisms, m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
 
-  const auto w = static_cast<GLsizei>(settings.width);
-  const auto h = static_cast<GLsizei>(settings.height);
-  glViewport(0, 0, w, h);
-  glBindFramebuffer(GL_FRAMEBUFFER, m.accumulation_fbo.get());
-  const float clear_colour[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_COLOR, 0, clear_colour);
-  const float clear_depth = 1.0f;
-  glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_DEPTH, 0, &clear_depth);
+  m.begin_accumulation(settings);
 
   if (planes > 0 && !m.work.empty()) {
     const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
@@ -371,10 +381,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kHexahedraBinding, m.hexahedra.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kWorkListBinding, m.work_list.get());
 
-    glEnable(GL_BLEND);
-    // Front to back, premultiplied: dst += (1 − dst.a)·src (the under operator).
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFuncSeparate(GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+    Impl::enable_under_blending();
     if (settings.compositing == Compositing::Overwrite) {
       glEnable(GL_DEPTH_TEST);
       glDepthFunc(GL_LESS);
@@ -396,12 +403,9 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
                                            std::uint64_t covered_pixels) {
   Impl& m = *impl_;
   m.ensure_framebuffers(settings.width, settings.height);
+  m.begin_accumulation(settings);
   const auto w = static_cast<GLsizei>(settings.width);
   const auto h = static_cast<GLsizei>(settings.height);
-  glViewport(0, 0, w, h);
-  glBindFramebuffer(GL_FRAMEBUFFER, m.accumulation_fbo.get());
-  const float clear_colour[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_COLOR, 0, clear_colour);
   // A quad of the viewport's aspect with `covered_pixels` pixels.
   const double fraction =
       std::min(1.0, static_cast<double>(covered_pixels) / (static_cast<double>(w) * h));
@@ -413,9 +417,7 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
               static_cast<GLint>(std::max(m.stats.planes, 1u)));
   glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
   m.store_gl.bind(0, kLayersBinding);
-  glEnable(GL_BLEND);
-  glBlendEquation(GL_FUNC_ADD);
-  glBlendFuncSeparate(GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+  Impl::enable_under_blending();
   glBindVertexArray(m.empty_vao.get());
   glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(m.stats.planes));
   glDisable(GL_BLEND);
