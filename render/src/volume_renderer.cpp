@@ -49,6 +49,13 @@ double resolution_m(const reconstruction::StoredScan& scan) {
 
 glm::mat4 to_float(const glm::dmat4& m) { return glm::mat4(m); }
 
+bool same_points(const std::vector<TransferPoint>& a, const std::vector<TransferPoint>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(),
+                    [](const TransferPoint& p, const TransferPoint& q) {
+                      return p.intensity == q.intensity && p.rgba == q.rgba;
+                    });
+}
+
 }  // namespace
 
 struct VolumeRenderer::Impl {
@@ -68,6 +75,8 @@ struct VolumeRenderer::Impl {
 
   // Transfer-function culling, redone when the function or the hexahedra change.
   std::vector<float> table;
+  std::optional<std::vector<TransferPoint>> table_points;
+  double table_spacing = 0.0;
   GLTexture transfer = create_texture(GL_TEXTURE_1D);
   GLsizei drawn = 0;
   std::uint32_t transparent = 0;
@@ -159,10 +168,14 @@ struct VolumeRenderer::Impl {
   // Culling transparent hexahedra is exact only when blending: with overwrite a clear newer
   // hexahedron must still hide older ones.
   void upload_visible(const TransferFunction& transfer_function, bool cull) {
-    std::vector<float> new_table = transfer_function.tabulate(kTransferTableSize);
-    const bool table_changed = new_table != table;
+    // Tabulated and uploaded only when the function changes, not every frame.
+    const bool table_changed = !table_points ||
+                               table_spacing != transfer_function.reference_spacing_m() ||
+                               !same_points(*table_points, transfer_function.points());
     if (table_changed) {
-      table = std::move(new_table);
+      table_points = transfer_function.points();
+      table_spacing = transfer_function.reference_spacing_m();
+      table = transfer_function.tabulate(kTransferTableSize);
       glTextureSubImage1D(transfer.get(), 0, 0, kTransferTableSize, GL_RGBA, GL_FLOAT,
                           table.data());
     }
