@@ -52,6 +52,7 @@ int run_bench_render(const BenchRenderOptions& options) {
     synthetic.width = options.width;
     synthetic.height = options.height;
     synthetic.seed = 1;
+    synthetic.stabilised = options.stabilised;
     const io::SyntheticSurvey survey(synthetic);
     render::VolumeRenderer renderer(options.scans, std::nullopt, options.tile_grid);
     fmt::print(stderr, "bench render: synthesising {} scans of {} × {} ...\n", options.scans,
@@ -76,7 +77,8 @@ int run_bench_render(const BenchRenderOptions& options) {
                           {"scan_height", options.height},
                           {"viewport", {options.viewport_width, options.viewport_height}},
                           {"repeats", options.repeats},
-                          {"tile_grid", options.tile_grid}};
+                          {"tile_grid", options.tile_grid},
+                          {"stabilised", options.stabilised}};
     report["insert_ms_median"] = insert_ms[insert_ms.size() / 2];
     report["cases"] = nlohmann::json::array();
 

@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"png", "tif", "exr"}));
   synth_cmd->add_flag("--force", synth.overwrite,
                       "Replace survey.toml, scans/ and ground_truth.toml in a non-empty OUT");
+  synth_cmd->add_flag("--stabilised", synth.synthetic.stabilised,
+                      "Sonar: beams stabilised against roll and pitch (the ME70's are)");
   bool no_ground_truth = false;
   synth_cmd->add_flag("--no-ground-truth", no_ground_truth, "Do not write ground_truth.toml");
 
@@ -207,6 +209,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2u, 4096u))
       ->capture_default_str();
   bench_render_cmd->add_option("--json", bench_json, "Write the JSON report to this file");
+  bench_render_cmd->add_flag("--stabilised", bench_options.stabilised,
+                             "Synthesise the scans with roll- and pitch-stabilised beams");
   bench_render_cmd->add_option("--skip-tolerance", bench_options.skip_tolerance_m,
                                "Add rows with error-bounded skipping at this tolerance (m)");
   bench_render_cmd->add_option("--tiles", bench_options.tile_grid, "Tiles per scan side")

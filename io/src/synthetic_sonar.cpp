@@ -221,9 +221,10 @@ class SonarScene final : public SyntheticScene {
  private:
   // Plane x → starboard, plane y → down, plane normal → forward, after pitch and roll.
   glm::dmat4 pose(const TrackSample& at, double t) const {
-    const double roll = 3.0 * kDeg * std::sin(2 * kPi * t / 7.0 + attitude_phase_[0]) +
-                        1.0 * kDeg * std::sin(2 * kPi * t / 3.1 + attitude_phase_[1]);
-    const double pitch = 1.5 * kDeg * std::sin(2 * kPi * t / 5.3 + attitude_phase_[2]);
+    const double sway = options_.stabilised ? 0.0 : 1.0;
+    const double roll = sway * (3.0 * kDeg * std::sin(2 * kPi * t / 7.0 + attitude_phase_[0]) +
+                                1.0 * kDeg * std::sin(2 * kPi * t / 3.1 + attitude_phase_[1]));
+    const double pitch = sway * 1.5 * kDeg * std::sin(2 * kPi * t / 5.3 + attitude_phase_[2]);
     const double heave = 0.3 * std::sin(2 * kPi * t / 8.5 + attitude_phase_[3]);
     const double h = at.heading_rad;
     const glm::dvec3 forward(std::sin(h), std::cos(h), 0.0);

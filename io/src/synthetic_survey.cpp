@@ -72,7 +72,8 @@ SurveyManifest SyntheticSurvey::manifest() const {
                      {"kind", to_string(options_.kind)},
                      {"track", to_string(options_.track)},
                      {"seed", fmt::format("{}", options_.seed)},
-                     {"pings", fmt::format("{}", options_.pings)}};
+                     {"pings", fmt::format("{}", options_.pings)},
+                     {"stabilised", options_.stabilised ? "true" : "false"}};
   return manifest;
 }
 

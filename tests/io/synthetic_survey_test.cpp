@@ -110,6 +110,19 @@ TEST(SyntheticSurvey, SonarIsAnMe70LikeFanFromAMovingRollingVessel) {
   EXPECT_GT(down.z, 0.99);
 }
 
+TEST(SyntheticSurvey, StabilisedFansStayVerticalAndAthwartships) {
+  SyntheticOptions o = options(SyntheticKind::Sonar, 20, 3);
+  o.stabilised = true;
+  const SyntheticSurvey survey(o);
+  for (std::uint32_t i = 0; i < survey.size(); ++i) {
+    const Scan scan = survey.scan(i);
+    EXPECT_NEAR(scan.pose[0].z, 0.0, 1e-12);   // starboard stays horizontal: no roll
+    EXPECT_NEAR(scan.pose[1].z, -1.0, 1e-12);  // the central beam points straight down
+  }
+  o.stabilised = false;
+  EXPECT_GT(std::abs(SyntheticSurvey(o).scan(5).pose[0].z), 1e-3);
+}
+
 TEST(SyntheticSurvey, UltrasoundIsAFreehandSweepOfCartesianFrames) {
   const SyntheticSurvey survey(options(SyntheticKind::Ultrasound, 30, 3));
   SurveySummary summary;

@@ -33,6 +33,9 @@ struct SyntheticOptions {
   std::uint32_t width = 0;   // 0: the kind's default (sonar 45 beams; ultrasound 128)
   std::uint32_t height = 0;  // 0: the kind's default (sonar 256 samples; ultrasound 160)
   PixelFormat pixel_format = PixelFormat::U8;
+  // Sonar: beams stabilised electronically against roll and pitch, as the ME70's are, so
+  // the fan stays vertical and athwartships (heave and heading still move it).
+  bool stabilised = false;
 };
 
 // Internal scene model of one kind (src/synthetic_*.cpp).
