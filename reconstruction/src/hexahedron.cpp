@@ -69,6 +69,64 @@ std::array<double, 2> along(const HexahedronCorner& p, const HexahedronCorner& q
   return {std::min(a, b), std::max(a, b)};
 }
 
+// Adds the pair's hexahedron, or the two prisms it splits into where its faces intersect.
+void add_split_or_whole(const Hexahedron& whole, const Plane& plane_a, const Plane& plane_b,
+                        HexahedraBuild& build) {
+  if (strictly_one_side(whole.newer, plane_a) || strictly_one_side(whole.older, plane_b)) {
+    build.hexahedra.push_back(whole);
+    return;
+  }
+  // The faces' planes meet in a line that crosses both rectangles' spans: find where.
+  struct Cut {
+    int edge;
+    HexahedronCorner point;
+  };
+  auto cuts_of = [](const std::array<HexahedronCorner, 4>& face, const Plane& plane) {
+    std::vector<Cut> cuts;
+    for (int edge = 0; edge < 4; ++edge) {
+      if (auto point = cut_edge(face, edge, plane)) cuts.push_back({edge, *point});
+    }
+    return cuts;
+  };
+  const auto cuts_a = cuts_of(whole.older, plane_b);
+  const auto cuts_b = cuts_of(whole.newer, plane_a);
+  if (cuts_a.size() != 2 || cuts_b.size() != 2) {  // a corner merely touching the plane
+    build.hexahedra.push_back(whole);
+    return;
+  }
+  const glm::dvec3 direction = glm::cross(plane_a.normal, plane_b.normal);
+  const auto span_a = along(cuts_a[0].point, cuts_a[1].point, direction);
+  const auto span_b = along(cuts_b[0].point, cuts_b[1].point, direction);
+  if (span_a[1] < span_b[0] || span_b[1] < span_a[0]) {  // the rectangles pass each other
+    build.hexahedra.push_back(whole);
+    return;
+  }
+  const int first = cuts_a[0].edge;
+  const int second = cuts_a[1].edge;
+  if (second != first + 2 || cuts_b[0].edge != first || cuts_b[1].edge != second) {
+    build.hexahedra.push_back(whole);
+    ++build.unsplit_intersections;
+    return;
+  }
+  // Corners first+1 .. second lie on one side of the line, second+1 .. first on the other;
+  // each prism keeps its side of both faces, and its face on the line is collapsed.
+  const HexahedronCorner& a1 = cuts_a[0].point;
+  const HexahedronCorner& a2 = cuts_a[1].point;
+  const HexahedronCorner& b1 = cuts_b[0].point;
+  const HexahedronCorner& b2 = cuts_b[1].point;
+  const int f1 = first + 1;
+  const int s1 = (second + 1) % 4;
+  Hexahedron near = whole;
+  Hexahedron far = whole;
+  near.prism = far.prism = true;
+  near.older = {a1, whole.older[f1], whole.older[second], a2};
+  near.newer = {b1, whole.newer[f1], whole.newer[second], b2};
+  far.older = {a2, whole.older[s1], whole.older[first], a1};
+  far.newer = {b2, whole.newer[s1], whole.newer[first], b1};
+  build.hexahedra.push_back(near);
+  build.hexahedra.push_back(far);
+}
+
 }  // namespace
 
 std::array<glm::dvec2, 2> proxy_rectangle(const StoredScan& scan) {
@@ -94,6 +152,8 @@ HexahedraBuild build_hexahedra(const ScanStore& store, const std::vector<ScanPai
   for (const ScanPair& pair : pairs) {
     const StoredScan& a = store.layer(pair.older_layer);
     const StoredScan& b = store.layer(pair.newer_layer);
+    const Plane plane_a = plane_of(a);
+    const Plane plane_b = plane_of(b);
     for (std::uint32_t tile = 0; tile < grid * grid; ++tile) {
       const std::uint32_t ti = tile % grid;
       const std::uint32_t tj = tile / grid;
@@ -116,61 +176,7 @@ HexahedraBuild build_hexahedra(const ScanStore& store, const std::vector<ScanPai
         whole.max_intensity = std::max(whole.max_intensity, range[1]);
       }
 
-      const Plane plane_a = plane_of(a);
-      const Plane plane_b = plane_of(b);
-      if (strictly_one_side(whole.newer, plane_a) || strictly_one_side(whole.older, plane_b)) {
-        build.hexahedra.push_back(whole);
-        continue;
-      }
-      // The faces' planes meet in a line that crosses both rectangles' spans: find where.
-      struct Cut {
-        int edge;
-        HexahedronCorner point;
-      };
-      auto cuts_of = [](const std::array<HexahedronCorner, 4>& face, const Plane& plane) {
-        std::vector<Cut> cuts;
-        for (int edge = 0; edge < 4; ++edge) {
-          if (auto point = cut_edge(face, edge, plane)) cuts.push_back({edge, *point});
-        }
-        return cuts;
-      };
-      const auto cuts_a = cuts_of(whole.older, plane_b);
-      const auto cuts_b = cuts_of(whole.newer, plane_a);
-      if (cuts_a.size() != 2 || cuts_b.size() != 2) {  // a corner merely touching the plane
-        build.hexahedra.push_back(whole);
-        continue;
-      }
-      const glm::dvec3 direction = glm::cross(plane_a.normal, plane_b.normal);
-      const auto span_a = along(cuts_a[0].point, cuts_a[1].point, direction);
-      const auto span_b = along(cuts_b[0].point, cuts_b[1].point, direction);
-      if (span_a[1] < span_b[0] || span_b[1] < span_a[0]) {  // the rectangles pass each other
-        build.hexahedra.push_back(whole);
-        continue;
-      }
-      const int first = cuts_a[0].edge;
-      const int second = cuts_a[1].edge;
-      if (second != first + 2 || cuts_b[0].edge != first || cuts_b[1].edge != second) {
-        build.hexahedra.push_back(whole);
-        ++build.unsplit_intersections;
-        continue;
-      }
-      // Corners first+1 .. second lie on one side of the line, second+1 .. first on the other;
-      // each prism keeps its side of both faces, and its face on the line is collapsed.
-      const HexahedronCorner& a1 = cuts_a[0].point;
-      const HexahedronCorner& a2 = cuts_a[1].point;
-      const HexahedronCorner& b1 = cuts_b[0].point;
-      const HexahedronCorner& b2 = cuts_b[1].point;
-      const int f1 = first + 1;
-      const int s1 = (second + 1) % 4;
-      Hexahedron near = whole;
-      Hexahedron far = whole;
-      near.prism = far.prism = true;
-      near.older = {a1, whole.older[f1], whole.older[second], a2};
-      near.newer = {b1, whole.newer[f1], whole.newer[second], b2};
-      far.older = {a2, whole.older[s1], whole.older[first], a1};
-      far.newer = {b2, whole.newer[s1], whole.newer[first], b1};
-      build.hexahedra.push_back(near);
-      build.hexahedra.push_back(far);
+      add_split_or_whole(whole, plane_a, plane_b, build);
     }
   }
   return build;
