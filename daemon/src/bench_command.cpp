@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -61,7 +62,9 @@ int run_bench_render(const BenchRenderOptions& options) {
     for (std::uint32_t i = 0; i < survey.size(); ++i) {
       const io::Scan scan = survey.scan(i);
       const auto start = std::chrono::steady_clock::now();
-      renderer.insert(scan);
+      if (io::Status inserted = renderer.insert(scan); !inserted) {
+        throw std::runtime_error(inserted.error().message);
+      }
       insert_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
               .count());

@@ -38,8 +38,17 @@ int run_render_command(const RenderCommandOptions& options) {
   }
   try {
     auto context = render::HeadlessContext::create();
-    render::VolumeRenderer renderer(options.capacity.value_or(std::max(entries, 2u)),
-                                    options.time_to_live_s, options.tile_grid);
+    // By default the store holds the whole survey, as far as this GL's textures reach.
+    std::uint32_t capacity = options.capacity.value_or(std::max(entries, 2u));
+    if (!options.capacity && capacity > render::VolumeRenderer::largest_capacity()) {
+      capacity = render::VolumeRenderer::largest_capacity();
+      fmt::print(stderr,
+                 "echoslice render: the store holds the newest {} of {} scans (this OpenGL's "
+                 "largest 3D texture); set --capacity to choose\n",
+                 capacity, entries);
+    }
+    render::VolumeRenderer renderer(capacity, options.time_to_live_s, options.tile_grid);
+    std::uint32_t refused = 0;
     Progress progress(fmt::format("render {}", options.input.string()), entries);
     std::uint32_t accepted = 0;
     std::uint32_t frames = 0;
@@ -47,7 +56,11 @@ int run_render_command(const RenderCommandOptions& options) {
     const io::SurveyReadReport report = io::read_scans(
         reader.value(),
         [&](io::Scan&& scan) {
-          renderer.insert(scan);
+          if (io::Status inserted = renderer.insert(scan); !inserted) {
+            fmt::print(stderr, "echoslice render: skipped {}\n", inserted.error().message);
+            ++refused;
+            return;
+          }
           ++accepted;
           if (options.frames_every && !failed && accepted % *options.frames_every == 0) {
             const auto file = options.output / fmt::format("frame_{:06}.png", frames++);

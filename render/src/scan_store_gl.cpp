@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "echoslice/io/assert.hpp"
 
@@ -55,8 +58,23 @@ GLenum upload_type(io::PixelFormat format) {
 void ScanStoreGL::allocate(std::uint32_t width, std::uint32_t height, std::uint32_t layer_count,
                            const std::vector<reconstruction::LayerMove>& keep) {
   GLTexture texture = create_texture(GL_TEXTURE_3D);
+  while (glGetError() != GL_NO_ERROR) {
+  }
   glTextureStorage3D(texture.get(), 1, internal_format_, static_cast<GLsizei>(width),
                      static_cast<GLsizei>(height), static_cast<GLsizei>(layer_count));
+  if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
+    // A configuration problem (a store too large for this machine): start-up error.
+    throw std::runtime_error(fmt::format(
+        "cannot allocate the scan store: {} × {} × {} texels ({} MiB) failed with GL error "
+        "0x{:04x}; lower store.capacity (--capacity)",
+        width, height, layer_count,
+        static_cast<double>(width) * height * layer_count *
+            (internal_format_ == GL_R8    ? 1
+             : internal_format_ == GL_R16 ? 2
+                                          : 4) /
+            (1 << 20),
+        error));
+  }
   glTextureParameteri(texture.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(texture.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) {

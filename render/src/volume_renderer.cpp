@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -252,18 +255,50 @@ struct VolumeRenderer::Impl {
   }
 };
 
+namespace {
+
+void check_capacity(std::uint32_t capacity) {
+  if (capacity > VolumeRenderer::largest_capacity()) {
+    throw std::runtime_error(
+        fmt::format("a store of {} scans needs {} texture layers, and this OpenGL allows {} "
+                    "(GL_MAX_3D_TEXTURE_SIZE); use at most {} (store.capacity, --capacity)",
+                    capacity, capacity + 1, VolumeRenderer::largest_capacity() + 1,
+                    VolumeRenderer::largest_capacity()));
+  }
+}
+
+}  // namespace
+
+std::uint32_t VolumeRenderer::largest_scan_side() {
+  GLint size = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &size);
+  return static_cast<std::uint32_t>(std::max(size, 2));
+}
+
+std::uint32_t VolumeRenderer::largest_capacity() { return largest_scan_side() - 1; }
+
 VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> time_to_live_s,
                                std::uint32_t tile_grid)
-    : impl_(std::make_unique<Impl>(capacity, time_to_live_s, tile_grid)) {}
+    : impl_((check_capacity(capacity),
+             std::make_unique<Impl>(capacity, time_to_live_s, tile_grid))) {}
 
 VolumeRenderer::~VolumeRenderer() = default;
 
-void VolumeRenderer::insert(const io::Scan& scan) {
+io::Status VolumeRenderer::insert(const io::Scan& scan) {
+  const std::uint32_t side = largest_scan_side();
+  if (scan.width > side || scan.height > side) {
+    return io::Error{
+        fmt::format("scan {}: {}×{} pixels exceed this OpenGL's largest 3D texture side, {} "
+                    "(GL_MAX_3D_TEXTURE_SIZE); not rendered",
+                    scan.sequence, scan.width, scan.height, side)};
+  }
   const reconstruction::LayerUpload upload = impl_->store.insert(scan);
   impl_->store_gl.upload(scan, upload, impl_->store);
+  return io::Success{};
 }
 
 void VolumeRenderer::set_capacity(std::uint32_t capacity) {
+  check_capacity(capacity);
   const auto moves = impl_->store.set_capacity(capacity);
   impl_->store_gl.relayout(moves, impl_->store);
 }

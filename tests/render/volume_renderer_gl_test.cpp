@@ -56,9 +56,31 @@ TEST_F(VolumeRendererGL, ContextIsOpenGL45Core) {
   EXPECT_FALSE(context_->renderer().empty());
 }
 
+TEST_F(VolumeRendererGL, RefusesStoresAndScansBeyondTheTextureLimits) {
+  const std::uint32_t side = VolumeRenderer::largest_scan_side();
+  EXPECT_EQ(VolumeRenderer::largest_capacity(), side - 1);  // one layer is the parity layer
+  try {
+    VolumeRenderer too_big(side);
+    FAIL() << "a store of " << side << " scans cannot have its parity layer";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("use at most"), std::string::npos) << error.what();
+  }
+  VolumeRenderer renderer(4);
+  const io::Scan wide = testing::make_scan(side + 1, 2);
+  const io::Status refused = renderer.insert(wide);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("exceed this OpenGL's largest 3D texture side"),
+            std::string::npos)
+      << refused.error().message;
+  EXPECT_TRUE(renderer.store().empty());  // refused before it reached the store
+  io::Scan fine = testing::make_scan(8, 6);
+  fine.timestamp_s = 20.0;
+  EXPECT_TRUE(renderer.insert(fine).ok());
+}
+
 TEST_F(VolumeRendererGL, SideOnStackGivesBeerLambertOpacityOfThePathLength) {
   VolumeRenderer renderer(16);
-  for (int k = 0; k <= 10; ++k) renderer.insert(constant_scan(k, 1.0 + k, 204));
+  for (int k = 0; k <= 10; ++k) ASSERT_TRUE(renderer.insert(constant_scan(k, 1.0 + k, 204)).ok());
   RenderSettings settings;
   settings.width = 40;
   settings.height = 30;
@@ -108,7 +130,7 @@ TEST_F(VolumeRendererGL, SideOnStackGivesBeerLambertOpacityOfThePathLength) {
 
 TEST_F(VolumeRendererGL, PerspectiveRaysAreCorrectedForTheirSlant) {
   VolumeRenderer renderer(16);
-  for (int k = 0; k <= 10; ++k) renderer.insert(constant_scan(k, 1.0 + k, 255));
+  for (int k = 0; k <= 10; ++k) ASSERT_TRUE(renderer.insert(constant_scan(k, 1.0 + k, 255)).ok());
   RenderSettings settings;
   settings.width = 33;
   settings.height = 25;
@@ -176,7 +198,7 @@ void expect_matches_reference(const std::string& name, const std::vector<io::Sca
                               std::uint32_t capacity, const RenderSettings& settings,
                               Tolerance full, Tolerance blocks) {
   VolumeRenderer renderer(capacity);
-  for (const io::Scan& scan : scans) renderer.insert(scan);
+  for (const io::Scan& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
   const io::RgbaImage gl = renderer.render(settings);
   const auto reference = testing::render_reference(scans, capacity, settings);
   // Both must show something: a comparison of two empty frames proves nothing.
@@ -207,7 +229,7 @@ TEST_F(VolumeRendererGL, SonarSurveyMatchesTheCpuReference) {
   // Error-bounded skipping: longer pairs interpolating across the skipped layers.
   settings.skip_tolerance_m = 3.0;
   VolumeRenderer probe(16);
-  for (const auto& scan : scans) probe.insert(scan);
+  for (const auto& scan : scans) ASSERT_TRUE(probe.insert(scan).ok());
   (void)probe.render(settings);
   EXPECT_LT(probe.last_frame().hexahedra, 11u) << "a 3 m tolerance must merge some pairs";
   expect_matches_reference("sonar_straight_skip_within_3m", scans, 16, settings, kResolvedFull,
@@ -274,10 +296,10 @@ TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
   settings.width = 64;
   settings.height = 48;
   VolumeRenderer wrapped(5);
-  for (const auto& scan : scans) wrapped.insert(scan);
+  for (const auto& scan : scans) ASSERT_TRUE(wrapped.insert(scan).ok());
   ASSERT_EQ(wrapped.store().entry_position(), 3u);
   VolumeRenderer fresh(5);
-  for (std::size_t i = 3; i < scans.size(); ++i) fresh.insert(scans[i]);
+  for (std::size_t i = 3; i < scans.size(); ++i) ASSERT_TRUE(fresh.insert(scans[i]).ok());
   ASSERT_EQ(fresh.store().entry_position(), 0u);
   // Different layers, same scans: only float rounding of r may differ.
   expect_images_close("parity_layer", wrapped.render(settings), fresh.render(settings), 1, 0.0,
@@ -286,7 +308,7 @@ TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
   // Shrinking at run time keeps the newest scans.
   wrapped.set_capacity(3);
   VolumeRenderer newest(3);
-  for (std::size_t i = 5; i < scans.size(); ++i) newest.insert(scans[i]);
+  for (std::size_t i = 5; i < scans.size(); ++i) ASSERT_TRUE(newest.insert(scans[i]).ok());
   expect_images_close("capacity_change", wrapped.render(settings), newest.render(settings), 1, 0.0,
                       0.05);
 }
@@ -304,8 +326,8 @@ TEST_F(VolumeRendererGL, TilesPartitionTheVolumeAndCullOnlyTransparentOnes) {
   VolumeRenderer whole(16, std::nullopt, 1);
   VolumeRenderer tiled(16, std::nullopt, 8);
   for (const auto& scan : scans) {
-    whole.insert(scan);
-    tiled.insert(scan);
+    ASSERT_TRUE(whole.insert(scan).ok());
+    ASSERT_TRUE(tiled.insert(scan).ok());
   }
   const io::RgbaImage a = whole.render(settings);
   const io::RgbaImage b = tiled.render(settings);
@@ -340,8 +362,8 @@ TEST_F(VolumeRendererGL, TilesOfParallelScansRenderExactlyAsTheWholeScans) {
   VolumeRenderer whole(16, std::nullopt, 1);
   VolumeRenderer tiled(16, std::nullopt, 4);
   for (const auto& scan : scans) {
-    whole.insert(scan);
-    tiled.insert(scan);
+    ASSERT_TRUE(whole.insert(scan).ok());
+    ASSERT_TRUE(tiled.insert(scan).ok());
   }
   // Float rounding where tile borders cross a pixel centre: one level.
   expect_images_close("tiles_vs_whole_parallel", tiled.render(settings), whole.render(settings), 1,
@@ -352,7 +374,7 @@ TEST_F(VolumeRendererGL, OverwriteAndAlphaBlendDifferOnlyWhereScansOverlapInAPla
   const auto scans =
       synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 16, 45, 48);
   VolumeRenderer renderer(16);
-  for (const auto& scan : scans) renderer.insert(scan);
+  for (const auto& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
   RenderSettings settings;
   settings.width = 64;
   settings.height = 48;
@@ -370,7 +392,8 @@ TEST_F(VolumeRendererGL, SchoolAndBottomAppearWhereTheGeneratorPutThem) {
   options.seed = 1;
   const io::SyntheticSurvey survey(options);
   VolumeRenderer renderer(48);
-  for (std::uint32_t i = 0; i < survey.size(); ++i) renderer.insert(survey.scan(i));
+  for (std::uint32_t i = 0; i < survey.size(); ++i)
+    ASSERT_TRUE(renderer.insert(survey.scan(i)).ok());
   // The first school and the bottom, read from the generator's own ground-truth file.
   const toml::table truth = toml::parse(survey.ground_truth_toml());
   const toml::table& school = *truth["school"][0].as_table();
@@ -427,7 +450,7 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
   const auto scans =
       synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 32, 45, 96);
   VolumeRenderer renderer(32);
-  for (const auto& scan : scans) renderer.insert(scan);
+  for (const auto& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
   RenderSettings settings;
   settings.width = 128;
   settings.height = 96;

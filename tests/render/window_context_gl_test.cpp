@@ -32,7 +32,7 @@ TEST(WindowContextGL, OpensAnOpenGL45CoreWindowThatRenders) {
     scan.timestamp_s = 1.0 + i;
     scan.pose[3] = glm::dvec4(0.0, 0.0, 0.002 * i, 1.0);
     std::fill(scan.pixels.begin(), scan.pixels.end(), std::uint8_t{255});
-    renderer.insert(scan);
+    ASSERT_TRUE(renderer.insert(scan).ok());
   }
   RenderSettings settings;
   settings.width = 32;

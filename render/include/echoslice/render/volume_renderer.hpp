@@ -20,7 +20,8 @@ class VolumeRenderer {
  public:
   // A store of `capacity` scans, each cut into tile_grid × tile_grid tiles whose hexahedra
   // are left out where the transfer function makes them transparent (docs/performance.md).
-  // Throws std::runtime_error if the shaders do not build.
+  // Throws std::runtime_error if the shaders do not build or the capacity exceeds
+  // largest_capacity().
   explicit VolumeRenderer(std::uint32_t capacity,
                           std::optional<double> time_to_live_s = std::nullopt,
                           std::uint32_t tile_grid = kDefaultTileGrid);
@@ -30,8 +31,15 @@ class VolumeRenderer {
   VolumeRenderer& operator=(const VolumeRenderer&) = delete;
 
   // Stores a validated scan (timestamps increasing): one layer upload, two into layer 0.
-  void insert(const io::Scan& scan);
+  // A scan larger than the GL's largest 3D texture side is refused, with the reason.
+  io::Status insert(const io::Scan& scan);
+  // Throws std::runtime_error beyond largest_capacity().
   void set_capacity(std::uint32_t capacity);
+
+  // The most scans a store can hold on the current context (GL_MAX_3D_TEXTURE_SIZE − 1 for
+  // the parity layer), and the largest scan side it accepts.
+  static std::uint32_t largest_capacity();
+  static std::uint32_t largest_scan_side();
 
   // Renders and reads back one frame (one readback).
   io::RgbaImage render(const RenderSettings& settings);
