@@ -138,7 +138,7 @@ void ScanStoreGL::upload(const io::Scan& scan, const reconstruction::LayerUpload
     glTextureSubImage3D(texture_.get(), 0, 0, 0, static_cast<GLint>(layer_count_ - 1), w, h, 1,
                         GL_RED, upload_type(scan.pixel_format), scan.pixels.data());
   }
-  write_layer_descriptors(store);
+  write_layer_descriptor(store, upload.layer);
 }
 
 void ScanStoreGL::relayout(const std::vector<reconstruction::LayerMove>& moves,
@@ -148,13 +148,26 @@ void ScanStoreGL::relayout(const std::vector<reconstruction::LayerMove>& moves,
   write_layer_descriptors(store);
 }
 
+void ScanStoreGL::write_layer_descriptor(const reconstruction::ScanStore& store,
+                                         std::uint32_t layer) {
+  if (!layers_ || described_layers_ != store.capacity()) {
+    write_layer_descriptors(store);
+    return;
+  }
+  // One scan arrived: only its layer's 48 bytes change.
+  const LayerDescriptor descriptor = describe(store.layer(layer));
+  glNamedBufferSubData(layers_.get(), static_cast<GLintptr>(layer * sizeof(LayerDescriptor)),
+                       sizeof(LayerDescriptor), &descriptor);
+}
+
 void ScanStoreGL::write_layer_descriptors(const reconstruction::ScanStore& store) {
+  described_layers_ = store.capacity();
   std::vector<LayerDescriptor> descriptors(store.capacity());
   for (std::uint32_t layer = 0; layer < store.capacity(); ++layer) {
     descriptors[layer] = describe(store.layer(layer));
   }
   if (!layers_) layers_ = create_buffer();
-  // Small (48 bytes a layer) and changed only when a scan arrives.
+  // All layers: after a (re)allocation or a capacity change.
   glNamedBufferData(layers_.get(),
                     static_cast<GLsizeiptr>(descriptors.size() * sizeof(LayerDescriptor)),
                     descriptors.data(), GL_DYNAMIC_DRAW);

@@ -34,6 +34,8 @@ class ScanStoreGL {
                 const std::vector<reconstruction::LayerMove>& keep);
   GLenum internal_format_ = 0;
   void write_layer_descriptors(const reconstruction::ScanStore& store);
+  void write_layer_descriptor(const reconstruction::ScanStore& store, std::uint32_t layer);
+  std::uint32_t described_layers_ = 0;
 
   GLTexture texture_;
   GLBuffer layers_;
