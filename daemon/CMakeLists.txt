@@ -5,6 +5,7 @@ add_library(echoslice_daemon
   src/synth_command.cpp
   src/info_command.cpp
   src/render_command.cpp
+  src/convert_command.cpp
   src/bench_command.cpp
   src/render_config.cpp
 )

@@ -1,4 +1,5 @@
-# io: the scan model, validation, recorded surveys on disk, synthetic surveys. No GL.
+# io: the scan model, validation, recorded surveys on disk, real recordings (PLUS sequences,
+# Kongsberg KMALL), synthetic surveys. No GL.
 add_library(echoslice_io
   src/assert.cpp
   src/pixel_format.cpp
@@ -18,10 +19,16 @@ add_library(echoslice_io
   src/synthetic_survey.cpp
   src/synthetic_sonar.cpp
   src/synthetic_ultrasound.cpp
+  src/recording_support.cpp
+  src/sonar_amplitude.cpp
+  src/plus_calibration.cpp
+  src/plus_sequence.cpp
+  src/kmall_reader.cpp
+  src/recording.cpp
 )
 add_library(echoslice::io ALIAS echoslice_io)
 target_include_directories(echoslice_io PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_io
   PUBLIC glm::glm
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO)
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO ZLIB::ZLIB pugixml::pugixml)
 echoslice_target_defaults(echoslice_io)

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "echoslice/daemon/bench_command.hpp"
+#include "echoslice/daemon/convert_command.hpp"
 #include "echoslice/daemon/info_command.hpp"
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
@@ -26,13 +27,55 @@ std::map<std::string, T> choices(std::initializer_list<std::pair<const std::stri
   return std::map<std::string, T>(list);
 }
 
+// Options shared by the commands that open recordings.
+struct RecordingFlags {
+  std::string calibration;
+  std::string db_range;
+  std::string sonar_pixels = "u8";
+};
+
+void add_recording_flags(CLI::App* command, RecordingFlags& flags) {
+  command
+      ->add_option("--calibration", flags.calibration,
+                   "PLUS device-set XML with the probe calibration (ImageToProbe, clip "
+                   "rectangle, fan) for a .mha/.mhd/.nrrd sequence")
+      ->check(CLI::ExistingFile);
+  command->add_option("--db-range", flags.db_range,
+                      "Sonar amplitudes MIN,MAX in dB mapped to intensities 0..1 (default "
+                      "-40,20)");
+  command->add_option("--sonar-pixels", flags.sonar_pixels, "Sonar scan pixels: u8 | f32")
+      ->check(CLI::IsMember({"u8", "f32"}))
+      ->capture_default_str();
+}
+
+// False (with the reason on stderr) when a flag's value is unusable.
+bool apply_recording_flags(const RecordingFlags& flags, io::RecordingOptions& options,
+                           const char* command) {
+  if (!flags.calibration.empty()) options.calibration = flags.calibration;
+  if (!flags.db_range.empty()) {
+    auto range = io::parse_db_range(flags.db_range);
+    if (!range) {
+      fmt::print(stderr, "echoslice {}: --db-range: {}\n", command, range.error().message);
+      return false;
+    }
+    options.db_range = range.value();
+  }
+  options.sonar_pixel_format = *io::parse_pixel_format(flags.sonar_pixels);
+  return true;
+}
+
+constexpr const char* kInputHelp =
+    "Survey directory, PLUS sequence (.mha, .mhd, .nrrd) or Kongsberg .kmall (with its "
+    ".kmwcd beside it)";
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
       "echoslice — posed 2D acoustic scans (sonar pings, freehand ultrasound frames) to "
       "illuminated 3D volume renderings, without a voxel grid.\n"
-      "Recorded surveys are directories of bitmaps with TOML headers (docs/formats.md)."};
+      "Recorded surveys are directories of bitmaps with TOML headers (docs/formats.md); PLUS "
+      "sequence metafiles and Kongsberg KMALL water column are read directly."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("echoslice ") + ECHOSLICE_VERSION);
 
@@ -91,8 +134,9 @@ int main(int argc, char** argv) {
       "Summarise a recorded survey: scan count, time span, mean rate, image sizes, geometry, "
       "world bounding box, and every problem found (file, line, field). Exit status 0: all "
       "scans valid; 1: some scans skipped; 2: input unusable.");
-  info_cmd->add_option("INPUT", info.input, "Survey directory (holding survey.toml and scans/)")
-      ->required();
+  info_cmd->add_option("INPUT", info.input, kInputHelp)->required();
+  RecordingFlags info_recording;
+  add_recording_flags(info_cmd, info_recording);
   info_cmd->add_flag("--json", info.json, "Print the report as JSON");
   info_cmd->add_option("--max-width", info.limits.max_width, "Largest accepted image width")
       ->capture_default_str();
@@ -116,7 +160,9 @@ int main(int argc, char** argv) {
       "render",
       "Render a survey as an illuminated volume straight from its scans (no voxel grid), as "
       "it looks after its last scan, or one frame per arriving scan (--frames).");
-  render_cmd->add_option("INPUT", render_cli.input, "Survey directory")->required();
+  render_cmd->add_option("INPUT", render_cli.input, kInputHelp)->required();
+  RecordingFlags render_recording;
+  add_recording_flags(render_cmd, render_recording);
   render_cmd
       ->add_option("-o,--output", render_cli.output,
                    "Image file (.png, .tif, .exr, .jpg); a directory with --frames")
@@ -192,6 +238,24 @@ int main(int argc, char** argv) {
                    "Time-to-live in seconds behind the newest scan")
       ->check(CLI::PositiveNumber);
 
+  daemon::ConvertCommandOptions convert;
+  RecordingFlags convert_recording;
+  std::string convert_bitmap;
+  auto* convert_cmd = app.add_subcommand(
+      "convert",
+      "Write a recording (PLUS sequence, Kongsberg KMALL water column, or a survey) as a "
+      "survey directory: survey.toml and one bitmap with a TOML header per scan. Exit status "
+      "0: every scan written; 1: some skipped or writing failed; 2: input unusable.");
+  convert_cmd->add_option("INPUT", convert.input, kInputHelp)->required();
+  convert_cmd->add_option("-o,--output", convert.output, "Survey directory to create")->required();
+  add_recording_flags(convert_cmd, convert_recording);
+  convert_cmd
+      ->add_option("--bitmap", convert_bitmap,
+                   "png | tif | exr (default: png for u8/u16, exr for f32)")
+      ->check(CLI::IsMember({"png", "tif", "exr"}));
+  convert_cmd->add_flag("--force", convert.overwrite,
+                        "Replace survey.toml and scans/ in a non-empty output directory");
+
   daemon::BenchRenderOptions bench_options;
   std::string bench_json;
   auto* bench_cmd =
@@ -237,7 +301,20 @@ int main(int argc, char** argv) {
       synth.ground_truth = !no_ground_truth;
       return daemon::run_synth_command(synth);
     }
-    if (*info_cmd) return daemon::run_info_command(info);
+    if (*info_cmd) {
+      if (!apply_recording_flags(info_recording, info.recording, "info")) return 2;
+      return daemon::run_info_command(info);
+    }
+    if (*convert_cmd) {
+      if (!apply_recording_flags(convert_recording, convert.recording, "convert")) return 2;
+      if (!convert_bitmap.empty()) {
+        convert.bitmap_format = choices<io::BitmapFormat>({{"png", io::BitmapFormat::Png},
+                                                           {"tif", io::BitmapFormat::Tiff},
+                                                           {"exr", io::BitmapFormat::Exr}})
+                                    .at(convert_bitmap);
+      }
+      return daemon::run_convert_command(convert);
+    }
     if (*bench_render_cmd) {
       if (!bench_json.empty()) bench_options.json = bench_json;
       return daemon::run_bench_render(bench_options);
@@ -246,6 +323,7 @@ int main(int argc, char** argv) {
       render_options.input = render_cli.input;
       render_options.output = render_cli.output;
       render_options.frames_every = render_cli.frames_every;
+      if (!apply_recording_flags(render_recording, render_options.recording, "render")) return 2;
       if (!render_config.empty()) daemon::apply_render_config_file(render_config, render_options);
       for (const std::string& assignment : render_sets) {
         daemon::apply_render_override(assignment, render_options);

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "echoslice/daemon/progress.hpp"
-#include "echoslice/io/survey_reader.hpp"
+#include "echoslice/io/recording.hpp"
 #include "echoslice/io/survey_summary.hpp"
 
 namespace echoslice::daemon {
@@ -17,6 +17,7 @@ namespace {
 
 struct InfoReport {
   std::string input;
+  std::string format;
   std::string name;
   std::size_t skipped = 0;
   io::SurveySummary summary;
@@ -26,7 +27,11 @@ struct InfoReport {
 
 void print_text(const InfoReport& r) {
   const io::SurveySummary& s = r.summary;
-  fmt::print("survey:       {}\n", r.input);
+  if (r.format == "survey") {
+    fmt::print("survey:       {}\n", r.input);
+  } else {
+    fmt::print("recording:    {} ({})\n", r.input, r.format);
+  }
   if (!r.name.empty()) fmt::print("name:         {}\n", r.name);
   fmt::print("scans:        {} scans loaded, {} skipped\n", s.scan_count(), r.skipped);
   if (s.scan_count() > 0) {
@@ -68,6 +73,7 @@ void print_json(const InfoReport& r) {
   const io::SurveySummary& s = r.summary;
   nlohmann::json j;
   j["input"] = r.input;
+  j["format"] = r.format;
   j["name"] = r.name;
   j["scans"] = s.scan_count();
   j["skipped"] = r.skipped;
@@ -102,18 +108,20 @@ void print_json(const InfoReport& r) {
 }  // namespace
 
 int run_info_command(const InfoCommandOptions& options) {
-  auto reader = io::SurveyReader::open(options.input, options.limits);
-  if (!reader) {
-    fmt::print(stderr, "echoslice info: {}\n", reader.error().message);
+  io::RecordingOptions recording_options = options.recording;
+  recording_options.limits = options.limits;
+  auto recording = io::open_recording(options.input, recording_options);
+  if (!recording) {
+    fmt::print(stderr, "echoslice info: {}\n", recording.error().message);
     return 2;
   }
   InfoReport report;
   report.input = options.input.string();
-  report.name = reader->manifest().name;
-  Progress progress(fmt::format("info {}", options.input.string()), reader->entries().size());
-  io::SurveyReadReport read = io::read_scans(
-      reader.value(), [&](io::Scan&& scan) { report.summary.add(scan); },
-      [&](std::size_t done) { progress.update(done); });
+  report.format = io::to_string(recording->format());
+  report.name = recording->manifest().name;
+  Progress progress(fmt::format("info {}", options.input.string()), recording->scan_count());
+  io::SurveyReadReport read = recording->read([&](io::Scan&& scan) { report.summary.add(scan); },
+                                              [&](std::size_t done) { progress.update(done); });
   progress.finish();
   report.skipped = read.skipped;
   report.problems = std::move(read.problems);

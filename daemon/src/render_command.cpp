@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 
 #include "echoslice/daemon/progress.hpp"
-#include "echoslice/io/survey_reader.hpp"
+#include "echoslice/io/recording.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
 
@@ -21,12 +21,14 @@ int run_render_command(const RenderCommandOptions& options) {
                "or neither for the default view)\n");
     return 1;
   }
-  auto reader = io::SurveyReader::open(options.input, options.limits);
-  if (!reader) {
-    fmt::print(stderr, "echoslice render: {}\n", reader.error().message);
+  io::RecordingOptions recording_options = options.recording;
+  recording_options.limits = options.limits;
+  auto recording = io::open_recording(options.input, recording_options);
+  if (!recording) {
+    fmt::print(stderr, "echoslice render: {}\n", recording.error().message);
     return 2;
   }
-  const auto entries = static_cast<std::uint32_t>(reader->entries().size());
+  const auto entries = static_cast<std::uint32_t>(recording->scan_count());
   if (options.frames_every) {
     std::error_code ec;
     std::filesystem::create_directories(options.output, ec);
@@ -53,8 +55,7 @@ int run_render_command(const RenderCommandOptions& options) {
     std::uint32_t accepted = 0;
     std::uint32_t frames = 0;
     bool failed = false;
-    const io::SurveyReadReport report = io::read_scans(
-        reader.value(),
+    const io::SurveyReadReport report = recording->read(
         [&](io::Scan&& scan) {
           if (io::Status inserted = renderer.insert(scan); !inserted) {
             fmt::print(stderr, "echoslice render: skipped {}\n", inserted.error().message);

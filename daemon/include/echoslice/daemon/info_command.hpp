@@ -1,8 +1,10 @@
 #pragma once
-// `echoslice info`: what a survey holds and what is wrong with it.
+// `echoslice info`: what a recording (a survey, a PLUS sequence, a KMALL pair) holds and what
+// is wrong with it.
 
 #include <filesystem>
 
+#include "echoslice/io/recording.hpp"
 #include "echoslice/io/scan_validator.hpp"
 
 namespace echoslice::daemon {
@@ -10,6 +12,7 @@ namespace echoslice::daemon {
 struct InfoCommandOptions {
   std::filesystem::path input;
   io::ValidationLimits limits;
+  io::RecordingOptions recording;  // calibration, dB range (its limits: `limits`)
   bool json = false;
 };
 

@@ -1,11 +1,12 @@
 #pragma once
-// `echoslice render`: a survey as it looks after its last scan, or one frame per arriving
-// scan as the stream grows.
+// `echoslice render`: a recording (survey, PLUS sequence, KMALL) as it looks after its last scan,
+// or one frame per arriving scan as the stream grows.
 
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 
+#include "echoslice/io/recording.hpp"
 #include "echoslice/io/scan_validator.hpp"
 #include "echoslice/render/render_settings.hpp"
 
@@ -21,6 +22,7 @@ struct RenderCommandOptions {
   render::RenderSettings settings;
   bool camera_from_config = false;  // the camera was set key by key, not by --eye/--target
   io::ValidationLimits limits;
+  io::RecordingOptions recording;  // calibration, dB range (its limits: `limits`)
 };
 
 // Exit status: 0 written; 1 failed (message on stderr); 2 input unusable.
