@@ -13,6 +13,8 @@ set(shader_files
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/composite.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/floor.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/floor.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/occlusion_blur.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/occlusion_accumulate.frag
 )
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 string(REPLACE ";" "|" shader_list "${shader_files}")
@@ -26,6 +28,9 @@ add_custom_command(OUTPUT ${embedded}
 add_library(echoslice_render
   src/camera.cpp
   src/transfer_function.cpp
+  src/occlusion_kernel.cpp
+  src/cielab.cpp
+  src/shadow_transfer.cpp
   src/headless_context.cpp
   src/window_context.cpp
   src/gl_debug.cpp

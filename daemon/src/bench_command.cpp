@@ -105,6 +105,7 @@ int run_bench_render(const BenchRenderOptions& options) {
         const std::uint32_t planes = c.planes;
         const std::uint32_t skip = c.skip;
         render::RenderSettings settings;
+        settings.light.enabled = false;
         settings.width = options.viewport_width;
         settings.height = options.viewport_height;
         settings.planes = planes;
@@ -136,6 +137,108 @@ int run_bench_render(const BenchRenderOptions& options) {
     }
     fmt::print("scan insert (one layer upload): median {:.2f} ms\n",
                insert_ms[insert_ms.size() / 2]);
+
+    // Shading (issue 4's goal: at most 2 × the unshaded frame), measured side by side.
+    fmt::print("\nshadows (default light and shadow colours)\n");
+    fmt::print("{:>7} {:>5} {:>8} {:>6} {:>12} {:>12} {:>16}\n", "planes", "skip", "divisor",
+               "steps", "unshaded ms", "shadowed ms", "shadowed/unshaded");
+    report["shadow_cases"] = nlohmann::json::array();
+    for (std::uint32_t planes : {518u, 259u}) {
+      for (std::uint32_t skip : {1u, 6u}) {
+        render::RenderSettings unshaded;
+        unshaded.width = options.viewport_width;
+        unshaded.height = options.viewport_height;
+        unshaded.planes = planes;
+        unshaded.skip = skip;
+        unshaded.light.enabled = false;
+        render::RenderSettings shadowed = unshaded;
+        shadowed.light.enabled = true;
+        const double unshaded_ms =
+            median_ms(options.repeats, [&] { (void)renderer.render(unshaded); });
+        const double shadowed_ms =
+            median_ms(options.repeats, [&] { (void)renderer.render(shadowed); });
+        const render::FrameStats stats = renderer.last_frame();
+        fmt::print("{:>7} {:>5} {:>8} {:>6} {:>12.1f} {:>12.1f} {:>16.2f}\n", stats.planes, skip,
+                   shadowed.shadows.buffer_divisor, stats.shadow_steps, unshaded_ms, shadowed_ms,
+                   shadowed_ms / unshaded_ms);
+        report["shadow_cases"].push_back({{"planes", stats.planes},
+                                          {"skip", skip},
+                                          {"buffer_divisor", shadowed.shadows.buffer_divisor},
+                                          {"shadow_steps", stats.shadow_steps},
+                                          {"planes_per_step", stats.planes_per_step},
+                                          {"unshaded_ms_median", unshaded_ms},
+                                          {"shadowed_ms_median", shadowed_ms},
+                                          {"shadowed_over_unshaded", shadowed_ms / unshaded_ms}});
+      }
+    }
+    // The reduced occlusion buffer's error: against the full-resolution buffer updated at
+    // every plane (Paper A's own scheme), same workload (518 planes, k = 1).
+    {
+      render::RenderSettings exact;
+      exact.width = options.viewport_width;
+      exact.height = options.viewport_height;
+      exact.planes = 518;
+      exact.shadows.buffer_divisor = 1;
+      exact.shadows.planes_per_step = 1;
+      const io::RgbaImage reference = renderer.render(exact);
+      fmt::print(
+          "error against the full-resolution buffer updated at every plane ({} steps), "
+          "8-bit units over the covered pixels:\n",
+          renderer.last_frame().shadow_steps);
+      report["shadow_error"] = nlohmann::json::array();
+      struct Reduced {
+        std::uint32_t divisor;
+        std::optional<std::uint32_t> per_step;
+      };
+      std::vector<Reduced> reductions;
+      for (std::uint32_t divisor : {1u, 2u, 4u}) {
+        for (std::uint32_t per_step : {1u, 2u, 4u, 8u}) {
+          if (divisor > 1 || per_step > 1) reductions.push_back({divisor, per_step});
+        }
+        reductions.push_back({divisor, std::nullopt});
+      }
+      for (const Reduced& r : reductions) {
+        const std::uint32_t divisor = r.divisor;
+        render::RenderSettings reduced = exact;
+        reduced.shadows.buffer_divisor = divisor;
+        reduced.shadows.planes_per_step = r.per_step;
+        io::RgbaImage image;
+        const double reduced_ms =
+            median_ms(std::min(options.repeats, 3u), [&] { image = renderer.render(reduced); });
+        const render::FrameStats stats = renderer.last_frame();
+        int max_error = 0;
+        double sum = 0.0;
+        std::uint64_t count = 0, above = 0;
+        for (std::size_t i = 0; i < image.pixels.size(); i += 4) {
+          const bool covered =
+              (reference.pixels[i] | reference.pixels[i + 1] | reference.pixels[i + 2]) != 0;
+          if (!covered) continue;
+          int pixel_error = 0;
+          for (int c = 0; c < 3; ++c) {
+            pixel_error = std::max(
+                pixel_error, std::abs(int{image.pixels[i + c]} - int{reference.pixels[i + c]}));
+          }
+          max_error = std::max(max_error, pixel_error);
+          sum += pixel_error;
+          above += pixel_error > 8 ? 1 : 0;
+          ++count;
+        }
+        const double mean = count ? sum / static_cast<double>(count) : 0.0;
+        const double fraction =
+            count ? static_cast<double>(above) / static_cast<double>(count) : 0.0;
+        fmt::print(
+            "  divisor {} {:>2} planes per step{}: max {:>3}, mean {:5.2f}, {:5.2f} % above 8; "
+            "{:.1f} ms, grid {}×{}\n",
+            divisor, stats.planes_per_step, r.per_step ? "       " : " (auto)", max_error, mean,
+            100.0 * fraction, reduced_ms, stats.shadow_grid_width, stats.shadow_grid_height);
+        report["shadow_error"].push_back({{"buffer_divisor", divisor},
+                                          {"planes_per_step", stats.planes_per_step},
+                                          {"max", max_error},
+                                          {"mean", mean},
+                                          {"frame_ms_median", reduced_ms},
+                                          {"fraction_above_8", fraction}});
+      }
+    }
     if (options.json) {
       std::ofstream out(*options.json);
       out << report.dump(2) << "\n";

@@ -1,5 +1,6 @@
 #include "echoslice/daemon/render_config.hpp"
 
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
@@ -57,6 +58,28 @@ glm::dvec3 vector3(const toml::node& node, const Where& where) {
 std::string text(const toml::node& node, const Where& where, const char* what) {
   if (!node.is_string()) fail(where, fmt::format("must be a string ({})", what));
   return node.value<std::string>().value();
+}
+
+double finite_number(const toml::node& node, const Where& where) {
+  if (!node.is_number() || !std::isfinite(node.value<double>().value())) {
+    fail(where, "must be a number");
+  }
+  return node.value<double>().value();
+}
+
+bool boolean(const toml::node& node, const Where& where) {
+  if (!node.is_boolean()) fail(where, "must be true or false");
+  return node.value<bool>().value();
+}
+
+// Light keys are checked together: a tilt is valid only with the aperture in force.
+void set_light(RenderCommandOptions& options, const Where& where,
+               const std::function<void(render::Light&)>& change) {
+  render::Light light = options.settings.light;
+  change(light);
+  const io::Status valid = render::validate_light(light);
+  if (!valid) fail(where, valid.error().message);
+  options.settings.light = light;
 }
 
 // A camera set key by key starts with neither eye nor target (both are required).
@@ -120,6 +143,57 @@ const std::map<std::string, Setter, std::less<>>& setters() {
          auto transfer = render::TransferFunction::from_file(file);
          if (!transfer) fail(w, transfer.error().message);
          o.settings.transfer = transfer.value();
+       }},
+      {"light.enabled", [](const auto& n, const auto& w, auto& o,
+                           const auto&) { o.settings.light.enabled = boolean(n, w); }},
+      {"light.tilt",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double tilt = finite_number(n, w);
+         set_light(o, w, [&](render::Light& l) { l.tilt_deg = tilt; });
+       }},
+      {"light.azimuth",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double azimuth = finite_number(n, w);
+         set_light(o, w, [&](render::Light& l) { l.azimuth_deg = azimuth; });
+       }},
+      {"light.aperture",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double aperture = finite_number(n, w);
+         set_light(o, w, [&](render::Light& l) { l.aperture_deg = aperture; });
+       }},
+      {"light.falloff",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const std::string name = text(n, w, "\"gaussian\" or \"linear\"");
+         if (name == "gaussian") {
+           o.settings.light.falloff = render::Falloff::Gaussian;
+         } else if (name == "linear") {
+           o.settings.light.falloff = render::Falloff::Linear;
+         } else {
+           fail(w, fmt::format("is \"{}\" (must be \"gaussian\" or \"linear\")", name));
+         }
+       }},
+      {"shadow.transfer_function",
+       [](const auto& n, const auto& w, auto& o, const auto& base) {
+         const std::string name = text(n, w, "black, blue, default, or a .toml file");
+         auto preset = render::ShadowTransferFunction::preset(name);
+         if (preset) {
+           o.settings.shadows.transfer = preset.value();
+           return;
+         }
+         std::filesystem::path file = name;
+         if (file.extension() != ".toml") fail(w, preset.error().message);
+         if (file.is_relative()) file = base / file;
+         auto loaded = render::ShadowTransferFunction::from_file(file);
+         if (!loaded) fail(w, loaded.error().message);
+         o.settings.shadows.transfer = loaded.value();
+       }},
+      {"shadow.buffer_divisor",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.settings.shadows.buffer_divisor = positive_integer(n, w, 16);
+       }},
+      {"shadow.planes_per_step",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.settings.shadows.planes_per_step = positive_integer(n, w, 64);
        }},
       {"camera.eye", [](const auto& n, const auto& w, auto& o,
                         const auto&) { camera_of(o).eye = vector3(n, w); }},
@@ -193,7 +267,7 @@ void apply_render_config_file(const std::filesystem::path& file, RenderCommandOp
     const toml::table* keys = node.as_table();
     if (keys == nullptr) {
       fail({file.string(), static_cast<int>(node.source().begin.line), std::string(section.str())},
-           "must be a section ([render], [camera], [store] or [scan])");
+           "must be a section ([render], [camera], [light], [shadow], [store] or [scan])");
     }
     for (const auto& [key, value] : *keys) {
       const std::string full = fmt::format("{}.{}", section.str(), key.str());

@@ -24,6 +24,24 @@ uniform bool u_overwrite;        // a clear newest sample still hides older ones
 
 layout(location = 0) out vec4 o_colour;
 
+#ifdef SHADOWS
+// Multidirectional occlusion shading (docs/rendering.md, "Shading"): B = G_ε * O of the
+// previous step on the light-aligned occlusion grid; λ = 1 / (1 + B), S = 1 − λ.
+flat in float g_depth;
+uniform sampler2D u_occlusion;        // B, bilinear, zero beyond its edges
+uniform sampler1D u_shadow_transfer;  // S → shadow colour, blend
+uniform vec2 u_frame_centre;          // pixels
+uniform float u_focal_px;             // perspective: pixels per metre at 1 m; else per metre
+uniform vec2 u_drift;                 // lateral metres per metre of traversal, to the light
+uniform float u_traversal_sign;       // +1 front to back, −1 back to front
+uniform float u_reference_s;          // traversal coordinate where the grid is unsheared
+uniform vec2 u_grid_origin;           // metres
+uniform float u_grid_texel;           // metres per grid texel
+uniform vec2 u_grid_size;             // allocated texels
+layout(location = 1) out float o_alpha;  // this step's opacity, summed into O
+const float kShadowSize = 256.0;
+#endif
+
 const float kTransferSize = 1024.0;
 
 // Continuous pixel coordinates (column, row; centres at +0.5) of a plane point in a layer,
@@ -91,5 +109,19 @@ void main() {
   float slant = u_perspective ? length(vec3(ndc * u_tan_half_fov, 1.0)) : 1.0;
   float alpha = 1.0 - pow(max(1.0 - classified.a, 0.0), u_spacing_ratio * slant);
   if (alpha <= 0.0 && !u_overwrite) discard;
-  o_colour = vec4(classified.rgb * alpha, alpha);
+  vec3 colour = classified.rgb;
+#ifdef SHADOWS
+  // The fragment's light ray on the occlusion grid (the grid drifts with the light).
+  float pixels_per_metre = u_perspective ? u_focal_px / g_depth : u_focal_px;
+  vec2 lateral = (gl_FragCoord.xy - u_frame_centre) / pixels_per_metre;
+  float s = u_traversal_sign * g_depth;
+  vec2 grid = (lateral + (s - u_reference_s) * u_drift - u_grid_origin) / u_grid_texel;
+  float blurred = texture(u_occlusion, grid / u_grid_size).r;
+  float shadowiness = blurred / (1.0 + blurred);
+  vec4 shadow =
+      texture(u_shadow_transfer, (shadowiness * (kShadowSize - 1.0) + 0.5) / kShadowSize);
+  colour = mix(colour, shadow.rgb, shadow.a);
+  o_alpha = alpha;
+#endif
+  o_colour = vec4(colour * alpha, alpha);
 }

@@ -13,9 +13,11 @@ uniform mat4 u_view;             // frame-origin-relative world → eye
 uniform float u_first_depth;     // eye-space distance of plane 0
 uniform float u_spacing;         // distance between planes
 uniform int u_plane_count;
+uniform bool u_back_to_front;  // planes drawn far to near (a light behind the volume)
 
 out vec4 g_planes;  // the point on the older (xy) and newer (zw) faces, plane coordinates
 out float g_w;      // 0 on the older face, 1 on the newer
+flat out float g_depth;  // the plane's eye-space distance
 // Per-polygon constants, read here once rather than per fragment.
 flat out ivec4 g_info;
 flat out vec4 g_tile;
@@ -115,9 +117,10 @@ void main() {
   Layer older = layers[h.info.x % u_layers];
   Layer newer = layers[h.info.y % u_layers];
 
-  // Plane i's depth value, decreasing front to back: with GL_LESS the first (newest)
-  // polygon of a plane wins there, and every later plane passes (overwrite compositing).
-  float depth_ndc = 1.0 - 2.0 * float(v_plane[0] + 1) / float(u_plane_count + 1);
+  // The depth value decreases in drawing order, one step per plane: with GL_LESS the first
+  // (newest) polygon of a plane wins there, and every later plane passes (overwrite).
+  int step = u_back_to_front ? u_plane_count - 1 - v_plane[0] : v_plane[0];
+  float depth_ndc = 1.0 - 2.0 * float(step + 1) / float(u_plane_count + 1);
   // Strip order for a convex polygon: 0, 1, n−1, 2, n−2, ...
   int front = 0;
   int back = size - 1;
@@ -137,6 +140,7 @@ void main() {
     g_planes = planes[index];
     g_w = w[index];
     g_info = h.info;
+    g_depth = depth;
     g_tile = h.tile;
     g_older_geometry = older.geometry;
     g_older_valid = older.valid;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -26,6 +27,10 @@ constexpr GLuint kHexahedraBinding = 0;
 constexpr GLuint kLayersBinding = 1;
 constexpr GLuint kWorkListBinding = 2;
 constexpr std::uint32_t kMaxPlanes = 8192;
+constexpr int kMaxKernelTaps = 32;  // occlusion_blur.frag's u_taps
+constexpr std::uint32_t kMaxPlanesPerStep = 16;
+constexpr int kKernelTapsPerAxis = 21;
+constexpr int kSpreadTapsPerAxis = 5;  // kernels wider than the 9-point stencil
 
 // std430 image of the shaders' `Hexahedron` (common.glsl).
 struct HexahedronRecord {
@@ -104,6 +109,28 @@ struct VolumeRenderer::Impl {
   GLTexture output;
   std::uint32_t fbo_width = 0;
   std::uint32_t fbo_height = 0;
+
+  // Shading (docs/rendering.md, "Shading"), created on the first shaded frame: the slice
+  // variant with SHADOWS, the occlusion passes, a frame-sized opacity target beside the
+  // colour, and two occlusion-resolution buffers used in turn for O and B.
+  GLProgram shaded_slice_program;
+  GLProgram blur_program;
+  GLProgram accumulate_program;
+  GLTexture shadow_table;
+  std::optional<std::vector<float>> shadow_table_values;
+  GLTexture step_alpha;
+  GLFramebuffer shaded_fbo;
+  std::uint32_t shaded_width = 0;
+  std::uint32_t shaded_height = 0;
+  std::array<GLTexture, 2> occlusion;
+  std::array<GLFramebuffer, 2> occlusion_fbo;
+  std::uint32_t occlusion_width = 0;  // allocated
+  std::uint32_t occlusion_height = 0;
+  // G_ε, rebuilt only when the light or the step's slab distance changes.
+  std::optional<OcclusionKernel> kernel;
+  Light kernel_light;
+  // Work-list offset of each drawing step (plane in drawing order), planes + 1 entries.
+  std::vector<std::uint32_t> step_starts;
 
   FrameStats stats;
 
@@ -253,6 +280,91 @@ struct VolumeRenderer::Impl {
     fbo_width = width;
     fbo_height = height;
   }
+
+  void ensure_shading(std::uint32_t width, std::uint32_t height) {
+    if (!shaded_slice_program) {
+      shaded_slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
+                                            {GL_GEOMETRY_SHADER, "slice.geom"},
+                                            {GL_FRAGMENT_SHADER, "slice.frag"}},
+                                           {"SHADOWS"});
+      blur_program = build_program(
+          {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}});
+      accumulate_program = build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
+                                          {GL_FRAGMENT_SHADER, "occlusion_accumulate.frag"}});
+      shadow_table = create_texture(GL_TEXTURE_1D);
+      glTextureStorage1D(shadow_table.get(), 1, GL_RGBA32F, kShadowTableSize);
+      glTextureParameteri(shadow_table.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTextureParameteri(shadow_table.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTextureParameteri(shadow_table.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    }
+    if (shaded_width != width || shaded_height != height || !shaded_fbo) {
+      step_alpha = create_texture(GL_TEXTURE_2D);
+      glTextureStorage2D(step_alpha.get(), 1, GL_R32F, static_cast<GLsizei>(width),
+                         static_cast<GLsizei>(height));
+      set_linear_zero_border(step_alpha.get());
+      shaded_fbo = create_framebuffer();
+      glNamedFramebufferTexture(shaded_fbo.get(), GL_COLOR_ATTACHMENT0, accumulation.get(), 0);
+      glNamedFramebufferTexture(shaded_fbo.get(), GL_COLOR_ATTACHMENT1, step_alpha.get(), 0);
+      glNamedFramebufferTexture(shaded_fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
+      const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+      glNamedFramebufferDrawBuffers(shaded_fbo.get(), 2, buffers);
+      ECHOSLICE_ASSERT(glCheckNamedFramebufferStatus(shaded_fbo.get(), GL_FRAMEBUFFER) ==
+                           GL_FRAMEBUFFER_COMPLETE,
+                       "shaded framebuffer incomplete");
+      shaded_width = width;
+      shaded_height = height;
+    }
+  }
+
+  static void set_linear_zero_border(GLuint texture) {
+    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(texture, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+    glTextureParameteri(texture, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+    glTextureParameterfv(texture, GL_TEXTURE_BORDER_COLOR, zero);
+  }
+
+  // The occlusion grid, allocated in steps of 64 texels so that a moving camera (whose grid
+  // changes size slightly every frame) does not reallocate every frame.
+  void ensure_occlusion_grid(std::uint32_t width, std::uint32_t height) {
+    if (width <= occlusion_width && height <= occlusion_height && occlusion[0]) return;
+    occlusion_width = std::max(occlusion_width, (width + 63) / 64 * 64);
+    occlusion_height = std::max(occlusion_height, (height + 63) / 64 * 64);
+    for (int i = 0; i < 2; ++i) {
+      occlusion[i] = create_texture(GL_TEXTURE_2D);
+      glTextureStorage2D(occlusion[i].get(), 1, GL_R32F, static_cast<GLsizei>(occlusion_width),
+                         static_cast<GLsizei>(occlusion_height));
+      set_linear_zero_border(occlusion[i].get());  // beyond the grid nothing occludes
+      occlusion_fbo[i] = create_framebuffer();
+      glNamedFramebufferTexture(occlusion_fbo[i].get(), GL_COLOR_ATTACHMENT0, occlusion[i].get(),
+                                0);
+      ECHOSLICE_ASSERT(glCheckNamedFramebufferStatus(occlusion_fbo[i].get(), GL_FRAMEBUFFER) ==
+                           GL_FRAMEBUFFER_COMPLETE,
+                       "occlusion framebuffer incomplete");
+    }
+  }
+
+  void upload_shadow_table(const ShadowTransferFunction& function) {
+    std::vector<float> values = function.tabulate(kShadowTableSize);
+    if (shadow_table_values == values) return;
+    glTextureSubImage1D(shadow_table.get(), 0, 0, kShadowTableSize, GL_RGBA, GL_FLOAT,
+                        values.data());
+    shadow_table_values = std::move(values);
+  }
+
+  const OcclusionKernel& kernel_for(const Light& light, double distance) {
+    const bool same =
+        kernel && kernel->distance == distance && kernel_light.tilt_deg == light.tilt_deg &&
+        kernel_light.azimuth_deg == light.azimuth_deg &&
+        kernel_light.aperture_deg == light.aperture_deg && kernel_light.falloff == light.falloff;
+    if (!same) {
+      // Fine enough that its moments are those of the continuous kernel.
+      kernel = build_occlusion_kernel(light, distance, kKernelTapsPerAxis);
+      kernel_light = light;
+    }
+    return *kernel;
+  }
 };
 
 namespace {
@@ -353,14 +465,27 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     planes = static_cast<std::uint32_t>(std::min<double>(std::ceil(span / spacing), kMaxPlanes));
     spacing = std::max(spacing, span / kMaxPlanes);
   }
-  // The (hexahedron, plane) pairs whose depth ranges overlap, plane-major and newest first:
-  // the geometry shader then runs only where a polygon may come out (llvmpipe runs it on one
-  // thread).
+  const bool shaded = settings.light.enabled && planes > 0;
+  if (shaded) {
+    const io::Status light_ok = validate_light(settings.light);
+    ECHOSLICE_ASSERT(light_ok.ok(), "the light is validated with the configuration");
+    ECHOSLICE_ASSERT(settings.shadows.buffer_divisor >= 1 && settings.shadows.buffer_divisor <= 16,
+                     "the occlusion buffer divisor lies in [1, 16]");
+  }
+  // A light behind the volume: planes are drawn far to near, composited with `over`.
+  const bool back_to_front = shaded && light_behind(settings.light);
+  const bool blend_within_plane = settings.compositing == Compositing::AlphaBlend;
+  // The (hexahedron, plane) pairs whose depth ranges overlap, in drawing order: plane by
+  // plane, and within a plane newest first (under) or, drawing far to near with `over`,
+  // oldest first — so newer polygons end in front either way. The geometry shader then runs
+  // only where a polygon may come out (llvmpipe runs it on one thread).
   m.work.clear();
+  m.step_starts.assign(planes + 1, 0);
   if (planes > 0) {
     const double first = near_clip + 0.5 * spacing;
+    auto step_of = [&](std::uint32_t plane) { return back_to_front ? planes - 1 - plane : plane; };
     std::vector<std::uint32_t> begin(m.visible_corners.size()), end(m.visible_corners.size());
-    std::vector<std::uint32_t> starts(planes + 1, 0);
+    std::vector<std::uint32_t>& starts = m.step_starts;
     for (std::size_t k = 0; k < m.visible_corners.size(); ++k) {
       double lo = 1e300, hi = -1e300;
       for (const glm::dvec3& p : m.visible_corners[k]) {
@@ -372,14 +497,17 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       const double i1 = std::floor((hi - first) / spacing + 1e-6);
       begin[k] = static_cast<std::uint32_t>(std::clamp(i0, 0.0, static_cast<double>(planes)));
       end[k] = static_cast<std::uint32_t>(std::clamp(i1 + 1.0, 0.0, static_cast<double>(planes)));
-      for (std::uint32_t i = begin[k]; i < end[k]; ++i) ++starts[i + 1];
+      for (std::uint32_t i = begin[k]; i < end[k]; ++i) ++starts[step_of(i) + 1];
     }
     for (std::uint32_t i = 0; i < planes; ++i) starts[i + 1] += starts[i];
     m.work.resize(starts[planes]);
     std::vector<std::uint32_t> fill(starts.begin(), starts.end() - 1);
-    for (std::size_t k = 0; k < m.visible_corners.size(); ++k) {  // newest first already
+    const std::size_t count = m.visible_corners.size();
+    const bool oldest_first = back_to_front && blend_within_plane;
+    for (std::size_t n = 0; n < count; ++n) {  // visible_corners is newest first
+      const std::size_t k = oldest_first ? count - 1 - n : n;
       for (std::uint32_t i = begin[k]; i < end[k]; ++i) {
-        m.work[fill[i]++] = {static_cast<std::uint32_t>(k), i};
+        m.work[fill[step_of(i)]++] = {static_cast<std::uint32_t>(k), i};
       }
     }
     if (!m.work_list) m.work_list = create_buffer();
@@ -392,11 +520,12 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       m.built_prisms, m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
 
   m.begin_accumulation(settings);
+  if (planes == 0 || m.work.empty()) return m.composite_and_read(settings);
 
-  if (planes > 0 && !m.work.empty()) {
-    const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
-                                                    std::max(far_depth * 1.5, near_clip + 1e-3));
-    GLuint program = m.slice_program.get();
+  const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
+                                                  std::max(far_depth * 1.5, near_clip + 1e-3));
+  const double tan_half = std::tan(camera.vertical_fov_deg * 3.14159265358979323846 / 360.0);
+  auto set_slice_uniforms = [&](GLuint program) {
     glUseProgram(program);
     const glm::mat4 view_projection = to_float(projection * view);
     const glm::mat4 view_f = to_float(view);
@@ -408,6 +537,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
                 static_cast<float>(near_clip + 0.5 * spacing));
     glUniform1f(glGetUniformLocation(program, "u_spacing"), static_cast<float>(spacing));
     glUniform1i(glGetUniformLocation(program, "u_plane_count"), static_cast<GLint>(planes));
+    glUniform1i(glGetUniformLocation(program, "u_back_to_front"), back_to_front ? 1 : 0);
     glUniform1i(glGetUniformLocation(program, "u_layers"), static_cast<GLint>(m.store.capacity()));
     glUniform3f(glGetUniformLocation(program, "u_texture_size"),
                 static_cast<float>(m.store_gl.width()), static_cast<float>(m.store_gl.height()),
@@ -415,7 +545,6 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     glUniform1f(glGetUniformLocation(program, "u_spacing_ratio"),
                 static_cast<float>(spacing / settings.transfer.reference_spacing_m()));
     glUniform1i(glGetUniformLocation(program, "u_perspective"), perspective ? 1 : 0);
-    const double tan_half = std::tan(camera.vertical_fov_deg * 3.14159265358979323846 / 360.0);
     glUniform2f(glGetUniformLocation(program, "u_viewport"), static_cast<float>(settings.width),
                 static_cast<float>(settings.height));
     glUniform2f(glGetUniformLocation(program, "u_tan_half_fov"),
@@ -424,12 +553,19 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
                 settings.compositing == Compositing::Overwrite ? 1 : 0);
     glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
     glUniform1i(glGetUniformLocation(program, "u_transfer"), 1);
+  };
+  auto set_slice_state = [&]() {
     m.store_gl.bind(0, kLayersBinding);
     glBindTextureUnit(1, m.transfer.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kHexahedraBinding, m.hexahedra.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kWorkListBinding, m.work_list.get());
-
-    Impl::enable_under_blending();
+    glEnablei(GL_BLEND, 0);
+    glBlendEquationi(0, GL_FUNC_ADD);
+    if (back_to_front) {  // premultiplied over: dst = src + (1 − src.a)·dst
+      glBlendFuncSeparatei(0, GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    } else {  // under: dst += (1 − dst.a)·src
+      glBlendFuncSeparatei(0, GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+    }
     if (settings.compositing == Compositing::Overwrite) {
       glEnable(GL_DEPTH_TEST);
       glDepthFunc(GL_LESS);
@@ -438,12 +574,230 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       glDisable(GL_DEPTH_TEST);
     }
     glBindVertexArray(m.empty_vao.get());
+  };
+
+  if (!shaded) {
+    set_slice_uniforms(m.slice_program.get());
+    set_slice_state();
     // One draw call for the frame, in compositing order.
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m.work.size()));
     glDisable(GL_BLEND);
     glDisable(GL_DEPTH_TEST);
+    return m.composite_and_read(settings);
   }
 
+  // Multidirectional occlusion shading (docs/rendering.md, "Shading"): steps of `per_step`
+  // planes; before each, the occlusion O of the previous step is blurred by the steps'
+  // G_ε into B; the step's planes are shaded by λ = 1 / (1 + B) and their opacity summed;
+  // then O = B + that opacity. O lives on a grid that drifts with the light.
+  const std::uint32_t divisor = settings.shadows.buffer_divisor;
+  m.ensure_shading(settings.width, settings.height);
+  m.upload_shadow_table(settings.shadows.transfer);
+  const Light& light = settings.light;
+  const double focal_px =
+      perspective ? settings.height / (2.0 * tan_half) : settings.height / *camera.ortho_height_m;
+  auto pixels_per_metre = [&](double z) { return perspective ? focal_px / z : focal_px; };
+  const double first = near_clip + 0.5 * spacing;
+  const double sign = back_to_front ? -1.0 : 1.0;
+  auto plane_depth = [&](double drawn) {
+    return first + (back_to_front ? planes - 1 - drawn : drawn) * spacing;
+  };
+  const double reference_s = sign * plane_depth(0);
+  // G_ε for one plane spacing, as its moments: the mean drifts the grid, the covariance is
+  // each step's blur (m planes: m times the covariance).
+  const KernelMoments moments = kernel_moments(m.kernel_for(light, spacing));
+  const glm::dvec2 drift = moments.mean / spacing;  // metres sideways per metre of traversal
+  // Grid texels of `divisor` frame pixels at the middle depth.
+  double texel = divisor / pixels_per_metre(near_clip + 0.5 * span);
+  // The grid covers every light ray through the bounds (an affine map of their corners).
+  glm::dvec2 lo(1e300), hi(-1e300);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::dvec3 p((corner & 1) ? m.bounds.max.x : m.bounds.min.x,
+                       (corner & 2) ? m.bounds.max.y : m.bounds.min.y,
+                       (corner & 4) ? m.bounds.max.z : m.bounds.min.z);
+    const glm::dvec4 eye = view * glm::dvec4(p - m.origin, 1.0);
+    const double z = std::max(-eye.z, near_clip);
+    // Perspective: the lateral position where the corner's view ray crosses depth z.
+    const glm::dvec2 lateral = glm::dvec2(eye.x, eye.y) * (perspective ? z / -eye.z : 1.0);
+    const glm::dvec2 ray = lateral + (sign * z - reference_s) * drift;
+    lo = glm::min(lo, ray);
+    hi = glm::max(hi, ray);
+  }
+  constexpr double kMaxGrid = 2048.0;
+  texel = std::max({texel, (hi.x - lo.x) / (kMaxGrid - 4.0), (hi.y - lo.y) / (kMaxGrid - 4.0)});
+  const glm::dvec2 grid_origin = lo - 2.0 * texel;
+  const auto gw = static_cast<GLsizei>(std::ceil((hi.x - lo.x) / texel) + 4.0);
+  const auto gh = static_cast<GLsizei>(std::ceil((hi.y - lo.y) / texel) + 4.0);
+  m.ensure_occlusion_grid(static_cast<std::uint32_t>(gw), static_cast<std::uint32_t>(gh));
+  const glm::dmat2 plane_covariance = moments.covariance / (texel * texel);  // texels²
+  std::uint32_t per_step = settings.shadows.planes_per_step.value_or(0);
+  if (per_step == 0) {
+    // Steps no deeper than a grid texel is wide (the occlusion is resolved alike across and
+    // along the view), and no more planes than the 9-point stencil can blur exactly.
+    const double trace = plane_covariance[0][0] + plane_covariance[1][1];
+    per_step = static_cast<std::uint32_t>(
+        std::clamp(std::floor(std::min(0.9 / std::max(trace, 1e-12), texel / spacing)), 1.0,
+                   static_cast<double>(kMaxPlanesPerStep)));
+  }
+  const std::uint32_t steps = (planes + per_step - 1) / per_step;
+  m.stats.shadow_steps = steps;
+  m.stats.planes_per_step = per_step;
+  m.stats.shadow_grid_width = static_cast<std::uint32_t>(gw);
+  m.stats.shadow_grid_height = static_cast<std::uint32_t>(gh);
+  // The blur of a step of `count` planes: the stencil of count × the plane's covariance,
+  // or, where that is wider than the stencil reaches, the kernel of a distance as much
+  // wider (√count spacings: the same covariance) without its mean.
+  auto step_taps = [&](std::uint32_t count) {
+    std::array<float, 4 * kMaxKernelTaps> taps{};
+    GLint used = 0;
+    if (const auto stencil = covariance_stencil(plane_covariance * static_cast<double>(count))) {
+      for (int k = 0; k < 9; ++k) {
+        if ((*stencil)[static_cast<std::size_t>(k)] == 0.0) continue;
+        taps[4 * used + 0] = static_cast<float>(k % 3 - 1);
+        taps[4 * used + 1] = static_cast<float>(k / 3 - 1);
+        taps[4 * used + 2] = static_cast<float>((*stencil)[static_cast<std::size_t>(k)]);
+        ++used;
+      }
+    } else {
+      const OcclusionKernel wide = build_occlusion_kernel(
+          light, spacing * std::sqrt(static_cast<double>(count)), kSpreadTapsPerAxis);
+      const glm::dvec2 mean = kernel_moments(wide).mean;
+      for (const KernelTap& tap : wide.taps) {
+        const glm::dvec2 offset = (tap.offset - mean) / texel;
+        taps[4 * used + 0] = static_cast<float>(offset.x);
+        taps[4 * used + 1] = static_cast<float>(offset.y);
+        taps[4 * used + 2] = static_cast<float>(tap.weight);
+        ++used;
+      }
+    }
+    return std::pair{taps, used};
+  };
+  const auto full_taps = step_taps(per_step);
+
+  const auto aw = static_cast<float>(m.occlusion_width);
+  const auto ah = static_cast<float>(m.occlusion_height);
+  const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  for (int i = 0; i < 2; ++i)
+    glClearNamedFramebufferfv(m.occlusion_fbo[i].get(), GL_COLOR, 0, zero);
+  glClearNamedFramebufferfv(m.shaded_fbo.get(), GL_COLOR, 1, zero);
+  // Polygons cover only where the bounds project: each step clears its opacity there only.
+  GLint x0 = 0, y0 = 0, x1 = static_cast<GLint>(settings.width),
+        y1 = static_cast<GLint>(settings.height);
+  {
+    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+    bool in_front = true;
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::dvec3 p((corner & 1) ? m.bounds.max.x : m.bounds.min.x,
+                         (corner & 2) ? m.bounds.max.y : m.bounds.min.y,
+                         (corner & 4) ? m.bounds.max.z : m.bounds.min.z);
+      const glm::dvec4 clip = projection * view * glm::dvec4(p - m.origin, 1.0);
+      if (!(clip.w > 1e-9)) in_front = false;
+      const double px = (clip.x / clip.w + 1.0) * 0.5 * settings.width;
+      const double py = (clip.y / clip.w + 1.0) * 0.5 * settings.height;
+      lo_x = std::min(lo_x, px);
+      hi_x = std::max(hi_x, px);
+      lo_y = std::min(lo_y, py);
+      hi_y = std::max(hi_y, py);
+    }
+    if (in_front) {
+      x0 = std::clamp(static_cast<GLint>(std::floor(lo_x)) - 1, 0, x1);
+      y0 = std::clamp(static_cast<GLint>(std::floor(lo_y)) - 1, 0, y1);
+      x1 = std::clamp(static_cast<GLint>(std::ceil(hi_x)) + 1, x0, x1);
+      y1 = std::clamp(static_cast<GLint>(std::ceil(hi_y)) + 1, y0, y1);
+    }
+  }
+
+  const glm::vec2 frame_centre(0.5f * static_cast<float>(settings.width),
+                               0.5f * static_cast<float>(settings.height));
+  GLuint blur = m.blur_program.get();
+  glUseProgram(blur);
+  glUniform1i(glGetUniformLocation(blur, "u_occlusion"), 0);
+  glUniform2f(glGetUniformLocation(blur, "u_size"), aw, ah);
+  GLuint accumulate = m.accumulate_program.get();
+  glUseProgram(accumulate);
+  glUniform1i(glGetUniformLocation(accumulate, "u_blurred"), 0);
+  glUniform1i(glGetUniformLocation(accumulate, "u_alpha"), 1);
+  glUniform2f(glGetUniformLocation(accumulate, "u_frame_size"), static_cast<float>(settings.width),
+              static_cast<float>(settings.height));
+  glUniform2f(glGetUniformLocation(accumulate, "u_frame_centre"), frame_centre.x, frame_centre.y);
+  glUniform2f(glGetUniformLocation(accumulate, "u_grid_origin"), static_cast<float>(grid_origin.x),
+              static_cast<float>(grid_origin.y));
+  glUniform1f(glGetUniformLocation(accumulate, "u_grid_texel"), static_cast<float>(texel));
+  GLuint slice = m.shaded_slice_program.get();
+  set_slice_uniforms(slice);
+  glUniform1i(glGetUniformLocation(slice, "u_occlusion"), 2);
+  glUniform1i(glGetUniformLocation(slice, "u_shadow_transfer"), 3);
+  glUniform2f(glGetUniformLocation(slice, "u_frame_centre"), frame_centre.x, frame_centre.y);
+  glUniform1f(glGetUniformLocation(slice, "u_focal_px"), static_cast<float>(focal_px));
+  glUniform2f(glGetUniformLocation(slice, "u_drift"), static_cast<float>(drift.x),
+              static_cast<float>(drift.y));
+  glUniform1f(glGetUniformLocation(slice, "u_traversal_sign"), static_cast<float>(sign));
+  glUniform1f(glGetUniformLocation(slice, "u_reference_s"), static_cast<float>(reference_s));
+  glUniform2f(glGetUniformLocation(slice, "u_grid_origin"), static_cast<float>(grid_origin.x),
+              static_cast<float>(grid_origin.y));
+  glUniform1f(glGetUniformLocation(slice, "u_grid_texel"), static_cast<float>(texel));
+  glUniform2f(glGetUniformLocation(slice, "u_grid_size"), aw, ah);
+
+  int current = 0;        // occlusion[current] holds O of the last step
+  bool occluded = false;  // whether any step has added opacity to O yet
+  for (std::uint32_t step = 0; step < steps; ++step) {
+    const std::uint32_t t0 = step * per_step;
+    const std::uint32_t t1 = std::min(t0 + per_step, planes);
+    const GLint first_item = static_cast<GLint>(m.step_starts[t0]);
+    const auto items = static_cast<GLsizei>(m.step_starts[t1] - m.step_starts[t0]);
+    const int blurred = 1 - current;
+    if (occluded) {  // B = G_ε * O, else B stays 0
+      // The previous step had per_step planes (only the last step may have fewer).
+      glDisable(GL_BLEND);
+      glDisable(GL_DEPTH_TEST);
+      glDisable(GL_SCISSOR_TEST);
+      glBindFramebuffer(GL_FRAMEBUFFER, m.occlusion_fbo[blurred].get());
+      glViewport(0, 0, gw, gh);
+      glUseProgram(blur);
+      glUniform1i(glGetUniformLocation(blur, "u_tap_count"), full_taps.second);
+      glUniform4fv(glGetUniformLocation(blur, "u_taps"), kMaxKernelTaps, full_taps.first.data());
+      glBindTextureUnit(0, m.occlusion[current].get());
+      glBindVertexArray(m.empty_vao.get());
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    if (items == 0) {  // O = B
+      if (occluded) current = blurred;
+      continue;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, m.shaded_fbo.get());
+    glViewport(0, 0, static_cast<GLsizei>(settings.width), static_cast<GLsizei>(settings.height));
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x0, y0, x1 - x0, y1 - y0);
+    glClearBufferfv(GL_COLOR, 1, zero);
+    glUseProgram(slice);
+    set_slice_state();
+    glEnablei(GL_BLEND, 1);
+    glBlendEquationi(1, GL_FUNC_ADD);
+    glBlendFunci(1, GL_ONE, GL_ONE);
+    glBindTextureUnit(2, m.occlusion[blurred].get());
+    glBindTextureUnit(3, m.shadow_table.get());
+    glDrawArrays(GL_POINTS, first_item, items);
+
+    glDisable(GL_BLEND);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_SCISSOR_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, m.occlusion_fbo[current].get());
+    glViewport(0, 0, gw, gh);
+    glUseProgram(accumulate);
+    const double middle = plane_depth(0.5 * (t0 + t1 - 1));
+    glUniform1f(glGetUniformLocation(accumulate, "u_pixels_per_metre"),
+                static_cast<float>(pixels_per_metre(middle)));
+    const glm::dvec2 step_drift = (sign * middle - reference_s) * drift;
+    glUniform2f(glGetUniformLocation(accumulate, "u_step_drift"), static_cast<float>(step_drift.x),
+                static_cast<float>(step_drift.y));
+    glBindTextureUnit(0, m.occlusion[blurred].get());
+    glBindTextureUnit(1, m.step_alpha.get());
+    glBindVertexArray(m.empty_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    occluded = true;
+  }
+  glDisable(GL_SCISSOR_TEST);
+  glViewport(0, 0, static_cast<GLsizei>(settings.width), static_cast<GLsizei>(settings.height));
   return m.composite_and_read(settings);
 }
 

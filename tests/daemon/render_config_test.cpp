@@ -34,6 +34,15 @@ TEST(RenderConfig, ShippedConfigurationAppliesItsDocumentedDefaults) {
   EXPECT_EQ(options.settings.transfer.points().size(), 5u);  // transfer/default.toml
   EXPECT_FALSE(options.settings.camera.has_value());
   EXPECT_EQ(options.limits.max_width, 8192u);
+  // The light people assume: 12° left of vertical, 25° above the view axis.
+  EXPECT_TRUE(options.settings.light.enabled);
+  EXPECT_EQ(options.settings.light.tilt_deg, 25.0);
+  EXPECT_EQ(options.settings.light.azimuth_deg, 12.0);
+  EXPECT_EQ(options.settings.light.aperture_deg, 10.0);
+  EXPECT_EQ(options.settings.light.falloff, render::Falloff::Gaussian);
+  EXPECT_EQ(options.settings.shadows.transfer.tabulate(8), render::default_shadows().tabulate(8));
+  EXPECT_EQ(options.settings.shadows.buffer_divisor, 4u);
+  EXPECT_FALSE(options.settings.shadows.planes_per_step.has_value());
 }
 
 TEST(RenderConfig, FileThenOverridesKeyByKey) {
@@ -87,8 +96,46 @@ TEST(RenderConfig, ErrorsNameTheKeyTheLineAndWhatIsAccepted) {
               HasSubstr("--set render.width: expected section.key=value"));
   EXPECT_THAT(error_of([&] { apply_render_override("render.background=[2, 0, 0]", options); }),
               HasSubstr("--set: render.background: colour components must lie in [0, 1]"));
+  EXPECT_THAT(error_of([&] { apply_render_override("lamp.tilt=10", options); }),
+              HasSubstr("lamp.tilt: unknown key (known: camera."));
   EXPECT_THAT(error_of([&] { apply_render_override("light.tilt_deg=10", options); }),
-              HasSubstr("light.tilt_deg: unknown key (known: camera."));
+              HasSubstr("light.tilt_deg: unknown key (known: light.aperture, light.azimuth"));
+}
+
+TEST(RenderConfig, LightAndShadowKeys) {
+  RenderCommandOptions options;
+  apply_render_override("light.tilt=30", options);
+  apply_render_override("light.azimuth=-20", options);
+  apply_render_override("light.falloff=linear", options);
+  apply_render_override("shadow.transfer_function=black", options);
+  apply_render_override("shadow.buffer_divisor=2", options);
+  apply_render_override("shadow.planes_per_step=3", options);
+  EXPECT_EQ(options.settings.light.tilt_deg, 30.0);
+  EXPECT_EQ(options.settings.light.azimuth_deg, -20.0);
+  EXPECT_EQ(options.settings.light.falloff, render::Falloff::Linear);
+  EXPECT_EQ(options.settings.shadows.transfer.tabulate(8), render::black_shadows().tabulate(8));
+  EXPECT_EQ(options.settings.shadows.buffer_divisor, 2u);
+  EXPECT_EQ(options.settings.shadows.planes_per_step, 3u);
+  apply_render_override("shadow.transfer_function=\"" ECHOSLICE_CONFIG_DIR "/shadow/blue.toml\"",
+                        options);
+  EXPECT_EQ(options.settings.shadows.transfer.tabulate(8), render::blue_shadows().tabulate(8));
+  apply_render_override("light.enabled=false", options);
+  EXPECT_FALSE(options.settings.light.enabled);
+
+  // The tilt is checked against the aperture in force, whichever key comes last.
+  EXPECT_THAT(error_of([&] { apply_render_override("light.tilt=85", options); }),
+              HasSubstr("--set: light.tilt: light.tilt = 85: with light.aperture = 10 the tilt "
+                        "must lie in [0°, 80°)"));
+  apply_render_override("light.tilt=70", options);
+  EXPECT_THAT(error_of([&] { apply_render_override("light.aperture=25", options); }),
+              HasSubstr("light.aperture: light.tilt = 70: with light.aperture = 25"));
+  EXPECT_EQ(options.settings.light.aperture_deg, 10.0);  // refused values change nothing
+  EXPECT_THAT(error_of([&] { apply_render_override("shadow.transfer_function=grey", options); }),
+              HasSubstr("unknown shadow preset 'grey' (known: black, blue, default"));
+  EXPECT_THAT(error_of([&] { apply_render_override("shadow.buffer_divisor=32", options); }),
+              HasSubstr("shadow.buffer_divisor: must be an integer from 1 to 16"));
+  EXPECT_THAT(error_of([&] { apply_render_override("light.enabled=1", options); }),
+              HasSubstr("light.enabled: must be true or false"));
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 add_executable(echoslice_render_tests
   transfer_function_test.cpp
   camera_test.cpp
+  occlusion_kernel_test.cpp
+  cielab_test.cpp
+  shadow_transfer_test.cpp
 )
 target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_render_tests PRIVATE echoslice::render GTest::gmock GTest::gtest_main)
@@ -12,6 +15,7 @@ gtest_discover_tests(echoslice_render_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(echoslice_render_gl_tests
   volume_renderer_gl_test.cpp
+  shading_gl_test.cpp
   cpu_reference.cpp
 )
 target_include_directories(echoslice_render_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)

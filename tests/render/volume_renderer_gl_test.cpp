@@ -46,6 +46,14 @@ io::Scan constant_scan(double y, double timestamp, std::uint8_t value) {
   return scan;
 }
 
+// The unshaded model of docs/rendering.md; shading has tests of its own
+// (shading_gl_test.cpp).
+RenderSettings unshaded() {
+  RenderSettings settings;
+  settings.light.enabled = false;
+  return settings;
+}
+
 TransferFunction constant_transfer(glm::dvec3 colour, double opacity, double reference_m) {
   return TransferFunction(reference_m,
                           {{0.0, glm::dvec4(colour, opacity)}, {1.0, glm::dvec4(colour, opacity)}});
@@ -81,7 +89,7 @@ TEST_F(VolumeRendererGL, RefusesStoresAndScansBeyondTheTextureLimits) {
 TEST_F(VolumeRendererGL, SideOnStackGivesBeerLambertOpacityOfThePathLength) {
   VolumeRenderer renderer(16);
   for (int k = 0; k <= 10; ++k) ASSERT_TRUE(renderer.insert(constant_scan(k, 1.0 + k, 204)).ok());
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 40;
   settings.height = 30;
   // Orthographic, looking along −x across the 10 m wide scans, perpendicular to the track.
@@ -131,7 +139,7 @@ TEST_F(VolumeRendererGL, SideOnStackGivesBeerLambertOpacityOfThePathLength) {
 TEST_F(VolumeRendererGL, PerspectiveRaysAreCorrectedForTheirSlant) {
   VolumeRenderer renderer(16);
   for (int k = 0; k <= 10; ++k) ASSERT_TRUE(renderer.insert(constant_scan(k, 1.0 + k, 255)).ok());
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 33;
   settings.height = 25;
   Camera camera;
@@ -220,7 +228,7 @@ constexpr Tolerance kSliversFull{6, 0.06, 1.5};
 constexpr Tolerance kSliversBlocks{6, 0.05, 0.4};
 
 TEST_F(VolumeRendererGL, SonarSurveyMatchesTheCpuReference) {
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 128;
   settings.height = 96;
   const auto scans =
@@ -237,7 +245,7 @@ TEST_F(VolumeRendererGL, SonarSurveyMatchesTheCpuReference) {
 }
 
 TEST_F(VolumeRendererGL, LoopingSonarWithPrismsSkippingAndOverwriteMatchesTheCpuReference) {
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 64;
   settings.height = 48;
   settings.skip = 3;
@@ -251,7 +259,7 @@ TEST_F(VolumeRendererGL, LoopingSonarWithPrismsSkippingAndOverwriteMatchesTheCpu
 TEST_F(VolumeRendererGL, UltrasoundSweepMatchesTheCpuReference) {
   const auto scans =
       synthetic_scans(io::SyntheticKind::Ultrasound, io::SyntheticTrack::Straight, 10, 32, 40);
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 64;
   settings.height = 64;
   settings.planes = 80;
@@ -281,7 +289,7 @@ TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
     scan.height = 80;
     std::get<io::FanGeometry>(scan.geometry).range_stop_m = 125.0;
   }
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 128;
   settings.height = 96;
   settings.skip = 2;
@@ -292,7 +300,7 @@ TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
 TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
   // Capacity 5 after 8 scans: E = 3, the pair (layer 4, layer 0) uses the parity layer.
   const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 8, 45, 64);
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 64;
   settings.height = 48;
   VolumeRenderer wrapped(5);
@@ -318,7 +326,7 @@ TEST_F(VolumeRendererGL, TilesPartitionTheVolumeAndCullOnlyTransparentOnes) {
   // out; what remains must render exactly as the untiled volume.
   const auto scans =
       synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 128;
   settings.height = 96;
   settings.transfer = TransferFunction(
@@ -354,7 +362,7 @@ TEST_F(VolumeRendererGL, TilesOfParallelScansRenderExactlyAsTheWholeScans) {
     }
     scans.push_back(scan);
   }
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 64;
   settings.height = 48;
   settings.transfer = TransferFunction(
@@ -375,7 +383,7 @@ TEST_F(VolumeRendererGL, OverwriteAndAlphaBlendDifferOnlyWhereScansOverlapInAPla
       synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Loop, 16, 45, 48);
   VolumeRenderer renderer(16);
   for (const auto& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 64;
   settings.height = 48;
   const io::RgbaImage blended = renderer.render(settings);
@@ -415,7 +423,7 @@ TEST_F(VolumeRendererGL, SchoolAndBottomAppearWhereTheGeneratorPutThem) {
   camera.target = {centre.x, centre.y, -60.0};
   camera.eye = camera.target - 300.0 * glm::normalize(glm::dvec3(across.x, across.y, 0.0));
   camera.ortho_height_m = 120.0;
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 120;
   settings.height = 120;
   settings.camera = camera;
@@ -451,7 +459,7 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
       synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 32, 45, 96);
   VolumeRenderer renderer(32);
   for (const auto& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
-  RenderSettings settings;
+  RenderSettings settings = unshaded();
   settings.width = 128;
   settings.height = 96;
   const io::RgbaImage image = renderer.render(settings);

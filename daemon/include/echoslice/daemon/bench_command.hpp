@@ -15,8 +15,8 @@ struct BenchRenderOptions {
   std::uint32_t viewport_width = 768;  // Paper A's viewport
   std::uint32_t viewport_height = 407;
   std::uint32_t tile_grid = 1;             // tiles per scan side for transfer-function culling
-  std::optional<double> skip_tolerance_m;
-  bool stabilised = false;  // synthetic sonar with roll- and pitch-stabilised beams  // adds rows with error-bounded skipping
+  std::optional<double> skip_tolerance_m;  // adds rows with error-bounded skipping
+  bool stabilised = false;                 // synthetic sonar with roll- and pitch-stabilised beams
   std::uint32_t repeats = 7;  // frames per case, after one warm-up; the median is reported
   std::optional<std::filesystem::path> json;  // also write the report here
 };

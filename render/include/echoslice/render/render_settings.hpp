@@ -7,6 +7,8 @@
 #include <glm/vec3.hpp>
 
 #include "echoslice/render/camera.hpp"
+#include "echoslice/render/occlusion_kernel.hpp"
+#include "echoslice/render/shadow_transfer.hpp"
 #include "echoslice/render/transfer_function.hpp"
 
 namespace echoslice::render {
@@ -15,6 +17,17 @@ namespace echoslice::render {
 enum class Compositing {
   AlphaBlend,  // newer over older (eq. 3)
   Overwrite,   // the newest polygon replaces older ones
+};
+
+// Multidirectional occlusion shading with chromatic shadows (docs/rendering.md, "Shading").
+struct ShadowSettings {
+  ShadowTransferFunction transfer = default_shadows();
+  // The occlusion buffer has 1/divisor of the frame's pixels along each axis (shadows are
+  // low-frequency; docs/performance.md measures the error against divisor 1).
+  std::uint32_t buffer_divisor = 4;
+  // Planes composited between two updates of the occlusion buffer; none: steps no deeper
+  // than a grid texel is wide, within what the 9-point stencil blurs exactly, at most 16.
+  std::optional<std::uint32_t> planes_per_step;
 };
 
 struct RenderSettings {
@@ -32,6 +45,8 @@ struct RenderSettings {
   // distance of its interpolated position (render.skip_tolerance; none: a fixed k).
   std::optional<double> skip_tolerance_m;
   TransferFunction transfer = default_transfer_function();
+  Light light;  // light.enabled = false: unshaded
+  ShadowSettings shadows;
 };
 
 struct FrameStats {
@@ -42,6 +57,10 @@ struct FrameStats {
   std::uint32_t prisms = 0;
   std::uint32_t unsplit_intersections = 0;
   std::uint32_t plane_hexahedron_pairs = 0;  // geometry-shader invocations
+  std::uint32_t shadow_steps = 0;            // occlusion-buffer updates (0: unshaded)
+  std::uint32_t planes_per_step = 0;
+  std::uint32_t shadow_grid_width = 0;  // occlusion grid, texels
+  std::uint32_t shadow_grid_height = 0;
 };
 
 }  // namespace echoslice::render
