@@ -173,7 +173,7 @@ int run_bench_render(const BenchRenderOptions& options) {
     }
     // The reduced occlusion buffer's error: against the full-resolution buffer updated at
     // every plane (Paper A's own scheme), same workload (518 planes, k = 1).
-    {
+    if (options.shadow_error) {
       render::RenderSettings exact;
       exact.width = options.viewport_width;
       exact.height = options.viewport_height;

@@ -297,6 +297,9 @@ int main(int argc, char** argv) {
                              "Synthesise the scans with roll- and pitch-stabilised beams");
   bench_render_cmd->add_option("--skip-tolerance", bench_options.skip_tolerance_m,
                                "Add rows with error-bounded skipping at this tolerance (m)");
+  bench_render_cmd->add_flag("--shadow-error", bench_options.shadow_error,
+                             "Also measure the reduced occlusion buffer's error against the "
+                             "full-resolution buffer updated at every plane (slow: ~1 min)");
   bench_render_cmd->add_option("--tiles", bench_options.tile_grid, "Tiles per scan side")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();

@@ -30,7 +30,8 @@ constexpr std::uint32_t kMaxPlanes = 8192;
 constexpr int kMaxKernelTaps = 32;  // occlusion_blur.frag's u_taps
 constexpr std::uint32_t kMaxPlanesPerStep = 16;
 constexpr int kKernelTapsPerAxis = 21;
-constexpr int kSpreadTapsPerAxis = 5;  // kernels wider than the 9-point stencil
+constexpr int kSpreadTapsPerAxis = 5;
+constexpr double kStepTexels = 2.0;  // kernels wider than the 9-point stencil
 
 // std430 image of the shaders' `Hexahedron` (common.glsl).
 struct HexahedronRecord {
@@ -114,7 +115,8 @@ struct VolumeRenderer::Impl {
   // variant with SHADOWS, the occlusion passes, a frame-sized opacity target beside the
   // colour, and two occlusion-resolution buffers used in turn for O and B.
   GLProgram shaded_slice_program;
-  GLProgram blur_program;
+  GLProgram blur_program;          // zero-mean elliptical taps, bilinear
+  GLProgram stencil_blur_program;  // the 9-point covariance stencil
   GLProgram accumulate_program;
   GLTexture shadow_table;
   std::optional<std::vector<float>> shadow_table_values;
@@ -289,6 +291,9 @@ struct VolumeRenderer::Impl {
                                            {"SHADOWS"});
       blur_program = build_program(
           {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}});
+      stencil_blur_program = build_program(
+          {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}},
+          {"STENCIL"});
       accumulate_program = build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
                                           {GL_FRAGMENT_SHADER, "occlusion_accumulate.frag"}});
       shadow_table = create_texture(GL_TEXTURE_1D);
@@ -632,11 +637,12 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   const glm::dmat2 plane_covariance = moments.covariance / (texel * texel);  // texels²
   std::uint32_t per_step = settings.shadows.planes_per_step.value_or(0);
   if (per_step == 0) {
-    // Steps no deeper than a grid texel is wide (the occlusion is resolved alike across and
-    // along the view), and no more planes than the 9-point stencil can blur exactly.
+    // Steps no deeper than kStepTexels grid texels are wide (the occlusion is resolved about
+    // alike across and along the view), and no more planes than the 9-point stencil blurs
+    // exactly (docs/performance.md measures the choice).
     const double trace = plane_covariance[0][0] + plane_covariance[1][1];
     per_step = static_cast<std::uint32_t>(
-        std::clamp(std::floor(std::min(0.9 / std::max(trace, 1e-12), texel / spacing)), 1.0,
+        std::clamp(std::floor(std::min(0.9 / std::max(trace, 1e-12), kStepTexels * texel / spacing)), 1.0,
                    static_cast<double>(kMaxPlanesPerStep)));
   }
   const std::uint32_t steps = (planes + per_step - 1) / per_step;
@@ -644,35 +650,27 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   m.stats.planes_per_step = per_step;
   m.stats.shadow_grid_width = static_cast<std::uint32_t>(gw);
   m.stats.shadow_grid_height = static_cast<std::uint32_t>(gh);
-  // The blur of a step of `count` planes: the stencil of count × the plane's covariance,
+  // The blur of a step of per_step planes: the stencil of per_step × the plane's covariance,
   // or, where that is wider than the stencil reaches, the kernel of a distance as much
-  // wider (√count spacings: the same covariance) without its mean.
-  auto step_taps = [&](std::uint32_t count) {
-    std::array<float, 4 * kMaxKernelTaps> taps{};
-    GLint used = 0;
-    if (const auto stencil = covariance_stencil(plane_covariance * static_cast<double>(count))) {
-      for (int k = 0; k < 9; ++k) {
-        if ((*stencil)[static_cast<std::size_t>(k)] == 0.0) continue;
-        taps[4 * used + 0] = static_cast<float>(k % 3 - 1);
-        taps[4 * used + 1] = static_cast<float>(k / 3 - 1);
-        taps[4 * used + 2] = static_cast<float>((*stencil)[static_cast<std::size_t>(k)]);
-        ++used;
-      }
-    } else {
-      const OcclusionKernel wide = build_occlusion_kernel(
-          light, spacing * std::sqrt(static_cast<double>(count)), kSpreadTapsPerAxis);
-      const glm::dvec2 mean = kernel_moments(wide).mean;
-      for (const KernelTap& tap : wide.taps) {
-        const glm::dvec2 offset = (tap.offset - mean) / texel;
-        taps[4 * used + 0] = static_cast<float>(offset.x);
-        taps[4 * used + 1] = static_cast<float>(offset.y);
-        taps[4 * used + 2] = static_cast<float>(tap.weight);
-        ++used;
-      }
+  // wider (√per_step spacings: the same covariance) without its mean.
+  const auto stencil = covariance_stencil(plane_covariance * static_cast<double>(per_step));
+  std::array<float, 9> stencil_weights{};
+  std::array<float, 4 * kMaxKernelTaps> taps{};
+  GLint tap_count = 0;
+  if (stencil) {
+    for (std::size_t k = 0; k < 9; ++k) stencil_weights[k] = static_cast<float>((*stencil)[k]);
+  } else {
+    const OcclusionKernel wide = build_occlusion_kernel(
+        light, spacing * std::sqrt(static_cast<double>(per_step)), kSpreadTapsPerAxis);
+    const glm::dvec2 mean = kernel_moments(wide).mean;
+    for (const KernelTap& tap : wide.taps) {
+      const glm::dvec2 offset = (tap.offset - mean) / texel;
+      taps[4 * tap_count + 0] = static_cast<float>(offset.x);
+      taps[4 * tap_count + 1] = static_cast<float>(offset.y);
+      taps[4 * tap_count + 2] = static_cast<float>(tap.weight);
+      ++tap_count;
     }
-    return std::pair{taps, used};
-  };
-  const auto full_taps = step_taps(per_step);
+  }
 
   const auto aw = static_cast<float>(m.occlusion_width);
   const auto ah = static_cast<float>(m.occlusion_height);
@@ -709,10 +707,17 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
 
   const glm::vec2 frame_centre(0.5f * static_cast<float>(settings.width),
                                0.5f * static_cast<float>(settings.height));
-  GLuint blur = m.blur_program.get();
+  GLuint blur = stencil ? m.stencil_blur_program.get() : m.blur_program.get();
   glUseProgram(blur);
   glUniform1i(glGetUniformLocation(blur, "u_occlusion"), 0);
-  glUniform2f(glGetUniformLocation(blur, "u_size"), aw, ah);
+  glUniform2i(glGetUniformLocation(blur, "u_grid"), gw, gh);
+  if (stencil) {
+    glUniform1fv(glGetUniformLocation(blur, "u_stencil"), 9, stencil_weights.data());
+  } else {
+    glUniform2f(glGetUniformLocation(blur, "u_size"), aw, ah);
+    glUniform1i(glGetUniformLocation(blur, "u_tap_count"), tap_count);
+    glUniform4fv(glGetUniformLocation(blur, "u_taps"), kMaxKernelTaps, taps.data());
+  }
   GLuint accumulate = m.accumulate_program.get();
   glUseProgram(accumulate);
   glUniform1i(glGetUniformLocation(accumulate, "u_blurred"), 0);
@@ -754,8 +759,6 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       glBindFramebuffer(GL_FRAMEBUFFER, m.occlusion_fbo[blurred].get());
       glViewport(0, 0, gw, gh);
       glUseProgram(blur);
-      glUniform1i(glGetUniformLocation(blur, "u_tap_count"), full_taps.second);
-      glUniform4fv(glGetUniformLocation(blur, "u_taps"), kMaxKernelTaps, full_taps.first.data());
       glBindTextureUnit(0, m.occlusion[current].get());
       glBindVertexArray(m.empty_vao.get());
       glDrawArrays(GL_TRIANGLES, 0, 3);

@@ -313,7 +313,7 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
     if (per_step == 0) {
       const double trace = plane_covariance[0][0] + plane_covariance[1][1];
       per_step = static_cast<std::uint32_t>(
-          std::clamp(std::floor(std::min(0.9 / trace, texel / spacing)), 1.0, 16.0));
+          std::clamp(std::floor(std::min(0.9 / trace, 2.0 * texel / spacing)), 1.0, 16.0));
     }
     std::vector<render::KernelTap> taps;  // offsets in texels
     if (const auto stencil = render::covariance_stencil(plane_covariance * double(per_step))) {
@@ -408,8 +408,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
           const glm::dvec2 lateral = origin + glm::dvec2(x + 0.5, y + 0.5) * texel - step_drift;
           const glm::dvec2 p = centre + lateral * ppm(middle);
           double mean = 0.0;
-          for (glm::dvec2 o :
-               {glm::dvec2(-r, -r), glm::dvec2(r, -r), glm::dvec2(-r, r), glm::dvec2(r, r)}) {
+          for (glm::dvec2 o : {glm::dvec2(-r, -r), glm::dvec2(r, -r), glm::dvec2(-r, r),
+                               glm::dvec2(r, r)}) {
             mean += 0.25 * sample(step_alpha, settings.width, settings.height, p + o);
           }
           occlusion[std::size_t{y} * gw + x] = blurred[std::size_t{y} * gw + x] + mean;

@@ -188,6 +188,7 @@ TEST_F(ShadingGL, PenumbraWidensWithApertureAndDistance) {
   narrow.sample_spacing_m = 1.0;
   narrow.light.tilt_deg = 20.0;
   narrow.light.aperture_deg = 5.0;
+  narrow.shadows.buffer_divisor = 1;  // a grid as fine as the frame: the edge is the blur's own
   RenderSettings wide = narrow;
   wide.light.aperture_deg = 30.0;
   const std::size_t near_narrow = penumbra_pixels(cast_shadow(8, narrow));

@@ -17,6 +17,7 @@ struct BenchRenderOptions {
   std::uint32_t tile_grid = 1;             // tiles per scan side for transfer-function culling
   std::optional<double> skip_tolerance_m;  // adds rows with error-bounded skipping
   bool stabilised = false;                 // synthetic sonar with roll- and pitch-stabilised beams
+  bool shadow_error = false;  // adds the occlusion buffer's error table (slow)
   std::uint32_t repeats = 7;  // frames per case, after one warm-up; the median is reported
   std::optional<std::filesystem::path> json;  // also write the report here
 };
