@@ -41,7 +41,11 @@ Camera default_camera(const io::Aabb& bounds, double aspect) {
   Camera camera;
   const glm::dvec3 centre = bounds.empty() ? glm::dvec3(0.0) : 0.5 * (bounds.min + bounds.max);
   const double radius = bounds.empty() ? 1.0 : std::max(0.5 * glm::length(bounds.size()), 1e-3);
-  const double azimuth = 210.0 * std::numbers::pi / 180.0;  // compass: from the south-west
+  // Compass azimuth: from the south-west, 30° off the y axis; a sheet thin along x (a short
+  // recording whose fans span y) is seen from 30° off the x axis instead, not edge-on.
+  const glm::dvec3 size = bounds.empty() ? glm::dvec3(1.0) : bounds.size();
+  const bool thin_along_x = size.x < 0.25 * size.y;
+  const double azimuth = (thin_along_x ? 240.0 : 210.0) * std::numbers::pi / 180.0;
   const double elevation = 30.0 * std::numbers::pi / 180.0;
   const glm::dvec3 direction(std::sin(azimuth) * std::cos(elevation),
                              std::cos(azimuth) * std::cos(elevation), std::sin(elevation));

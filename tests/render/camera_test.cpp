@@ -67,5 +67,25 @@ TEST(Camera, DefaultCameraSeesTheWholeBox) {
   }
 }
 
+TEST(Camera, DefaultCameraSeesAThinSheetOfFansFromTheSide) {
+  // A short recording: fans 7 m across y, 0.8 m of track along x. The view direction's
+  // horizontal part must stay within 45° of the sheet's normal (x), not run along it.
+  io::Aabb sheet;
+  sheet.extend({0.8, -3.7, -5.1});
+  sheet.extend({1.6, 3.5, -0.1});
+  const Camera camera = default_camera(sheet, 768.0 / 407.0);
+  const glm::dvec3 view = camera.target - camera.eye;
+  const glm::dvec2 horizontal = glm::normalize(glm::dvec2(view.x, view.y));
+  EXPECT_GT(std::abs(horizontal.x), std::cos(45.0 * 3.14159265358979 / 180.0));
+  // A wide survey keeps the south-west view.
+  io::Aabb survey;
+  survey.extend({-100.0, -50.0, -110.0});
+  survey.extend({150.0, 160.0, -5.0});
+  const glm::dvec3 survey_view =
+      default_camera(survey, 2.0).target - default_camera(survey, 2.0).eye;
+  EXPECT_GT(survey_view.x, 0.0);  // looking towards the north-east
+  EXPECT_GT(survey_view.y, 0.0);
+}
+
 }  // namespace
 }  // namespace echoslice::render
