@@ -66,19 +66,6 @@ bool apply_recording_flags(const RecordingFlags& flags, io::RecordingOptions& op
   return true;
 }
 
-// The built-in transfer function gives opacity per 0.5 m (sonar scale), which leaves a
-// centimetre-sized ultrasound sweep all but transparent; a PLUS sequence rendered without a
-// transfer function of its own gets this one, the same as config/transfer/ultrasound.toml.
-constexpr const char* kUltrasoundTransfer = R"(
-reference_spacing = 0.0005
-points = [
-  [0.0,  0.0, 0.0, 0.0, 0.0],
-  [0.4,  0.3, 0.3, 0.3, 0.0],
-  [0.6,  0.7, 0.65, 0.6, 0.05],
-  [1.0,  1.0, 1.0, 1.0, 0.6],
-]
-)";
-
 bool is_plus_sequence(const std::filesystem::path& input) {
   const std::string ext = input.extension().string();
   return ext == ".mha" || ext == ".mhd" || ext == ".nrrd";
@@ -405,9 +392,10 @@ int main(int argc, char** argv) {
           std::any_of(render_sets.begin(), render_sets.end(), [](const std::string& set) {
             return set.rfind("render.transfer_function", 0) == 0;
           });
+      // The built-in default is on the sonar's scale; a PLUS sequence (ultrasound) rendered
+      // without a transfer function of its own gets the ultrasound preset.
       if (!transfer_configured && is_plus_sequence(render_options.input)) {
-        settings.transfer =
-            render::TransferFunction::parse(kUltrasoundTransfer, "ultrasound preset").value();
+        settings.transfer = render::ultrasound_transfer_function();
       }
       return daemon::run_render_command(render_options);
     }

@@ -91,11 +91,20 @@ int run_render_command(const RenderCommandOptions& options) {
       }
     }
     const render::FrameStats& stats = renderer.last_frame();
+    // Ultrasound planes are a fraction of a millimetre apart, sonar planes decimetres.
+    const std::string spacing = stats.plane_spacing_m < 0.01
+                                    ? fmt::format("{:.3g} mm", 1e3 * stats.plane_spacing_m)
+                                    : fmt::format("{:.3g} m", stats.plane_spacing_m);
+    const std::string shading =
+        stats.shadow_steps > 0
+            ? fmt::format("shaded in {} steps on a {}×{} occlusion grid", stats.shadow_steps,
+                          stats.shadow_grid_width, stats.shadow_grid_height)
+            : std::string("unshaded");
     fmt::print(
-        "rendered {} scans ({} skipped) on {}: {} planes {:.3f} m apart, {} hexahedra "
-        "({} prisms, {} culled as transparent) → {}\n",
-        accepted, report.skipped, context->renderer(), stats.planes, stats.plane_spacing_m,
-        stats.hexahedra, stats.prisms, stats.transparent_hexahedra,
+        "rendered {} scans ({} skipped) on {}: {} planes {} apart, {} hexahedra "
+        "({} prisms, {} culled as transparent), {} → {}\n",
+        accepted, report.skipped, context->renderer(), stats.planes, spacing, stats.hexahedra,
+        stats.prisms, stats.transparent_hexahedra, shading,
         options.frames_every ? fmt::format("{} frames in {}", frames, options.output.string())
                              : options.output.string());
     return 0;

@@ -123,4 +123,11 @@ TransferFunction default_transfer_function() {
                                 {1.0, {1.0, 1.0, 0.9, 0.8}}});
 }
 
+TransferFunction ultrasound_transfer_function() {
+  return TransferFunction(0.0005, {{0.0, {0.0, 0.0, 0.0, 0.0}},
+                                   {0.4, {0.3, 0.3, 0.3, 0.0}},
+                                   {0.6, {0.7, 0.65, 0.6, 0.05}},
+                                   {1.0, {1.0, 1.0, 1.0, 0.6}}});
+}
+
 }  // namespace echoslice::render

@@ -62,15 +62,19 @@ TEST(TransferFunction, ErrorsNameFileLineAndWhatIsAccepted) {
   EXPECT_THAT(typo.error().message, HasSubstr("tf.toml:3: unknown key 'opacity_scale'"));
 }
 
-TEST(TransferFunction, ShippedDefaultPresetEqualsTheBuiltInDefault) {
-  auto preset = TransferFunction::from_file(ECHOSLICE_CONFIG_DIR "/transfer/default.toml");
-  ASSERT_TRUE(preset.ok()) << preset.error().message;
-  const TransferFunction builtin = default_transfer_function();
-  EXPECT_EQ(preset->reference_spacing_m(), builtin.reference_spacing_m());
-  ASSERT_EQ(preset->points().size(), builtin.points().size());
-  for (std::size_t i = 0; i < builtin.points().size(); ++i) {
-    EXPECT_EQ(preset->points()[i].intensity, builtin.points()[i].intensity);
-    EXPECT_EQ(preset->points()[i].rgba, builtin.points()[i].rgba);
+TEST(TransferFunction, ShippedPresetsEqualTheBuiltIns) {
+  for (const auto& [file, builtin] :
+       {std::pair{"default.toml", default_transfer_function()},
+        std::pair{"ultrasound.toml", ultrasound_transfer_function()}}) {
+    auto preset =
+        TransferFunction::from_file(std::string(ECHOSLICE_CONFIG_DIR "/transfer/") + file);
+    ASSERT_TRUE(preset.ok()) << preset.error().message;
+    EXPECT_EQ(preset->reference_spacing_m(), builtin.reference_spacing_m()) << file;
+    ASSERT_EQ(preset->points().size(), builtin.points().size()) << file;
+    for (std::size_t i = 0; i < builtin.points().size(); ++i) {
+      EXPECT_EQ(preset->points()[i].intensity, builtin.points()[i].intensity) << file;
+      EXPECT_EQ(preset->points()[i].rgba, builtin.points()[i].rgba) << file;
+    }
   }
   for (const char* name : {"schools", "ultrasound"}) {
     EXPECT_TRUE(

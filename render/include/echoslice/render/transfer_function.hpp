@@ -44,6 +44,10 @@ class TransferFunction {
 // The built-in default for echo intensities: transparent below 0.35, blue through yellow to
 // white above, opacity rising with intensity.
 TransferFunction default_transfer_function();
+// Tracked freehand ultrasound (config/transfer/ultrasound.toml): grey tissue, bright
+// reflectors the most opaque, opacities per 0.5 mm — the sonar default's per 0.5 m would
+// leave a centimetre-sized sweep all but transparent.
+TransferFunction ultrasound_transfer_function();
 
 // Entries of the table the renderer samples (tabulate(kTransferTableSize)).
 inline constexpr int kTransferTableSize = 1024;
