@@ -15,6 +15,8 @@ set(shader_files
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/floor.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/occlusion_blur.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/occlusion_accumulate.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/outline_dilate.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/outline_blur.frag
 )
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 string(REPLACE ";" "|" shader_list "${shader_files}")
@@ -31,6 +33,7 @@ add_library(echoslice_render
   src/occlusion_kernel.cpp
   src/cielab.cpp
   src/shadow_transfer.cpp
+  src/outline_bands.cpp
   src/headless_context.cpp
   src/window_context.cpp
   src/gl_debug.cpp

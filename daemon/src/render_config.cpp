@@ -195,6 +195,52 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        [](const auto& n, const auto& w, auto& o, const auto&) {
          o.settings.shadows.planes_per_step = positive_integer(n, w, 64);
        }},
+      {"outline.enabled", [](const auto& n, const auto& w, auto& o,
+                             const auto&) { o.settings.outlines.enabled = boolean(n, w); }},
+      {"outline.threshold",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double t = finite_number(n, w);
+         if (!(t >= 0.0 && t <= 1.0)) fail(w, "must be an intensity in [0, 1]");
+         o.settings.outlines.threshold = t;
+       }},
+      {"outline.bands",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const std::uint32_t bands = positive_integer(n, w, 16);
+         if (!o.settings.outlines.band_colours.empty() &&
+             o.settings.outlines.band_colours.size() != bands) {
+           fail(w, fmt::format("is {}, but outline.colours lists {} colours", bands,
+                               o.settings.outlines.band_colours.size()));
+         }
+         o.settings.outlines.bands = bands;
+       }},
+      {"outline.band_duration_s",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         o.settings.outlines.band_duration_s = positive_number(n, w);
+       }},
+      {"outline.scale_px",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double scale = positive_number(n, w);
+         if (scale > 64.0) fail(w, "must be at most 64 pixels");
+         o.settings.outlines.scale_px = scale;
+       }},
+      {"outline.colours",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const toml::array* array = n.as_array();
+         if (array == nullptr || array->empty() || array->size() > 16) {
+           fail(w, "must be an array of 1 to 16 [r, g, b] colours, most recent band first");
+         }
+         std::vector<glm::dvec3> colours;
+         for (std::size_t i = 0; i < array->size(); ++i) {
+           const Where at{w.source, w.line, fmt::format("{}[{}]", w.key, i)};
+           const glm::dvec3 c = vector3(*array->get(i), at);
+           for (int k = 0; k < 3; ++k) {
+             if (!(c[k] >= 0.0 && c[k] <= 1.0)) fail(at, "colour components must lie in [0, 1]");
+           }
+           colours.push_back(c);
+         }
+         o.settings.outlines.band_colours = colours;
+         o.settings.outlines.bands = static_cast<std::uint32_t>(colours.size());
+       }},
       {"camera.eye", [](const auto& n, const auto& w, auto& o,
                         const auto&) { camera_of(o).eye = vector3(n, w); }},
       {"camera.target", [](const auto& n, const auto& w, auto& o,
@@ -216,17 +262,14 @@ const std::map<std::string, Setter, std::less<>>& setters() {
       {"store.time_to_live_s", [](const auto& n, const auto& w, auto& o,
                                   const auto&) { o.time_to_live_s = positive_number(n, w); }},
       {"scan.max_width",
-       [](const auto& n, const auto& w, auto& o, const auto&) {
-         o.limits.max_width = positive_integer(n, w, 1u << 20);
-       }},
+       [](const auto& n, const auto& w, auto& o,
+          const auto&) { o.limits.max_width = positive_integer(n, w, 1u << 20); }},
       {"scan.max_height",
-       [](const auto& n, const auto& w, auto& o, const auto&) {
-         o.limits.max_height = positive_integer(n, w, 1u << 20);
-       }},
+       [](const auto& n, const auto& w, auto& o,
+          const auto&) { o.limits.max_height = positive_integer(n, w, 1u << 20); }},
       {"scan.orthonormal_tolerance",
-       [](const auto& n, const auto& w, auto& o, const auto&) {
-         o.limits.orthonormal_tolerance = positive_number(n, w);
-       }},
+       [](const auto& n, const auto& w, auto& o,
+          const auto&) { o.limits.orthonormal_tolerance = positive_number(n, w); }},
   };
   return kSetters;
 }
@@ -267,7 +310,8 @@ void apply_render_config_file(const std::filesystem::path& file, RenderCommandOp
     const toml::table* keys = node.as_table();
     if (keys == nullptr) {
       fail({file.string(), static_cast<int>(node.source().begin.line), std::string(section.str())},
-           "must be a section ([render], [camera], [light], [shadow], [store] or [scan])");
+           "must be a section ([render], [camera], [light], [shadow], [outline], [store] or "
+           "[scan])");
     }
     for (const auto& [key, value] : *keys) {
       const std::string full = fmt::format("{}.{}", section.str(), key.str());

@@ -7,6 +7,7 @@ struct Hexahedron {
   vec4 plane[4];   // corner i's coordinates in the older (xy) and newer (zw) image planes
   ivec4 info;      // older r, newer r (layers; newer may be the parity layer n), alike, 0
   vec4 tile;       // the older face's pixels it owns: [x0, x1) × [y0, y1), open at the far edges
+  vec4 ages;       // seconds before the newest scan: older face, newer face, 0, 0
 };
 
 // One layer's image geometry.

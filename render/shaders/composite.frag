@@ -1,10 +1,29 @@
-// The accumulated (premultiplied) volume over the straight-colour background.
+// The accumulated (premultiplied) volume over the straight-colour background; with OUTLINES,
+// temporal outlines over both where the blurred and the original membership differ.
 in vec2 v_uv;
 uniform sampler2D u_accumulated;
 uniform vec3 u_background;
 layout(location = 0) out vec4 o_colour;
 
+#ifdef OUTLINES
+uniform sampler2D u_membership;  // membership, stamp
+uniform sampler2D u_blurred;     // membership blurred by the recency-sized Gaussian
+uniform sampler2D u_dilated;     // distance², dilated stamp T
+uniform sampler1D u_bands;       // band colours, most recent first
+uniform int u_band_count;
+#endif
+
 void main() {
-  vec4 volume = texelFetch(u_accumulated, ivec2(gl_FragCoord.xy), 0);
+  ivec2 p = ivec2(gl_FragCoord.xy);
+#ifdef OUTLINES
+  float stamp = texelFetch(u_dilated, p, 0).g;
+  float difference = abs(texelFetch(u_blurred, p, 0).r - texelFetch(u_membership, p, 0).r);
+  if (stamp > 0.0 && difference > 1.0 / 255.0) {
+    int band = min(int((1.0 - stamp) * float(u_band_count)), u_band_count - 1);
+    o_colour = vec4(texelFetch(u_bands, band, 0).rgb, 1.0);
+    return;
+  }
+#endif
+  vec4 volume = texelFetch(u_accumulated, p, 0);
   o_colour = vec4(volume.rgb + (1.0 - volume.a) * u_background, 1.0);
 }

@@ -24,6 +24,15 @@ uniform bool u_overwrite;        // a clear newest sample still hides older ones
 
 layout(location = 0) out vec4 o_colour;
 
+#ifdef OUTLINES
+// Temporal outlines (docs/rendering.md): membership (the sample reaches the threshold,
+// whatever the transfer function makes of it) and its recency, blended with MAX.
+flat in vec2 g_ages;
+uniform float u_threshold;
+uniform float u_outline_window;  // seconds: bands × band duration
+layout(location = 2) out vec2 o_member;  // 1, T for members; 0, −1 else
+#endif
+
 #ifdef SHADOWS
 // Multidirectional occlusion shading (docs/rendering.md, "Shading"): B = G_ε * O of the
 // previous step on the light-aligned occlusion grid; λ = 1 / (1 + B), S = 1 − λ.
@@ -108,7 +117,14 @@ void main() {
   vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
   float slant = u_perspective ? length(vec3(ndc * u_tan_half_fov, 1.0)) : 1.0;
   float alpha = 1.0 - pow(max(1.0 - classified.a, 0.0), u_spacing_ratio * slant);
+#ifdef OUTLINES
+  bool member = value >= u_threshold;
+  float age = mix(g_ages.x, g_ages.y, g_w);
+  o_member = member ? vec2(1.0, clamp(1.0 - age / u_outline_window, 0.0, 1.0)) : vec2(0.0, -1.0);
+  if (alpha <= 0.0 && !u_overwrite && !member) discard;
+#else
   if (alpha <= 0.0 && !u_overwrite) discard;
+#endif
   vec3 colour = classified.rgb;
 #ifdef SHADOWS
   // The fragment's light ray on the occlusion grid (the grid drifts with the light).

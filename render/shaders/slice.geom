@@ -18,6 +18,7 @@ uniform bool u_back_to_front;  // planes drawn far to near (a light behind the v
 out vec4 g_planes;  // the point on the older (xy) and newer (zw) faces, plane coordinates
 out float g_w;      // 0 on the older face, 1 on the newer
 flat out float g_depth;  // the plane's eye-space distance
+flat out vec2 g_ages;    // seconds before the newest scan: older face, newer face
 // Per-polygon constants, read here once rather than per fragment.
 flat out ivec4 g_info;
 flat out vec4 g_tile;
@@ -141,6 +142,7 @@ void main() {
     g_w = w[index];
     g_info = h.info;
     g_depth = depth;
+    g_ages = h.ages.xy;
     g_tile = h.tile;
     g_older_geometry = older.geometry;
     g_older_valid = older.valid;

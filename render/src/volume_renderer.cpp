@@ -31,7 +31,8 @@ constexpr int kMaxKernelTaps = 32;  // occlusion_blur.frag's u_taps
 constexpr std::uint32_t kMaxPlanesPerStep = 16;
 constexpr int kKernelTapsPerAxis = 21;
 constexpr int kSpreadTapsPerAxis = 5;
-constexpr double kStepTexels = 2.0;  // kernels wider than the 9-point stencil
+constexpr double kStepTexels = 2.0;
+constexpr std::uint32_t kMaxBands = 16;  // kernels wider than the 9-point stencil
 
 // std430 image of the shaders' `Hexahedron` (common.glsl).
 struct HexahedronRecord {
@@ -39,8 +40,9 @@ struct HexahedronRecord {
   std::array<std::array<float, 4>, 4> plane;
   std::array<std::int32_t, 4> info;
   std::array<float, 4> tile;
+  std::array<float, 4> ages;
 };
-static_assert(sizeof(HexahedronRecord) == 14 * 16);
+static_assert(sizeof(HexahedronRecord) == 15 * 16);
 
 bool alike(const reconstruction::StoredScan& a, const reconstruction::StoredScan& b) {
   return a.width == b.width && a.height == b.height && a.geometry == b.geometry &&
@@ -91,6 +93,7 @@ struct VolumeRenderer::Impl {
   std::uint32_t transparent = 0;
   bool cull_valid = false;
   bool culled = false;
+  std::optional<double> culled_threshold;
 
   // Eye-space corners of the visible hexahedra are not kept; their world corners are, to
   // bucket them by plane each frame.
@@ -98,7 +101,8 @@ struct VolumeRenderer::Impl {
   GLBuffer work_list;
   std::vector<std::array<std::uint32_t, 2>> work;
 
-  GLProgram slice_program;
+  // Slice programs by variant: bit 0 SHADOWS, bit 1 OUTLINES; built on first use.
+  std::array<GLProgram, 4> slice_programs;
   GLProgram composite_program;
   GLProgram floor_program;
   GLVertexArray empty_vao = create_vertex_array();
@@ -114,7 +118,6 @@ struct VolumeRenderer::Impl {
   // Shading (docs/rendering.md, "Shading"), created on the first shaded frame: the slice
   // variant with SHADOWS, the occlusion passes, a frame-sized opacity target beside the
   // colour, and two occlusion-resolution buffers used in turn for O and B.
-  GLProgram shaded_slice_program;
   GLProgram blur_program;          // zero-mean elliptical taps, bilinear
   GLProgram stencil_blur_program;  // the 9-point covariance stencil
   GLProgram accumulate_program;
@@ -158,9 +161,7 @@ struct VolumeRenderer::Impl {
 
   Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
       : store(capacity, ttl, tile_grid) {
-    slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
-                                   {GL_GEOMETRY_SHADER, "slice.geom"},
-                                   {GL_FRAGMENT_SHADER, "slice.frag"}});
+    (void)slice_program_for(false, false);
     composite_program = build_program(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "composite.frag"}});
     floor_program =
@@ -199,7 +200,9 @@ struct VolumeRenderer::Impl {
 
   // Culling transparent hexahedra is exact only when blending: with overwrite a clear newer
   // hexahedron must still hide older ones.
-  void upload_visible(const TransferFunction& transfer_function, bool cull) {
+  // With outlines, hexahedra reaching the outline threshold are drawn even where clear.
+  void upload_visible(const TransferFunction& transfer_function, bool cull,
+                      std::optional<double> outline_threshold) {
     // Tabulated and uploaded only when the function changes, not every frame.
     const bool table_changed = !table_points ||
                                table_spacing != transfer_function.reference_spacing_m() ||
@@ -211,8 +214,12 @@ struct VolumeRenderer::Impl {
       glTextureSubImage1D(transfer.get(), 0, 0, kTransferTableSize, GL_RGBA, GL_FLOAT,
                           table.data());
     }
-    if (cull_valid && !table_changed && cull == culled) return;
+    if (cull_valid && !table_changed && cull == culled && outline_threshold == culled_threshold) {
+      return;
+    }
     culled = cull;
+    culled_threshold = outline_threshold;
+    const double newest_time = store.empty() ? 0.0 : store.newest().timestamp_s;
     // Newest first, so that within a plane newer polygons are drawn first (front).
     std::vector<HexahedronRecord> records;
     records.reserve(built.size());
@@ -220,7 +227,8 @@ struct VolumeRenderer::Impl {
     transparent = 0;
     for (auto it = built.rbegin(); it != built.rend(); ++it) {
       const reconstruction::Hexahedron& h = *it;
-      if (cull && transfer_function.transparent_over(h.min_intensity, h.max_intensity)) {
+      if (cull && transfer_function.transparent_over(h.min_intensity, h.max_intensity) &&
+          !(outline_threshold && h.max_intensity >= *outline_threshold)) {
         ++transparent;
         continue;
       }
@@ -248,6 +256,9 @@ struct VolumeRenderer::Impl {
       record.tile = {static_cast<float>(t.x), static_cast<float>(t.y),
                      last_u ? 1e30f : static_cast<float>(t.x + t.width),
                      last_v ? 1e30f : static_cast<float>(t.y + t.height)};
+      record.ages = {static_cast<float>(newest_time - store.layer(h.pair.older_layer).timestamp_s),
+                     static_cast<float>(newest_time - store.layer(h.pair.newer_layer).timestamp_s),
+                     0.0f, 0.0f};
       records.push_back(record);
       visible_corners.push_back(corners);
     }
@@ -283,12 +294,80 @@ struct VolumeRenderer::Impl {
     fbo_height = height;
   }
 
+  GLuint slice_program_for(bool shadows, bool outlines) {
+    GLProgram& program = slice_programs[(shadows ? 1 : 0) | (outlines ? 2 : 0)];
+    if (!program) {
+      std::vector<std::string> defines;
+      if (shadows) defines.push_back("SHADOWS");
+      if (outlines) defines.push_back("OUTLINES");
+      program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
+                               {GL_GEOMETRY_SHADER, "slice.geom"},
+                               {GL_FRAGMENT_SHADER, "slice.frag"}},
+                              defines);
+    }
+    return program.get();
+  }
+
+  // Temporal outlines: the membership/stamp target beside the colour (attachment 2 of both
+  // slice framebuffers) and the image-space passes' targets, all frame-sized.
+  struct OutlineTarget {
+    GLTexture texture;
+    GLFramebuffer fbo;
+  };
+  OutlineTarget membership, nearest_in_row, dilated, blurred_rows, blurred;
+  GLProgram dilate_rows_program, dilate_columns_program, blur_rows_program, blur_columns_program;
+  GLProgram outline_composite_program;
+  GLTexture band_table;
+  std::uint32_t outline_width = 0;
+  std::uint32_t outline_height = 0;
+
+  void ensure_outlines(std::uint32_t width, std::uint32_t height) {
+    if (!dilate_rows_program) {
+      auto image_pass = [](const char* file, std::vector<std::string> defines) {
+        return build_program({{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, file}},
+                             defines);
+      };
+      dilate_rows_program = image_pass("outline_dilate.frag", {"ROWS"});
+      dilate_columns_program = image_pass("outline_dilate.frag", {});
+      blur_rows_program = image_pass("outline_blur.frag", {"HORIZONTAL"});
+      blur_columns_program = image_pass("outline_blur.frag", {});
+      outline_composite_program = image_pass("composite.frag", {"OUTLINES"});
+      band_table = create_texture(GL_TEXTURE_1D);
+      glTextureStorage1D(band_table.get(), 1, GL_RGBA32F, kMaxBands);
+      glTextureParameteri(band_table.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTextureParameteri(band_table.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+    if (outline_width == width && outline_height == height && membership.texture) return;
+    auto target = [&](OutlineTarget& t, GLenum format) {
+      t.texture = create_texture(GL_TEXTURE_2D);
+      glTextureStorage2D(t.texture.get(), 1, format, static_cast<GLsizei>(width),
+                         static_cast<GLsizei>(height));
+      t.fbo = create_framebuffer();
+      glNamedFramebufferTexture(t.fbo.get(), GL_COLOR_ATTACHMENT0, t.texture.get(), 0);
+    };
+    target(membership, GL_RG32F);
+    target(nearest_in_row, GL_RG32F);
+    target(dilated, GL_RG32F);
+    target(blurred_rows, GL_R32F);
+    target(blurred, GL_R32F);
+    outline_width = width;
+    outline_height = height;
+  }
+
+  // Which targets the slices write: colour always, the step's opacity when shaded,
+  // membership when outlined.
+  void select_slice_targets(GLuint fbo, bool shaded, bool outlined) {
+    if (outlined) glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT2, membership.texture.get(), 0);
+    const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0,
+                               shaded ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE},
+                               outlined ? GLenum{GL_COLOR_ATTACHMENT2} : GLenum{GL_NONE}};
+    glNamedFramebufferDrawBuffers(fbo, outlined ? 3 : (shaded ? 2 : 1), buffers);
+  }
+
+  void run_outline_passes(const RenderSettings& settings);
+
   void ensure_shading(std::uint32_t width, std::uint32_t height) {
-    if (!shaded_slice_program) {
-      shaded_slice_program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
-                                            {GL_GEOMETRY_SHADER, "slice.geom"},
-                                            {GL_FRAGMENT_SHADER, "slice.frag"}},
-                                           {"SHADOWS"});
+    if (!blur_program) {
       blur_program = build_program(
           {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}});
       stencil_blur_program = build_program(
@@ -433,7 +512,9 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   ECHOSLICE_ASSERT(settings.skip >= 1, "scan skipping k is at least 1");
   Impl& m = *impl_;
   m.rebuild_hexahedra(settings.skip, settings.skip_tolerance_m);
-  m.upload_visible(settings.transfer, settings.compositing == Compositing::AlphaBlend);
+  const bool outlined = settings.outlines.enabled;
+  m.upload_visible(settings.transfer, settings.compositing == Compositing::AlphaBlend,
+                   outlined ? std::optional<double>(settings.outlines.threshold) : std::nullopt);
   m.ensure_framebuffers(settings.width, settings.height);
 
   const double aspect = static_cast<double>(settings.width) / settings.height;
@@ -525,6 +606,18 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       m.built_prisms, m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
 
   m.begin_accumulation(settings);
+  if (outlined) {
+    ECHOSLICE_ASSERT(settings.outlines.bands >= 1 && settings.outlines.bands <= kMaxBands &&
+                         settings.outlines.band_duration_s > 0.0 &&
+                         settings.outlines.scale_px >= 0.0 && settings.outlines.scale_px <= 64.0,
+                     "outline settings are validated with the configuration");
+    m.ensure_outlines(settings.width, settings.height);
+    m.select_slice_targets(m.accumulation_fbo.get(), false, true);
+    const float none[4] = {0.0f, -1.0f, 0.0f, 0.0f};
+    glClearNamedFramebufferfv(m.accumulation_fbo.get(), GL_COLOR, 2, none);
+  } else {
+    m.select_slice_targets(m.accumulation_fbo.get(), false, false);
+  }
   if (planes == 0 || m.work.empty()) return m.composite_and_read(settings);
 
   const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
@@ -558,6 +651,12 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
                 settings.compositing == Compositing::Overwrite ? 1 : 0);
     glUniform1i(glGetUniformLocation(program, "u_volume"), 0);
     glUniform1i(glGetUniformLocation(program, "u_transfer"), 1);
+    if (outlined) {
+      glUniform1f(glGetUniformLocation(program, "u_threshold"),
+                  static_cast<float>(settings.outlines.threshold));
+      glUniform1f(glGetUniformLocation(program, "u_outline_window"),
+                  static_cast<float>(settings.outlines.bands * settings.outlines.band_duration_s));
+    }
   };
   auto set_slice_state = [&]() {
     m.store_gl.bind(0, kLayersBinding);
@@ -578,16 +677,22 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     } else {
       glDisable(GL_DEPTH_TEST);
     }
+    if (outlined) {  // membership and the newest stamp along the ray
+      glEnablei(GL_BLEND, 2);
+      glBlendEquationi(2, GL_MAX);
+      glBlendFunci(2, GL_ONE, GL_ONE);
+    }
     glBindVertexArray(m.empty_vao.get());
   };
 
   if (!shaded) {
-    set_slice_uniforms(m.slice_program.get());
+    set_slice_uniforms(m.slice_program_for(false, outlined));
     set_slice_state();
     // One draw call for the frame, in compositing order.
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m.work.size()));
     glDisable(GL_BLEND);
     glDisable(GL_DEPTH_TEST);
+    if (outlined) m.run_outline_passes(settings);
     return m.composite_and_read(settings);
   }
 
@@ -641,9 +746,9 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     // alike across and along the view), and no more planes than the 9-point stencil blurs
     // exactly (docs/performance.md measures the choice).
     const double trace = plane_covariance[0][0] + plane_covariance[1][1];
-    per_step = static_cast<std::uint32_t>(
-        std::clamp(std::floor(std::min(0.9 / std::max(trace, 1e-12), kStepTexels * texel / spacing)), 1.0,
-                   static_cast<double>(kMaxPlanesPerStep)));
+    per_step = static_cast<std::uint32_t>(std::clamp(
+        std::floor(std::min(0.9 / std::max(trace, 1e-12), kStepTexels * texel / spacing)), 1.0,
+        static_cast<double>(kMaxPlanesPerStep)));
   }
   const std::uint32_t steps = (planes + per_step - 1) / per_step;
   m.stats.shadow_steps = steps;
@@ -677,6 +782,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   for (int i = 0; i < 2; ++i)
     glClearNamedFramebufferfv(m.occlusion_fbo[i].get(), GL_COLOR, 0, zero);
+  m.select_slice_targets(m.shaded_fbo.get(), true, outlined);
   glClearNamedFramebufferfv(m.shaded_fbo.get(), GL_COLOR, 1, zero);
   // Polygons cover only where the bounds project: each step clears its opacity there only.
   GLint x0 = 0, y0 = 0, x1 = static_cast<GLint>(settings.width),
@@ -728,7 +834,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   glUniform2f(glGetUniformLocation(accumulate, "u_grid_origin"), static_cast<float>(grid_origin.x),
               static_cast<float>(grid_origin.y));
   glUniform1f(glGetUniformLocation(accumulate, "u_grid_texel"), static_cast<float>(texel));
-  GLuint slice = m.shaded_slice_program.get();
+  GLuint slice = m.slice_program_for(true, outlined);
   set_slice_uniforms(slice);
   glUniform1i(glGetUniformLocation(slice, "u_occlusion"), 2);
   glUniform1i(glGetUniformLocation(slice, "u_shadow_transfer"), 3);
@@ -801,7 +907,48 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   }
   glDisable(GL_SCISSOR_TEST);
   glViewport(0, 0, static_cast<GLsizei>(settings.width), static_cast<GLsizei>(settings.height));
+  if (outlined) m.run_outline_passes(settings);
   return m.composite_and_read(settings);
+}
+
+void VolumeRenderer::Impl::run_outline_passes(const RenderSettings& settings) {
+  Impl& m = *this;
+  const OutlineSettings& o = settings.outlines;
+  const auto radius = static_cast<GLint>(std::ceil(o.scale_px));
+  const GLint frame[2] = {static_cast<GLint>(settings.width), static_cast<GLint>(settings.height)};
+  glDisable(GL_BLEND);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glViewport(0, 0, frame[0], frame[1]);
+  glBindVertexArray(m.empty_vao.get());
+  auto pass = [&](GLuint program, OutlineTarget& target, GLuint input, GLuint second) {
+    glBindFramebuffer(GL_FRAMEBUFFER, target.fbo.get());
+    glUseProgram(program);
+    glUniform1i(glGetUniformLocation(program, "u_radius"), radius);
+    glUniform2i(glGetUniformLocation(program, "u_frame"), frame[0], frame[1]);
+    glUniform1f(glGetUniformLocation(program, "u_scale"), static_cast<float>(o.scale_px));
+    glUniform1i(glGetUniformLocation(program, "u_input"), 0);
+    glUniform1i(glGetUniformLocation(program, "u_membership"), 0);
+    glUniform1i(glGetUniformLocation(program, "u_dilated"), 1);
+    glBindTextureUnit(0, input);
+    glBindTextureUnit(1, second);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  };
+  // Dilate the stamps into a band of the largest radius, then blur the membership.
+  pass(m.dilate_rows_program.get(), m.nearest_in_row, m.membership.texture.get(), 0);
+  pass(m.dilate_columns_program.get(), m.dilated, m.nearest_in_row.texture.get(), 0);
+  pass(m.blur_rows_program.get(), m.blurred_rows, m.membership.texture.get(),
+       m.dilated.texture.get());
+  pass(m.blur_columns_program.get(), m.blurred, m.blurred_rows.texture.get(),
+       m.dilated.texture.get());
+  std::vector<glm::dvec3> colours =
+      o.band_colours.empty() ? default_band_colours(o.bands) : o.band_colours;
+  std::vector<float> bands(4 * kMaxBands, 0.0f);
+  for (std::size_t i = 0; i < colours.size() && i < kMaxBands; ++i) {
+    for (int c = 0; c < 3; ++c) bands[4 * i + c] = static_cast<float>(colours[i][c]);
+    bands[4 * i + 3] = 1.0f;
+  }
+  glTextureSubImage1D(m.band_table.get(), 0, 0, kMaxBands, GL_RGBA, GL_FLOAT, bands.data());
 }
 
 io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
@@ -834,12 +981,26 @@ io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& set
   const auto w = static_cast<GLsizei>(settings.width);
   const auto h = static_cast<GLsizei>(settings.height);
   glBindFramebuffer(GL_FRAMEBUFFER, m.output_fbo.get());
-  glUseProgram(m.composite_program.get());
-  glUniform1i(glGetUniformLocation(m.composite_program.get(), "u_accumulated"), 0);
-  glUniform3f(glGetUniformLocation(m.composite_program.get(), "u_background"),
+  const bool outlined = settings.outlines.enabled && m.outline_composite_program;
+  const GLuint program = outlined ? m.outline_composite_program.get() : m.composite_program.get();
+  glUseProgram(program);
+  glUniform1i(glGetUniformLocation(program, "u_accumulated"), 0);
+  glUniform3f(glGetUniformLocation(program, "u_background"),
               static_cast<float>(settings.background.r), static_cast<float>(settings.background.g),
               static_cast<float>(settings.background.b));
   glBindTextureUnit(0, m.accumulation.get());
+  if (outlined) {
+    glUniform1i(glGetUniformLocation(program, "u_membership"), 1);
+    glUniform1i(glGetUniformLocation(program, "u_blurred"), 2);
+    glUniform1i(glGetUniformLocation(program, "u_dilated"), 3);
+    glUniform1i(glGetUniformLocation(program, "u_bands"), 4);
+    glUniform1i(glGetUniformLocation(program, "u_band_count"),
+                static_cast<GLint>(settings.outlines.bands));
+    glBindTextureUnit(1, m.membership.texture.get());
+    glBindTextureUnit(2, m.blurred.texture.get());
+    glBindTextureUnit(3, m.dilated.texture.get());
+    glBindTextureUnit(4, m.band_table.get());
+  }
   glBindVertexArray(m.empty_vao.get());
   glDrawArrays(GL_TRIANGLES, 0, 3);
 

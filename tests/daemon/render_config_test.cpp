@@ -43,6 +43,11 @@ TEST(RenderConfig, ShippedConfigurationAppliesItsDocumentedDefaults) {
   EXPECT_EQ(options.settings.shadows.transfer.tabulate(8), render::default_shadows().tabulate(8));
   EXPECT_EQ(options.settings.shadows.buffer_divisor, 4u);
   EXPECT_FALSE(options.settings.shadows.planes_per_step.has_value());
+  EXPECT_FALSE(options.settings.outlines.enabled);
+  EXPECT_EQ(options.settings.outlines.threshold, 0.75);
+  EXPECT_EQ(options.settings.outlines.bands, 5u);
+  EXPECT_EQ(options.settings.outlines.band_duration_s, 10.0);
+  EXPECT_EQ(options.settings.outlines.scale_px, 8.0);
 }
 
 TEST(RenderConfig, FileThenOverridesKeyByKey) {
@@ -136,6 +141,31 @@ TEST(RenderConfig, LightAndShadowKeys) {
               HasSubstr("shadow.buffer_divisor: must be an integer from 1 to 16"));
   EXPECT_THAT(error_of([&] { apply_render_override("light.enabled=1", options); }),
               HasSubstr("light.enabled: must be true or false"));
+}
+
+TEST(RenderConfig, OutlineKeys) {
+  RenderCommandOptions options;
+  EXPECT_FALSE(options.settings.outlines.enabled);
+  apply_render_override("outline.enabled=true", options);
+  apply_render_override("outline.threshold=0.6", options);
+  apply_render_override("outline.band_duration_s=30", options);
+  apply_render_override("outline.scale_px=12", options);
+  apply_render_override("outline.colours=[[1, 1, 1], [1, 0.5, 0], [0.4, 0.2, 0.6]]", options);
+  EXPECT_TRUE(options.settings.outlines.enabled);
+  EXPECT_EQ(options.settings.outlines.threshold, 0.6);
+  EXPECT_EQ(options.settings.outlines.band_duration_s, 30.0);
+  EXPECT_EQ(options.settings.outlines.scale_px, 12.0);
+  EXPECT_EQ(options.settings.outlines.bands, 3u);  // one band per colour
+  EXPECT_EQ(options.settings.outlines.band_colours[1], glm::dvec3(1, 0.5, 0));
+  EXPECT_THAT(error_of([&] { apply_render_override("outline.bands=5", options); }),
+              HasSubstr("outline.bands: is 5, but outline.colours lists 3 colours"));
+  EXPECT_THAT(error_of([&] { apply_render_override("outline.threshold=1.5", options); }),
+              HasSubstr("outline.threshold: must be an intensity in [0, 1]"));
+  EXPECT_THAT(
+      error_of([&] { apply_render_override("outline.colours=[[1, 1, 1], [2, 0, 0]]", options); }),
+      HasSubstr("outline.colours[1]: colour components must lie in [0, 1]"));
+  EXPECT_THAT(error_of([&] { apply_render_override("outline.scale_px=100", options); }),
+              HasSubstr("outline.scale_px: must be at most 64 pixels"));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -30,6 +31,22 @@ struct ShadowSettings {
   std::optional<std::uint32_t> planes_per_step;
 };
 
+// Temporal outlines (Paper D, D.5; docs/rendering.md, "Temporal outlines"): image-space
+// rings around what reaches `threshold`, thicker and brighter the more recent.
+struct OutlineSettings {
+  bool enabled = false;     // off until the legend that reads its colours lands (issue 5)
+  double threshold = 0.75;  // intensity in [0, 1]; independent of the transfer function
+  std::uint32_t bands = 5;
+  double band_duration_s = 10.0;  // T = 1 − age / (bands · band_duration), clamped to [0, 1]
+  double scale_px = 8.0;          // blur radius f(T) = scale · T pixels
+  // Straight RGB per band, most recent first; empty: default_band_colours(bands).
+  std::vector<glm::dvec3> band_colours;
+};
+
+// Most recent first: white, then yellow through orange and red to a dim purple — the most
+// recent band has the highest contrast to a dark background.
+std::vector<glm::dvec3> default_band_colours(std::uint32_t bands);
+
 struct RenderSettings {
   std::uint32_t width = 768;
   std::uint32_t height = 407;
@@ -47,6 +64,7 @@ struct RenderSettings {
   TransferFunction transfer = default_transfer_function();
   Light light;  // light.enabled = false: unshaded
   ShadowSettings shadows;
+  OutlineSettings outlines;
 };
 
 struct FrameStats {
