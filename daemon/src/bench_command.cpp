@@ -171,6 +171,27 @@ int run_bench_render(const BenchRenderOptions& options) {
                                           {"shadowed_over_unshaded", shadowed_ms / unshaded_ms}});
       }
     }
+    // Temporal outlines: image-space passes after the slices (Paper D calls their cost
+    // negligible beside the volume's).
+    {
+      render::RenderSettings plain;
+      plain.width = options.viewport_width;
+      plain.height = options.viewport_height;
+      plain.planes = 518;
+      plain.light.enabled = false;
+      render::RenderSettings outlined = plain;
+      outlined.outlines.enabled = true;
+      const double plain_ms = median_ms(options.repeats, [&] { (void)renderer.render(plain); });
+      const double outlined_ms =
+          median_ms(options.repeats, [&] { (void)renderer.render(outlined); });
+      fmt::print(
+          "\noutlines (518 planes, k = 1, unshaded): {:.1f} ms against {:.1f} ms without "
+          "({:+.1f} ms, {:.2f} ×)\n",
+          outlined_ms, plain_ms, outlined_ms - plain_ms, outlined_ms / plain_ms);
+      report["outlines"] = {{"plain_ms_median", plain_ms},
+                            {"outlined_ms_median", outlined_ms},
+                            {"outlined_over_plain", outlined_ms / plain_ms}};
+    }
     // The reduced occlusion buffer's error: against the full-resolution buffer updated at
     // every plane (Paper A's own scheme), same workload (518 planes, k = 1).
     if (options.shadow_error) {

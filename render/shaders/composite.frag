@@ -11,12 +11,14 @@ uniform sampler2D u_blurred;     // membership blurred by the recency-sized Gaus
 uniform sampler2D u_dilated;     // distance², dilated stamp T
 uniform sampler1D u_bands;       // band colours, most recent first
 uniform int u_band_count;
+uniform ivec4 u_outline_rect;  // x0, y0, x1, y1: where the outline passes ran this frame
 #endif
 
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
 #ifdef OUTLINES
-  float stamp = texelFetch(u_dilated, p, 0).g;
+  bool inside = all(greaterThanEqual(p, u_outline_rect.xy)) && all(lessThan(p, u_outline_rect.zw));
+  float stamp = inside ? texelFetch(u_dilated, p, 0).g : -1.0;
   float difference = abs(texelFetch(u_blurred, p, 0).r - texelFetch(u_membership, p, 0).r);
   if (stamp > 0.0 && difference > 1.0 / 255.0) {
     int band = min(int((1.0 - stamp) * float(u_band_count)), u_band_count - 1);

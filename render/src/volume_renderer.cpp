@@ -320,6 +320,10 @@ struct VolumeRenderer::Impl {
   GLTexture band_table;
   std::uint32_t outline_width = 0;
   std::uint32_t outline_height = 0;
+  // The frame's rectangle where the bounds project (x0, y0, x1, y1), set by render().
+  std::array<GLint, 4> frame_rect{0, 0, 0, 0};
+  // The outline passes' rectangle this frame: the above, grown by the band's radius.
+  std::array<GLint, 4> outline_rect{0, 0, 0, 0};
 
   void ensure_outlines(std::uint32_t width, std::uint32_t height) {
     if (!dilate_rows_program) {
@@ -618,11 +622,39 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   } else {
     m.select_slice_targets(m.accumulation_fbo.get(), false, false);
   }
+  m.outline_rect = {0, 0, 0, 0};  // nothing outlined unless the passes run
   if (planes == 0 || m.work.empty()) return m.composite_and_read(settings);
 
   const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
                                                   std::max(far_depth * 1.5, near_clip + 1e-3));
   const double tan_half = std::tan(camera.vertical_fov_deg * 3.14159265358979323846 / 360.0);
+  // Where the bounds project (GL window coordinates, a pixel of margin): the passes that
+  // follow the slices need not look elsewhere.
+  m.frame_rect = {0, 0, static_cast<GLint>(settings.width), static_cast<GLint>(settings.height)};
+  {
+    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+    bool in_front = true;
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::dvec3 p((corner & 1) ? m.bounds.max.x : m.bounds.min.x,
+                         (corner & 2) ? m.bounds.max.y : m.bounds.min.y,
+                         (corner & 4) ? m.bounds.max.z : m.bounds.min.z);
+      const glm::dvec4 clip = projection * view * glm::dvec4(p - m.origin, 1.0);
+      if (!(clip.w > 1e-9)) in_front = false;
+      const double px = (clip.x / clip.w + 1.0) * 0.5 * settings.width;
+      const double py = (clip.y / clip.w + 1.0) * 0.5 * settings.height;
+      lo_x = std::min(lo_x, px);
+      hi_x = std::max(hi_x, px);
+      lo_y = std::min(lo_y, py);
+      hi_y = std::max(hi_y, py);
+    }
+    if (in_front) {
+      auto& r = m.frame_rect;
+      r[0] = std::clamp(static_cast<GLint>(std::floor(lo_x)) - 1, 0, r[2]);
+      r[1] = std::clamp(static_cast<GLint>(std::floor(lo_y)) - 1, 0, r[3]);
+      r[2] = std::clamp(static_cast<GLint>(std::ceil(hi_x)) + 1, r[0], r[2]);
+      r[3] = std::clamp(static_cast<GLint>(std::ceil(hi_y)) + 1, r[1], r[3]);
+    }
+  }
   auto set_slice_uniforms = [&](GLuint program) {
     glUseProgram(program);
     const glm::mat4 view_projection = to_float(projection * view);
@@ -785,31 +817,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   m.select_slice_targets(m.shaded_fbo.get(), true, outlined);
   glClearNamedFramebufferfv(m.shaded_fbo.get(), GL_COLOR, 1, zero);
   // Polygons cover only where the bounds project: each step clears its opacity there only.
-  GLint x0 = 0, y0 = 0, x1 = static_cast<GLint>(settings.width),
-        y1 = static_cast<GLint>(settings.height);
-  {
-    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
-    bool in_front = true;
-    for (int corner = 0; corner < 8; ++corner) {
-      const glm::dvec3 p((corner & 1) ? m.bounds.max.x : m.bounds.min.x,
-                         (corner & 2) ? m.bounds.max.y : m.bounds.min.y,
-                         (corner & 4) ? m.bounds.max.z : m.bounds.min.z);
-      const glm::dvec4 clip = projection * view * glm::dvec4(p - m.origin, 1.0);
-      if (!(clip.w > 1e-9)) in_front = false;
-      const double px = (clip.x / clip.w + 1.0) * 0.5 * settings.width;
-      const double py = (clip.y / clip.w + 1.0) * 0.5 * settings.height;
-      lo_x = std::min(lo_x, px);
-      hi_x = std::max(hi_x, px);
-      lo_y = std::min(lo_y, py);
-      hi_y = std::max(hi_y, py);
-    }
-    if (in_front) {
-      x0 = std::clamp(static_cast<GLint>(std::floor(lo_x)) - 1, 0, x1);
-      y0 = std::clamp(static_cast<GLint>(std::floor(lo_y)) - 1, 0, y1);
-      x1 = std::clamp(static_cast<GLint>(std::ceil(hi_x)) + 1, x0, x1);
-      y1 = std::clamp(static_cast<GLint>(std::ceil(hi_y)) + 1, y0, y1);
-    }
-  }
+  const auto [x0, y0, x1, y1] = m.frame_rect;
 
   const glm::vec2 frame_centre(0.5f * static_cast<float>(settings.width),
                                0.5f * static_cast<float>(settings.height));
@@ -918,7 +926,13 @@ void VolumeRenderer::Impl::run_outline_passes(const RenderSettings& settings) {
   const GLint frame[2] = {static_cast<GLint>(settings.width), static_cast<GLint>(settings.height)};
   glDisable(GL_BLEND);
   glDisable(GL_DEPTH_TEST);
-  glDisable(GL_SCISSOR_TEST);
+  // Only around the bounds' projection, the band's radius beyond it; the composite ignores
+  // the (stale) rest.
+  auto& r = m.outline_rect;
+  r = {std::max(m.frame_rect[0] - radius, 0), std::max(m.frame_rect[1] - radius, 0),
+       std::min(m.frame_rect[2] + radius, frame[0]), std::min(m.frame_rect[3] + radius, frame[1])};
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(r[0], r[1], r[2] - r[0], r[3] - r[1]);
   glViewport(0, 0, frame[0], frame[1]);
   glBindVertexArray(m.empty_vao.get());
   auto pass = [&](GLuint program, OutlineTarget& target, GLuint input, GLuint second) {
@@ -949,6 +963,7 @@ void VolumeRenderer::Impl::run_outline_passes(const RenderSettings& settings) {
     bands[4 * i + 3] = 1.0f;
   }
   glTextureSubImage1D(m.band_table.get(), 0, 0, kMaxBands, GL_RGBA, GL_FLOAT, bands.data());
+  glDisable(GL_SCISSOR_TEST);
 }
 
 io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
@@ -996,6 +1011,8 @@ io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& set
     glUniform1i(glGetUniformLocation(program, "u_bands"), 4);
     glUniform1i(glGetUniformLocation(program, "u_band_count"),
                 static_cast<GLint>(settings.outlines.bands));
+    glUniform4i(glGetUniformLocation(program, "u_outline_rect"), m.outline_rect[0],
+                m.outline_rect[1], m.outline_rect[2], m.outline_rect[3]);
     glBindTextureUnit(1, m.membership.texture.get());
     glBindTextureUnit(2, m.blurred.texture.get());
     glBindTextureUnit(3, m.dilated.texture.get());
