@@ -34,6 +34,7 @@ add_library(echoslice_render
   src/cielab.cpp
   src/shadow_transfer.cpp
   src/outline_bands.cpp
+  src/measures.cpp
   src/headless_context.cpp
   src/window_context.cpp
   src/gl_debug.cpp
@@ -46,5 +47,6 @@ add_library(echoslice::render ALIAS echoslice_render)
 target_include_directories(echoslice_render PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_render
   PUBLIC echoslice::reconstruction echoslice::io glm::glm
-  PRIVATE PkgConfig::epoxy glfw fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus)
+  PRIVATE PkgConfig::epoxy glfw fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus
+          PkgConfig::OpenImageIO)
 echoslice_target_defaults(echoslice_render)

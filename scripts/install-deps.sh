@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libglm-dev libglfw3-dev libegl-dev libgl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
-  libopenimageio-dev openimageio-tools libimath-dev
+  libopenimageio-dev openimageio-tools libimath-dev fonts-dejavu-core
   libusb-1.0-0-dev libboost-dev libboost-system-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   zlib1g-dev libpugixml-dev

@@ -241,6 +241,18 @@ const std::map<std::string, Setter, std::less<>>& setters() {
          o.settings.outlines.band_colours = colours;
          o.settings.outlines.bands = static_cast<std::uint32_t>(colours.size());
        }},
+      {"measures.legend", [](const auto& n, const auto& w, auto& o,
+                             const auto&) { o.settings.measures.legend = boolean(n, w); }},
+      {"measures.depth_axis", [](const auto& n, const auto& w, auto& o,
+                                 const auto&) { o.settings.measures.depth_axis = boolean(n, w); }},
+      {"measures.grid", [](const auto& n, const auto& w, auto& o,
+                           const auto&) { o.settings.measures.grid = boolean(n, w); }},
+      {"measures.grid_depth_m",
+       [](const auto& n, const auto& w, auto& o, const auto&) {
+         const double depth = finite_number(n, w);
+         if (depth < 0.0) fail(w, "must be a depth in metres (≥ 0, below z = 0)");
+         o.settings.measures.grid_depth_m = depth;
+       }},
       {"camera.eye", [](const auto& n, const auto& w, auto& o,
                         const auto&) { camera_of(o).eye = vector3(n, w); }},
       {"camera.target", [](const auto& n, const auto& w, auto& o,
@@ -310,8 +322,8 @@ void apply_render_config_file(const std::filesystem::path& file, RenderCommandOp
     const toml::table* keys = node.as_table();
     if (keys == nullptr) {
       fail({file.string(), static_cast<int>(node.source().begin.line), std::string(section.str())},
-           "must be a section ([render], [camera], [light], [shadow], [outline], [store] or "
-           "[scan])");
+           "must be a section ([render], [camera], [light], [shadow], [outline], [measures], "
+           "[store] or [scan])");
     }
     for (const auto& [key, value] : *keys) {
       const std::string full = fmt::format("{}.{}", section.str(), key.str());

@@ -14,6 +14,7 @@
 #include "echoslice/io/assert.hpp"
 #include "echoslice/reconstruction/hexahedron.hpp"
 #include "echoslice/reconstruction/scan_pairing.hpp"
+#include "echoslice/render/measures.hpp"
 #include "scan_store_gl.hpp"
 #include "shader_program.hpp"
 
@@ -157,7 +158,9 @@ struct VolumeRenderer::Impl {
   }
 
   // The accumulated frame over the background into RGBA8, read back (row 0 at the top).
-  io::RgbaImage composite_and_read(const RenderSettings& settings);
+  io::RgbaImage composite_and_read(const RenderSettings& settings, bool measures = true);
+  glm::dmat4 world_to_clip{1.0};  // of the frame being rendered, absolute world coordinates
+  void draw_frame_measures(io::RgbaImage& image, const RenderSettings& settings);
 
   Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
       : store(capacity, ttl, tile_grid) {
@@ -609,6 +612,9 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       planes,         spacing,         static_cast<std::uint32_t>(m.drawn),      m.transparent,
       m.built_prisms, m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
 
+  const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
+                                                  std::max(far_depth * 1.5, near_clip + 1e-3));
+  m.world_to_clip = projection * view * glm::translate(glm::dmat4(1.0), -m.origin);
   m.begin_accumulation(settings);
   if (outlined) {
     ECHOSLICE_ASSERT(settings.outlines.bands >= 1 && settings.outlines.bands <= kMaxBands &&
@@ -625,8 +631,6 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   m.outline_rect = {0, 0, 0, 0};  // nothing outlined unless the passes run
   if (planes == 0 || m.work.empty()) return m.composite_and_read(settings);
 
-  const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
-                                                  std::max(far_depth * 1.5, near_clip + 1e-3));
   const double tan_half = std::tan(camera.vertical_fov_deg * 3.14159265358979323846 / 360.0);
   // Where the bounds project (GL window coordinates, a pixel of margin): the passes that
   // follow the slices need not look elsewhere.
@@ -988,10 +992,44 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
   glBindVertexArray(m.empty_vao.get());
   glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(m.stats.planes));
   glDisable(GL_BLEND);
-  return m.composite_and_read(settings);
+  return m.composite_and_read(settings, false);
 }
 
-io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& settings) {
+void VolumeRenderer::Impl::draw_frame_measures(io::RgbaImage& image,
+                                               const RenderSettings& settings) {
+  const MeasureSettings& ms = settings.measures;
+  const bool legend = ms.legend && settings.outlines.enabled;
+  if (!legend && !ms.depth_axis && !ms.grid) return;
+  MeasureFrame frame;
+  frame.world_to_clip = world_to_clip;
+  frame.bounds = bounds;
+  if (!store.empty()) {
+    const double newest_time = store.newest().timestamp_s;
+    for (std::uint32_t layer : store.live_layers()) {
+      const auto& scan = store.layer(layer);
+      frame.track.push_back({glm::dvec3(scan.pose[3]), newest_time - scan.timestamp_s});
+    }
+  }
+  frame.bands = settings.outlines.bands;
+  frame.band_duration_s = settings.outlines.band_duration_s;
+  frame.band_colours = settings.outlines.band_colours.empty()
+                           ? default_band_colours(settings.outlines.bands)
+                           : settings.outlines.band_colours;
+  frame.legend = legend;
+  frame.depth_axis = ms.depth_axis;
+  if (ms.grid && !bounds.empty()) {
+    frame.grid_depth_m = ms.grid_depth_m.value_or(-0.5 * (bounds.min.z + bounds.max.z));
+  }
+  if (!draw_measures(image, frame)) {
+    throw std::runtime_error(
+        fmt::format("cannot load the labels' font {} (install "
+                    "fonts-dejavu-core)",
+                    measure_font_path()));
+  }
+}
+
+io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& settings,
+                                                       bool measures) {
   Impl& m = *this;
   const auto w = static_cast<GLsizei>(settings.width);
   const auto h = static_cast<GLsizei>(settings.height);
@@ -1036,6 +1074,7 @@ io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& set
         image.pixels.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
         image.pixels.begin() + static_cast<std::ptrdiff_t>((settings.height - 1 - y) * row));
   }
+  if (measures) draw_frame_measures(image, settings);
   return image;
 }
 

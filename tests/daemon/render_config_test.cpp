@@ -166,6 +166,16 @@ TEST(RenderConfig, OutlineKeys) {
       HasSubstr("outline.colours[1]: colour components must lie in [0, 1]"));
   EXPECT_THAT(error_of([&] { apply_render_override("outline.scale_px=100", options); }),
               HasSubstr("outline.scale_px: must be at most 64 pixels"));
+  apply_render_override("measures.depth_axis=true", options);
+  apply_render_override("measures.grid=true", options);
+  apply_render_override("measures.grid_depth_m=35", options);
+  apply_render_override("measures.legend=false", options);
+  EXPECT_TRUE(options.settings.measures.depth_axis);
+  EXPECT_TRUE(options.settings.measures.grid);
+  EXPECT_EQ(options.settings.measures.grid_depth_m, 35.0);
+  EXPECT_FALSE(options.settings.measures.legend);
+  EXPECT_THAT(error_of([&] { apply_render_override("measures.grid_depth_m=-3", options); }),
+              HasSubstr("measures.grid_depth_m: must be a depth in metres"));
 }
 
 }  // namespace

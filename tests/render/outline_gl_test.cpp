@@ -75,6 +75,7 @@ RenderSettings facing_the_squares() {
   settings.outlines.bands = 5;
   settings.outlines.band_duration_s = 2.5;  // a 12.5 s window
   settings.outlines.scale_px = 8.0;
+  settings.measures.legend = false;  // the outlines alone (measures_test.cpp tests the legend)
   return settings;
 }
 

@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 
 #include "echoslice/render/camera.hpp"
+#include "echoslice/render/measures.hpp"
 #include "echoslice/render/occlusion_kernel.hpp"
 #include "echoslice/render/shadow_transfer.hpp"
 #include "echoslice/render/transfer_function.hpp"
@@ -65,6 +66,7 @@ struct RenderSettings {
   Light light;  // light.enabled = false: unshaded
   ShadowSettings shadows;
   OutlineSettings outlines;
+  MeasureSettings measures;  // the legend is drawn with the outlines
 };
 
 struct FrameStats {

@@ -1,0 +1,82 @@
+#pragma once
+// Integrated measures (Paper D, D.5): the outline bands' legend as a coloured curve along the
+// transducer's track with the elapsed seconds at band boundaries, a depth axis at an edge of
+// the bounding box with labelled 10 m ticks, and an optional horizontal 10 m grid. The
+// geometry is GL-free; drawing is on the read-back frame with OpenImageIO (lines, and text in
+// DejaVu Sans through FreeType).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/scan_bounds.hpp"
+
+namespace echoslice::render {
+
+struct MeasureSettings {
+  bool legend = true;  // drawn with the outlines it explains (outline.enabled)
+  bool depth_axis = false;
+  bool grid = false;
+  std::optional<double> grid_depth_m;  // metres below z = 0; none: the bounds' middle depth
+};
+
+inline constexpr double kGridSpacing_m = 10.0;
+inline constexpr double kDepthTick_m = 10.0;
+
+struct TrackPoint {
+  glm::dvec3 position;  // world, the transducer (the scan's pose origin)
+  double age_s = 0.0;   // seconds before the newest scan
+};
+
+// The band-boundary marks along the track (oldest to newest points): where the age is
+// b · band_duration for b = 1 … bands, interpolated between the points around it, labelled
+// with those seconds ("10 s").
+struct LegendMark {
+  glm::dvec3 position;
+  double age_s = 0.0;
+  std::string label;
+};
+std::vector<LegendMark> legend_marks(const std::vector<TrackPoint>& track, std::uint32_t bands,
+                                     double band_duration_s);
+
+// Ticks every 10 m of depth (−z) within the bounds along a vertical edge at (x, y).
+struct DepthTick {
+  glm::dvec3 position;
+  double depth_m = 0.0;
+  std::string label;  // "20 m"
+};
+std::vector<DepthTick> depth_ticks(const io::Aabb& bounds, double x, double y);
+
+// Lines of constant x and of constant y, at multiples of 10 m, across the bounds' horizontal
+// extent at depth `depth_m` (z = −depth).
+struct Segment {
+  glm::dvec3 from, to;
+};
+std::vector<Segment> grid_lines(const io::Aabb& bounds, double depth_m);
+
+// What draw_measures needs about the frame: world → clip, the image size, the track and the
+// outline bands (for the legend's colours).
+struct MeasureFrame {
+  glm::dmat4 world_to_clip{1.0};
+  io::Aabb bounds;
+  std::vector<TrackPoint> track;  // oldest first
+  std::uint32_t bands = 5;
+  double band_duration_s = 10.0;
+  std::vector<glm::dvec3> band_colours;  // most recent first
+  bool legend = false;
+  bool depth_axis = false;
+  std::optional<double> grid_depth_m;  // none: no grid
+};
+// Draws into the image (row 0 at the top); returns false if the font cannot be loaded (the
+// lines are drawn anyway).
+bool draw_measures(io::RgbaImage& image, const MeasureFrame& frame);
+
+// The font used for labels: DejaVu Sans from fonts-dejavu-core.
+const char* measure_font_path();
+
+}  // namespace echoslice::render
