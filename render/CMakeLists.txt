@@ -30,6 +30,7 @@ add_custom_command(OUTPUT ${embedded}
 add_library(echoslice_render
   src/camera.cpp
   src/transfer_function.cpp
+  src/toml_document.cpp
   src/occlusion_kernel.cpp
   src/cielab.cpp
   src/shadow_transfer.cpp

@@ -10,10 +10,13 @@
 
 #include "echoslice/io/assert.hpp"
 #include "echoslice/render/cielab.hpp"
+#include "toml_document.hpp"
 
 namespace echoslice::render {
 
 namespace {
+
+using detail::line_of;
 
 const glm::dvec3 kPaletteObject{60.0, 0.0, 0.0};
 constexpr double kPaletteRadius = 55.0;
@@ -21,10 +24,6 @@ const glm::dvec2 kPaletteHue{-16.0, -39.0};
 
 ShadowTransferFunction constant(ColourSpace space, glm::dvec3 colour) {
   return ShadowTransferFunction(space, {{0.0, colour, 0.0}, {1.0, colour, 1.0}});
-}
-
-int line_of(const toml::node* node) {
-  return node ? static_cast<int>(node->source().begin.line) : 0;
 }
 
 io::Result<std::vector<double>> numbers(const toml::node* node, std::size_t count,
@@ -53,13 +52,9 @@ ShadowTransferFunction::ShadowTransferFunction(ColourSpace space, std::vector<Sh
 
 io::Result<ShadowTransferFunction> ShadowTransferFunction::parse(std::string_view toml_text,
                                                                  const std::string& source) {
-  toml::table table;
-  try {
-    table = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& error) {
-    return io::Error{fmt::format("{}:{}: not valid TOML: {}", source, error.source().begin.line,
-                                 error.description())};
-  }
+  auto parsed = detail::parse_toml(toml_text, source);
+  if (!parsed) return parsed.error();
+  const toml::table& table = parsed.value();
   for (const auto& [key, node] : table) {
     if (key.str() != "colour_space" && key.str() != "points" && key.str() != "palette") {
       return io::Error{fmt::format("{}:{}: unknown key '{}' (known: colour_space, points, palette)",
@@ -158,11 +153,9 @@ io::Result<ShadowTransferFunction> ShadowTransferFunction::parse(std::string_vie
 
 io::Result<ShadowTransferFunction> ShadowTransferFunction::from_file(
     const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return io::Error{fmt::format("{}: cannot open shadow transfer function", file.string())};
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), file.string());
+  auto text = detail::read_text_file(file, "shadow transfer function");
+  if (!text) return text.error();
+  return parse(text.value(), file.string());
 }
 
 io::Result<ShadowTransferFunction> ShadowTransferFunction::preset(std::string_view name) {

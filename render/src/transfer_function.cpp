@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "echoslice/io/assert.hpp"
+#include "toml_document.hpp"
 
 namespace echoslice::render {
 
@@ -20,16 +21,10 @@ TransferFunction::TransferFunction(double reference_spacing_m, std::vector<Trans
 
 io::Result<TransferFunction> TransferFunction::parse(std::string_view toml_text,
                                                      const std::string& source) {
-  toml::table table;
-  try {
-    table = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& error) {
-    return io::Error{fmt::format("{}:{}: not valid TOML: {}", source, error.source().begin.line,
-                                 error.description())};
-  }
-  auto line = [&](const toml::node* node) {
-    return node ? static_cast<int>(node->source().begin.line) : 0;
-  };
+  auto parsed = detail::parse_toml(toml_text, source);
+  if (!parsed) return parsed.error();
+  const toml::table& table = parsed.value();
+  const auto line = detail::line_of;
   const toml::node* spacing = table.get("reference_spacing");
   if (spacing == nullptr || !spacing->is_number() || !(spacing->value<double>().value() > 0.0)) {
     return io::Error{
@@ -78,11 +73,9 @@ io::Result<TransferFunction> TransferFunction::parse(std::string_view toml_text,
 }
 
 io::Result<TransferFunction> TransferFunction::from_file(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return io::Error{fmt::format("{}: cannot open transfer function", file.string())};
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), file.string());
+  auto text = detail::read_text_file(file, "transfer function");
+  if (!text) return text.error();
+  return parse(text.value(), file.string());
 }
 
 glm::dvec4 TransferFunction::evaluate(double intensity) const {

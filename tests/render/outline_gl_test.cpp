@@ -6,20 +6,14 @@
 
 #include <gtest/gtest.h>
 
-#include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
+#include "headless_gl_test.hpp"
 #include "scan_factory.hpp"
 
 namespace echoslice::render {
 namespace {
 
-class OutlineGL : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { context_ = HeadlessContext::create(); }
-  static void TearDownTestSuite() { context_.reset(); }
-  static std::unique_ptr<HeadlessContext> context_;
-};
-std::unique_ptr<HeadlessContext> OutlineGL::context_;
+class OutlineGL : public testing::HeadlessGLTest {};
 
 constexpr std::uint32_t kSide = 24;   // scans of 24 × 24 one-metre pixels
 constexpr std::uint32_t kImage = 96;  // 96 pixels for 26 m: 3.69 pixels a metre
@@ -45,12 +39,7 @@ std::vector<io::Scan> two_squares() {
         scan.pixels[v * kSide + u] = value;
       }
     }
-    scan.timestamp_s = k;
-    scan.geometry = io::CartesianGeometry{{1.0, 1.0}, {0.0, 0.0}};
-    scan.pose = glm::dmat4(1.0);
-    scan.pose[1] = glm::dvec4(0, 0, -1, 0);  // plane y → world −z
-    scan.pose[2] = glm::dvec4(0, 1, 0, 0);
-    scan.pose[3] = glm::dvec4(0, k, 0, 1);
+    testing::place_in_vertical_plane(scan, k, k);
     scans.push_back(scan);
   }
   return scans;

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "cpu_reference.hpp"
-#include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
+#include "headless_gl_test.hpp"
 #include "image_compare.hpp"
 #include "scan_factory.hpp"
 
@@ -18,13 +18,7 @@ namespace {
 
 using echoslice::testing::expect_images_close;
 
-class ShadingGL : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { context_ = HeadlessContext::create(); }
-  static void TearDownTestSuite() { context_.reset(); }
-  static std::unique_ptr<HeadlessContext> context_;
-};
-std::unique_ptr<HeadlessContext> ShadingGL::context_;
+class ShadingGL : public testing::HeadlessGLTest {};
 
 constexpr std::uint32_t kSide = 24;  // scans of 24 × 24 one-metre pixels
 
@@ -36,12 +30,7 @@ io::Scan slab(double y, double timestamp,
   for (std::uint32_t v = 0; v < kSide; ++v) {
     for (std::uint32_t u = 0; u < kSide; ++u) scan.pixels[v * kSide + u] = value(u, v);
   }
-  scan.timestamp_s = timestamp;
-  scan.geometry = io::CartesianGeometry{{1.0, 1.0}, {0.0, 0.0}};
-  scan.pose = glm::dmat4(1.0);
-  scan.pose[1] = glm::dvec4(0, 0, -1, 0);
-  scan.pose[2] = glm::dvec4(0, 1, 0, 0);
-  scan.pose[3] = glm::dvec4(0, y, 0, 1);
+  testing::place_in_vertical_plane(scan, y, timestamp);
   return scan;
 }
 

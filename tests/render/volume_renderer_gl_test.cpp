@@ -15,7 +15,7 @@
 
 #include "cpu_reference.hpp"
 #include "echoslice/io/synthetic_survey.hpp"
-#include "echoslice/render/headless_context.hpp"
+#include "headless_gl_test.hpp"
 #include "image_compare.hpp"
 #include "scan_factory.hpp"
 
@@ -24,25 +24,14 @@ namespace {
 
 using echoslice::testing::expect_images_close;
 
-class VolumeRendererGL : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { context_ = HeadlessContext::create(); }
-  static void TearDownTestSuite() { context_.reset(); }
-  static std::unique_ptr<HeadlessContext> context_;
-};
-std::unique_ptr<HeadlessContext> VolumeRendererGL::context_;
+class VolumeRendererGL : public testing::HeadlessGLTest {};
 
 // A constant-intensity scan of 10 × 10 one-metre pixels in the vertical plane y = `y`:
 // plane x → world x (0..10 m), plane y → world −z (0..−10 m).
 io::Scan constant_scan(double y, double timestamp, std::uint8_t value) {
   io::Scan scan = testing::make_scan(10, 10);
   std::fill(scan.pixels.begin(), scan.pixels.end(), value);
-  scan.timestamp_s = timestamp;
-  scan.geometry = io::CartesianGeometry{{1.0, 1.0}, {0.0, 0.0}};
-  scan.pose = glm::dmat4(1.0);
-  scan.pose[1] = glm::dvec4(0, 0, -1, 0);
-  scan.pose[2] = glm::dvec4(0, 1, 0, 0);
-  scan.pose[3] = glm::dvec4(0, y, 0, 1);
+  testing::place_in_vertical_plane(scan, y, timestamp);
   return scan;
 }
 

@@ -42,4 +42,16 @@ inline io::Scan make_scan(std::uint32_t width = 8, std::uint32_t height = 6,
   return scan;
 }
 
+// Places a scan of one-metre Cartesian pixels in the vertical plane y = `y`, taken at
+// `timestamp`: plane x → world x, plane y → world −z, so pixel (u, v) sits at
+// x = u + ½, z = −(v + ½) — the GL tests' scenes of parallel slabs seen along +y.
+inline void place_in_vertical_plane(io::Scan& scan, double y, double timestamp) {
+  scan.timestamp_s = timestamp;
+  scan.geometry = io::CartesianGeometry{{1.0, 1.0}, {0.0, 0.0}};
+  scan.pose = glm::dmat4(1.0);
+  scan.pose[1] = glm::dvec4(0, 0, -1, 0);
+  scan.pose[2] = glm::dvec4(0, 1, 0, 0);
+  scan.pose[3] = glm::dvec4(0, y, 0, 1);
+}
+
 }  // namespace echoslice::testing
