@@ -19,6 +19,7 @@ add_library(echoslice_io
   src/synthetic_survey.cpp
   src/synthetic_sonar.cpp
   src/synthetic_ultrasound.cpp
+  src/wire_protocol.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp
   src/plus_calibration.cpp
