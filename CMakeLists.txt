@@ -29,6 +29,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(pugixml REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Asio (header-only)
+find_package(Threads REQUIRED)
 
 add_subdirectory(io)
 add_subdirectory(reconstruction)

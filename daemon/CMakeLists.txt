@@ -6,6 +6,7 @@ add_library(echoslice_daemon
   src/info_command.cpp
   src/render_command.cpp
   src/convert_command.cpp
+  src/send_command.cpp
   src/bench_command.cpp
   src/render_config.cpp
 )
@@ -13,7 +14,8 @@ add_library(echoslice::daemon ALIAS echoslice_daemon)
 target_include_directories(echoslice_daemon PUBLIC include)
 target_link_libraries(echoslice_daemon
   PUBLIC echoslice::io echoslice::render
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Boost::headers
+          Threads::Threads)
 echoslice_target_defaults(echoslice_daemon)
 
 add_executable(echoslice src/echoslice_main.cpp)

@@ -20,6 +20,8 @@ add_library(echoslice_io
   src/synthetic_sonar.cpp
   src/synthetic_ultrasound.cpp
   src/wire_protocol.cpp
+  src/scan_queue.cpp
+  src/tcp_scan_server.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp
   src/plus_calibration.cpp
@@ -31,5 +33,6 @@ add_library(echoslice::io ALIAS echoslice_io)
 target_include_directories(echoslice_io PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_io
   PUBLIC glm::glm
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO ZLIB::ZLIB pugixml::pugixml)
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO ZLIB::ZLIB pugixml::pugixml
+          Boost::headers Threads::Threads)
 echoslice_target_defaults(echoslice_io)

@@ -18,6 +18,7 @@
 #include "echoslice/daemon/info_command.hpp"
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
+#include "echoslice/daemon/send_command.hpp"
 #include "echoslice/daemon/synth_command.hpp"
 
 namespace {
@@ -153,6 +154,23 @@ int main(int argc, char** argv) {
       ->add_option("--orthonormal-tolerance", info.limits.orthonormal_tolerance,
                    "Largest accepted |RᵀR − I| element of a pose's rotation part")
       ->capture_default_str();
+
+  daemon::SendCommandOptions send;
+  std::string send_to;
+  auto* send_cmd = app.add_subcommand(
+      "send",
+      "Stream a recording into a running daemon over TCP (docs/protocol.md), at the recorded "
+      "pace times --speed.");
+  send_cmd->add_option("INPUT", send.input, kInputHelp)->required();
+  RecordingFlags send_recording;
+  add_recording_flags(send_cmd, send_recording);
+  send_cmd->add_option("--to", send_to, "HOST:PORT of the daemon's TCP source")->required();
+  send_cmd
+      ->add_option("--speed", send.speed,
+                   "Pace: recorded timing × this (2 = twice as fast); 0: as fast as possible")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  send_cmd->add_flag("--loop", send.loop, "Start again after the last scan (stop with Ctrl-C)");
 
   daemon::RenderCommandOptions render_options;  // defaults, then --config, --set, flags
   daemon::RenderCommandOptions render_cli;      // what the flags say
@@ -314,6 +332,25 @@ int main(int argc, char** argv) {
     if (*info_cmd) {
       if (!apply_recording_flags(info_recording, info.recording, "info")) return 2;
       return daemon::run_info_command(info);
+    }
+    if (*send_cmd) {
+      if (!apply_recording_flags(send_recording, send.recording, "send")) return 2;
+      const auto colon = send_to.rfind(':');
+      unsigned long port = 0;
+      try {
+        if (colon == std::string::npos) throw std::invalid_argument("no port");
+        port = std::stoul(send_to.substr(colon + 1));
+      } catch (const std::exception&) {
+        fmt::print(stderr, "echoslice send: --to {}: expected HOST:PORT\n", send_to);
+        return 2;
+      }
+      if (port == 0 || port > 65535) {
+        fmt::print(stderr, "echoslice send: --to {}: port must be 1–65535\n", send_to);
+        return 2;
+      }
+      send.host = send_to.substr(0, colon);
+      send.port = static_cast<std::uint16_t>(port);
+      return daemon::run_send_command(send);
     }
     if (*convert_cmd) {
       if (!apply_recording_flags(convert_recording, convert.recording, "convert")) return 2;

@@ -67,9 +67,7 @@ std::uint32_t crc_of(const std::uint8_t* data, std::size_t size) {
   return static_cast<std::uint32_t>(crc);
 }
 
-std::uint16_t u16_at(const std::uint8_t* p) {
-  return static_cast<std::uint16_t>(p[0] | p[1] << 8);
-}
+std::uint16_t u16_at(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | p[1] << 8); }
 std::uint32_t u32_at(const std::uint8_t* p) {
   return p[0] | p[1] << 8 | p[2] << 16 | static_cast<std::uint32_t>(p[3]) << 24;
 }
@@ -78,14 +76,22 @@ std::uint32_t u32_at(const std::uint8_t* p) {
 
 const char* to_string(FrameRejection reason) {
   switch (reason) {
-    case FrameRejection::Garbage: return "garbage";
-    case FrameRejection::BadVersion: return "bad_version";
-    case FrameRejection::UnknownKind: return "unknown_kind";
-    case FrameRejection::Oversized: return "oversized";
-    case FrameRejection::BadChecksum: return "bad_checksum";
-    case FrameRejection::Malformed: return "malformed";
-    case FrameRejection::InvalidScan: return "invalid_scan";
-    case FrameRejection::Truncated: return "truncated";
+    case FrameRejection::Garbage:
+      return "garbage";
+    case FrameRejection::BadVersion:
+      return "bad_version";
+    case FrameRejection::UnknownKind:
+      return "unknown_kind";
+    case FrameRejection::Oversized:
+      return "oversized";
+    case FrameRejection::BadChecksum:
+      return "bad_checksum";
+    case FrameRejection::Malformed:
+      return "malformed";
+    case FrameRejection::InvalidScan:
+      return "invalid_scan";
+    case FrameRejection::Truncated:
+      return "truncated";
   }
   return "unknown";
 }
@@ -274,12 +280,11 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   if (payload != in.left()) {
     return malformed(fmt::format("payload of {} bytes announced, {} follow", payload, in.left()));
   }
-  const std::uint64_t expected = std::uint64_t{scan.width} * scan.height *
-                                 bytes_per_pixel(scan.pixel_format);
+  const std::uint64_t expected =
+      std::uint64_t{scan.width} * scan.height * bytes_per_pixel(scan.pixel_format);
   if (payload != expected) {
     return malformed(fmt::format("payload of {} bytes, {}×{} {} pixels need {}", payload,
-                                 scan.width, scan.height, to_string(scan.pixel_format),
-                                 expected));
+                                 scan.width, scan.height, to_string(scan.pixel_format), expected));
   }
   scan.pixels.assign(in.here(), in.here() + payload);
   const std::vector<ScanProblem> problems = validate_scan(scan, limits_.scan);

@@ -110,8 +110,8 @@ TEST(WireProtocol, FrameLayoutIsTheDocumentedOne) {
   EXPECT_EQ(frame[6] | frame[7] << 8, 1);  // kind: scan
   const std::uint32_t length = frame[8] | frame[9] << 8 | frame[10] << 16 | frame[11] << 24;
   EXPECT_EQ(length, frame.size() - kFrameHeaderBytes);
-  const std::uint32_t crc = frame[12] | frame[13] << 8 | frame[14] << 16 |
-                            static_cast<std::uint32_t>(frame[15]) << 24;
+  const std::uint32_t crc =
+      frame[12] | frame[13] << 8 | frame[14] << 16 | static_cast<std::uint32_t>(frame[15]) << 24;
   EXPECT_EQ(crc, crc32(crc32(0L, Z_NULL, 0), frame.data() + kFrameHeaderBytes, length));
   // Body: sequence u64, timestamp f64, pose 16 × f64 row-major, …
   std::uint64_t sequence;
@@ -148,9 +148,9 @@ void expect_rejected_between_valid(const std::vector<std::uint8_t>& bad, FrameRe
 }
 
 std::vector<std::uint8_t> with_crc_fixed(std::vector<std::uint8_t> frame) {
-  const std::uint32_t crc = static_cast<std::uint32_t>(
-      crc32(crc32(0L, Z_NULL, 0), frame.data() + kFrameHeaderBytes,
-            static_cast<uInt>(frame.size() - kFrameHeaderBytes)));
+  const std::uint32_t crc =
+      static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), frame.data() + kFrameHeaderBytes,
+                                       static_cast<uInt>(frame.size() - kFrameHeaderBytes)));
   std::memcpy(frame.data() + 12, &crc, 4);
   return frame;
 }
@@ -183,8 +183,8 @@ TEST(WireProtocol, MalformedFramesAreRejectedWithTheirReasonAndTheScansAroundThe
   DecoderLimits limits;
   limits.max_body_bytes = 1u << 20;
   // The untrusted length is skipped past its magic; the rest of that frame is garbage.
-  expect_rejected_between_valid(oversized, FrameRejection::Oversized, "exceeds the limit",
-                                limits, 2);
+  expect_rejected_between_valid(oversized, FrameRejection::Oversized, "exceeds the limit", limits,
+                                2);
 
   Scan nan_pose = scan_number(6);
   nan_pose.pose[3][0] = std::numeric_limits<double>::quiet_NaN();

@@ -27,21 +27,21 @@ inline constexpr std::uint16_t kScanFrameKind = 1;
 std::vector<std::uint8_t> encode_scan(const Scan& scan);
 
 enum class FrameRejection {
-  Garbage,         // bytes that are not a frame: skipped up to the next magic, one run once
-  BadVersion,      // a protocol version this decoder does not read: the frame is skipped
-  UnknownKind,     // a frame kind this decoder does not read: skipped
-  Oversized,       // a length beyond the limit: not trusted, the stream resynchronises
-  BadChecksum,     // the body's CRC-32 differs: the frame is skipped
-  Malformed,       // the body does not parse (fields cut short, payload size ≠ dimensions)
-  InvalidScan,     // the scan parses but fails validation (validate_scan's problem)
-  Truncated,       // the stream ended inside a frame
+  Garbage,      // bytes that are not a frame: skipped up to the next magic, one run once
+  BadVersion,   // a protocol version this decoder does not read: the frame is skipped
+  UnknownKind,  // a frame kind this decoder does not read: skipped
+  Oversized,    // a length beyond the limit: not trusted, the stream resynchronises
+  BadChecksum,  // the body's CRC-32 differs: the frame is skipped
+  Malformed,    // the body does not parse (fields cut short, payload size ≠ dimensions)
+  InvalidScan,  // the scan parses but fails validation (validate_scan's problem)
+  Truncated,    // the stream ended inside a frame
 };
 const char* to_string(FrameRejection reason);
 inline constexpr std::size_t kFrameRejectionCount = 8;
 
 struct Rejected {
   FrameRejection reason;
-  std::string message;        // what and where: "stream byte 1234: checksum 0x… ≠ 0x…"
+  std::string message;              // what and where: "stream byte 1234: checksum 0x… ≠ 0x…"
   std::uint64_t stream_offset = 0;  // where the rejected bytes begin
   std::uint64_t bytes = 0;          // how many were passed over
 };

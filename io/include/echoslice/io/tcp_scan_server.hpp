@@ -1,0 +1,49 @@
+#pragma once
+// A TCP source of scans (docs/protocol.md): listens, and decodes each connection's byte
+// stream on one Boost.Asio IO thread; valid scans go to a ScanQueue, rejections are counted
+// by reason and reported. A connection that ends mid-frame counts as `truncated`; the server
+// keeps listening.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "echoslice/io/scan_queue.hpp"
+#include "echoslice/io/wire_protocol.hpp"
+
+namespace echoslice::io {
+
+struct SourceCounters {
+  std::atomic<std::uint64_t> connections{0};
+  std::atomic<std::uint64_t> bytes{0};
+  std::atomic<std::uint64_t> accepted{0};
+  std::array<std::atomic<std::uint64_t>, kFrameRejectionCount> rejected{};
+
+  std::uint64_t rejected_for(FrameRejection reason) const {
+    return rejected[static_cast<std::size_t>(reason)].load();
+  }
+};
+
+class TcpScanServer {
+ public:
+  // Binds `address`:`port` (port 0: any free one; see port()). Throws std::runtime_error
+  // naming the address if it cannot listen there (a start-up error).
+  TcpScanServer(const std::string& address, std::uint16_t port, ScanQueue& queue,
+                DecoderLimits limits = {}, std::function<void(const Rejected&)> on_rejected = {});
+  ~TcpScanServer();  // stops and joins the IO thread
+  TcpScanServer(const TcpScanServer&) = delete;
+  TcpScanServer& operator=(const TcpScanServer&) = delete;
+
+  std::uint16_t port() const;
+  const SourceCounters& counters() const;
+  void stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace echoslice::io
