@@ -308,6 +308,14 @@ int main(int argc, char** argv) {
   bench_render_cmd->add_option("--tiles", bench_options.tile_grid, "Tiles per scan side")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
+  daemon::BenchIngestOptions bench_ingest;
+  auto* bench_ingest_cmd = bench_cmd->add_subcommand(
+      "ingest",
+      "Scans/s accepted over loopback TCP (434×343 u8) while a render thread stores and "
+      "renders them; the loss must be zero");
+  bench_ingest_cmd->add_option("--scans", bench_ingest.scans, "Scans to send")
+      ->check(CLI::Range(1u, 1000000u))
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -362,6 +370,7 @@ int main(int argc, char** argv) {
       }
       return daemon::run_convert_command(convert);
     }
+    if (*bench_ingest_cmd) return daemon::run_bench_ingest(bench_ingest);
     if (*bench_render_cmd) {
       if (!bench_json.empty()) bench_options.json = bench_json;
       return daemon::run_bench_render(bench_options);

@@ -17,11 +17,22 @@ struct BenchRenderOptions {
   std::uint32_t tile_grid = 1;             // tiles per scan side for transfer-function culling
   std::optional<double> skip_tolerance_m;  // adds rows with error-bounded skipping
   bool stabilised = false;                 // synthetic sonar with roll- and pitch-stabilised beams
-  bool shadow_error = false;  // adds the occlusion buffer's error table (slow)
+  bool shadow_error = false;               // adds the occlusion buffer's error table (slow)
   std::uint32_t repeats = 7;  // frames per case, after one warm-up; the median is reported
   std::optional<std::filesystem::path> json;  // also write the report here
 };
 
 int run_bench_render(const BenchRenderOptions& options);
+
+// `echoslice bench ingest`: scans/s accepted over loopback TCP (434 × 343 u8 frames) while a
+// render thread takes them into the store and renders, with the loss (sent − accepted).
+struct BenchIngestOptions {
+  std::uint32_t scans = 4000;
+  std::uint32_t width = 434;
+  std::uint32_t height = 343;
+  std::uint32_t queue = 256;
+  double frame_interval_s = 0.1;  // the render thread renders at most this often
+};
+int run_bench_ingest(const BenchIngestOptions& options);
 
 }  // namespace echoslice::daemon
