@@ -327,9 +327,9 @@ int run_bench_ingest(const BenchIngestOptions& options) {
     auto last_frame = std::chrono::steady_clock::now();
     while (inserted < options.scans &&
            std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
-      for (io::Scan& scan : queue.take_all(std::chrono::milliseconds(20))) {
-        if (io::Status ok = renderer.insert(scan); !ok)
-          throw std::runtime_error(ok.error().message);
+      const std::vector<io::Scan> batch = queue.take_all(std::chrono::milliseconds(20));
+      for (const io::Status& ok : renderer.insert_batch(batch)) {
+        if (!ok) throw std::runtime_error(ok.error().message);
         ++inserted;
       }
       const auto now = std::chrono::steady_clock::now();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -487,17 +488,50 @@ VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> tim
 
 VolumeRenderer::~VolumeRenderer() = default;
 
-io::Status VolumeRenderer::insert(const io::Scan& scan) {
-  const std::uint32_t side = largest_scan_side();
+namespace {
+
+io::Status fits_texture(const io::Scan& scan, std::uint32_t side) {
   if (scan.width > side || scan.height > side) {
     return io::Error{
         fmt::format("scan {}: {}×{} pixels exceed this OpenGL's largest 3D texture side, {} "
                     "(GL_MAX_3D_TEXTURE_SIZE); not rendered",
                     scan.sequence, scan.width, scan.height, side)};
   }
+  return io::Success{};
+}
+
+}  // namespace
+
+io::Status VolumeRenderer::insert(const io::Scan& scan) {
+  if (io::Status fits = fits_texture(scan, largest_scan_side()); !fits) return fits;
   const reconstruction::LayerUpload upload = impl_->store.insert(scan);
   impl_->store_gl.upload(scan, upload, impl_->store);
   return io::Success{};
+}
+
+std::vector<io::Status> VolumeRenderer::insert_batch(const std::vector<io::Scan>& scans) {
+  const std::uint32_t side = largest_scan_side();
+  std::vector<io::Status> statuses;
+  statuses.reserve(scans.size());
+  // Per layer, the batch's last scan stored there (and whether it also fills the parity
+  // layer), in the order of those last arrivals.
+  std::vector<std::pair<std::size_t, reconstruction::LayerUpload>> finals;
+  std::vector<std::size_t> final_of_layer;
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    statuses.push_back(fits_texture(scans[i], side));
+    if (!statuses.back()) continue;
+    const reconstruction::LayerUpload upload = impl_->store.insert(scans[i]);
+    if (final_of_layer.size() <= upload.layer) final_of_layer.resize(upload.layer + 1, SIZE_MAX);
+    if (final_of_layer[upload.layer] != SIZE_MAX) {
+      finals[final_of_layer[upload.layer]].first = SIZE_MAX;  // superseded
+    }
+    final_of_layer[upload.layer] = finals.size();
+    finals.push_back({i, upload});
+  }
+  for (const auto& [index, upload] : finals) {
+    if (index != SIZE_MAX) impl_->store_gl.upload(scans[index], upload, impl_->store);
+  }
+  return statuses;
 }
 
 void VolumeRenderer::set_capacity(std::uint32_t capacity) {

@@ -467,5 +467,34 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
   expect_images_close("sonar_turn", image, golden.value(), 8, 0.003, 0.2);
 }
 
+TEST_F(VolumeRendererGL, ABatchRendersAsItsScansInsertedOneByOne) {
+  // 11 scans into a store of 4, wrapping twice: the batch writes each layer once.
+  const auto scans =
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 11, 45, 48);
+  VolumeRenderer one_by_one(4);
+  for (const io::Scan& scan : scans) ASSERT_TRUE(one_by_one.insert(scan).ok());
+  VolumeRenderer batched(4);
+  std::vector<io::Scan> first(scans.begin(), scans.begin() + 2);
+  std::vector<io::Scan> rest(scans.begin() + 2, scans.end());
+  for (const auto& batch : {first, rest}) {
+    for (const io::Status& status : batched.insert_batch(batch)) ASSERT_TRUE(status.ok());
+  }
+  EXPECT_EQ(batched.store().size(), 4u);
+  RenderSettings settings = unshaded();
+  settings.width = 96;
+  settings.height = 64;
+  expect_images_close("batch_vs_one_by_one", batched.render(settings), one_by_one.render(settings),
+                      0, 0.0, 0.0);
+  // A scan too large for the texture is refused within a batch; the others still land.
+  std::vector<io::Scan> mixed = {scans[0],
+                                 testing::make_scan(VolumeRenderer::largest_scan_side() + 1, 2)};
+  mixed[1].timestamp_s = 1e9;
+  VolumeRenderer refusing(4);
+  const auto statuses = refusing.insert_batch(mixed);
+  EXPECT_TRUE(statuses[0].ok());
+  EXPECT_FALSE(statuses[1].ok());
+  EXPECT_EQ(refusing.store().size(), 1u);
+}
+
 }  // namespace
 }  // namespace echoslice::render

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "echoslice/io/rgba_image.hpp"
 #include "echoslice/io/scan.hpp"
@@ -33,6 +34,11 @@ class VolumeRenderer {
   // Stores a validated scan (timestamps increasing): one layer upload, two into layer 0.
   // A scan larger than the GL's largest 3D texture side is refused, with the reason.
   io::Status insert(const io::Scan& scan);
+  // Stores scans in order, as insert() would one by one, but writes each texture layer once,
+  // with the last of them that lands there: the ones before it would be evicted before any
+  // frame could show them (a render thread that lags takes a whole batch from its queue).
+  // One status per scan.
+  std::vector<io::Status> insert_batch(const std::vector<io::Scan>& scans);
   // Throws std::runtime_error beyond largest_capacity().
   void set_capacity(std::uint32_t capacity);
 
