@@ -1,6 +1,8 @@
 #include "echoslice/reconstruction/scan_store.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <limits>
 
 #include "echoslice/io/assert.hpp"
@@ -8,6 +10,47 @@
 namespace echoslice::reconstruction {
 
 namespace {
+
+// The intensity range (as Scan::intensity gives it) over columns [u0, u1) and rows [v0, v1):
+// min and max of the raw values first, normalised once — the store does this for every
+// scan, on the render thread, so it reads the bytes directly rather than pixel by pixel.
+template <class T>
+std::array<float, 2> raw_range(const io::Scan& scan, std::uint32_t u0, std::uint32_t u1,
+                               std::uint32_t v0, std::uint32_t v1, float scale) {
+  T lo = std::numeric_limits<T>::max();
+  T hi = std::numeric_limits<T>::lowest();
+  for (std::uint32_t v = v0; v < v1; ++v) {
+    const std::uint8_t* row = scan.pixels.data() + (std::size_t{v} * scan.width + u0) * sizeof(T);
+    for (std::uint32_t u = u0; u < u1; ++u, row += sizeof(T)) {
+      T value;
+      std::memcpy(&value, row, sizeof(T));
+      lo = std::min(lo, value);
+      hi = std::max(hi, value);
+    }
+  }
+  if (u0 >= u1 || v0 >= v1) {
+    return {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
+  }
+  return {static_cast<float>(lo) / scale, static_cast<float>(hi) / scale};
+}
+
+std::array<float, 2> range_over(const io::Scan& scan, std::uint32_t u0, std::uint32_t u1,
+                                std::uint32_t v0, std::uint32_t v1) {
+  ECHOSLICE_ASSERT(u1 <= scan.width && v1 <= scan.height &&
+                       scan.pixels.size() >= std::size_t{scan.width} * scan.height *
+                                                 io::bytes_per_pixel(scan.pixel_format),
+                   "the range lies inside the scan's pixels");
+  switch (scan.pixel_format) {
+    case io::PixelFormat::U8:
+      return raw_range<std::uint8_t>(scan, u0, u1, v0, v1, 255.0f);
+    case io::PixelFormat::U16:
+      return raw_range<std::uint16_t>(scan, u0, u1, v0, v1, 65535.0f);
+    case io::PixelFormat::F32:
+      return raw_range<float>(scan, u0, u1, v0, v1, 1.0f);
+  }
+  ECHOSLICE_ASSERT(false, "unsupported pixel format");
+  return {0.0f, 0.0f};
+}
 
 StoredScan describe(const io::Scan& scan, std::uint32_t grid) {
   StoredScan stored;
@@ -18,38 +61,24 @@ StoredScan describe(const io::Scan& scan, std::uint32_t grid) {
   stored.width = scan.width;
   stored.height = scan.height;
   stored.valid = scan.valid_rect();
-  float lo = std::numeric_limits<float>::infinity();
-  float hi = -std::numeric_limits<float>::infinity();
-  for (std::uint32_t v = stored.valid.y; v < stored.valid.y + stored.valid.height; ++v) {
-    for (std::uint32_t u = stored.valid.x; u < stored.valid.x + stored.valid.width; ++u) {
-      const float value = scan.intensity(u, v);
-      lo = std::min(lo, value);
-      hi = std::max(hi, value);
-    }
-  }
-  stored.min_intensity = lo;
-  stored.max_intensity = hi;
+  const io::PixelRect& valid = stored.valid;
+  const auto whole =
+      range_over(scan, valid.x, valid.x + valid.width, valid.y, valid.y + valid.height);
+  stored.min_intensity = whole[0];
+  stored.max_intensity = whole[1];
   stored.tile_grid = grid;
   stored.tile_ranges.resize(std::size_t{grid} * grid);
-  const io::PixelRect& valid = stored.valid;
   for (std::uint32_t j = 0; j < grid; ++j) {
     for (std::uint32_t i = 0; i < grid; ++i) {
       const io::PixelRect t = stored.tile(i, j);
-      float tile_lo = std::numeric_limits<float>::infinity();
-      float tile_hi = -std::numeric_limits<float>::infinity();
-      // One pixel around the tile too, clamped to the valid extent.
+      // One pixel around the tile too, clamped to the valid extent (a single tile is the
+      // whole extent).
       const std::uint32_t u0 = t.x > valid.x ? t.x - 1 : t.x;
       const std::uint32_t v0 = t.y > valid.y ? t.y - 1 : t.y;
       const std::uint32_t u1 = std::min(t.x + t.width + 1, valid.x + valid.width);
       const std::uint32_t v1 = std::min(t.y + t.height + 1, valid.y + valid.height);
-      for (std::uint32_t v = v0; v < v1; ++v) {
-        for (std::uint32_t u = u0; u < u1; ++u) {
-          const float value = scan.intensity(u, v);
-          tile_lo = std::min(tile_lo, value);
-          tile_hi = std::max(tile_hi, value);
-        }
-      }
-      stored.tile_ranges[std::size_t{j} * grid + i] = {tile_lo, tile_hi};
+      stored.tile_ranges[std::size_t{j} * grid + i] =
+          grid == 1 ? whole : range_over(scan, u0, u1, v0, v1);
     }
   }
   return stored;
