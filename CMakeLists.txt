@@ -31,6 +31,7 @@ find_package(ZLIB REQUIRED)
 find_package(pugixml REQUIRED)
 
 add_subdirectory(io)
+add_subdirectory(filter)
 add_subdirectory(reconstruction)
 add_subdirectory(render)
 add_subdirectory(daemon)

@@ -9,6 +9,7 @@ if(ECHOSLICE_SANITIZE)
 endif()
 
 add_subdirectory(io)
+add_subdirectory(filter)
 add_subdirectory(reconstruction)
 add_subdirectory(render)
 add_subdirectory(daemon)

@@ -1,0 +1,16 @@
+# filter: speckle reduction of scans before they reach the store (lowest-variance streamline
+# filtering, Paper E) and the classic filters it is compared with. No GL; depends on io only.
+add_library(echoslice_filter
+  src/float_image.cpp
+  src/streamline_filter.cpp
+  src/reference_filter.cpp
+  src/comparison_filters.cpp
+  src/speckle_phantom.cpp
+)
+add_library(echoslice::filter ALIAS echoslice_filter)
+target_include_directories(echoslice_filter PUBLIC include PRIVATE src)
+target_link_libraries(echoslice_filter PUBLIC echoslice::io PRIVATE fmt::fmt)
+# The row loops of the direction search are written for the auto-vectoriser, which -O2 in
+# GCC 12 applies only to loops with known trip counts.
+target_compile_options(echoslice_filter PRIVATE -O3)
+echoslice_target_defaults(echoslice_filter)
