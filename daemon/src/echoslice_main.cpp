@@ -14,7 +14,9 @@
 #include <CLI/CLI.hpp>
 
 #include "echoslice/daemon/bench_command.hpp"
+#include "echoslice/daemon/bench_filter_command.hpp"
 #include "echoslice/daemon/convert_command.hpp"
+#include "echoslice/daemon/filter_command.hpp"
 #include "echoslice/daemon/info_command.hpp"
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
@@ -291,6 +293,64 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
 
+  // Parameters shared by `filter` and `bench filter` (docs/filtering.md).
+  const auto add_filter_params = [](CLI::App* command, filter::StreamlineFilterParams& params) {
+    command->add_option("--step-deg", params.angle_step_deg, "Angular step δ between directions")
+        ->check(CLI::Range(0.1, 90.0))
+        ->capture_default_str();
+    command->add_option("--samples", params.samples, "n: samples each way per direction")
+        ->check(CLI::Range(1u, 64u))
+        ->capture_default_str();
+    command->add_option("--length", params.length, "m: RK4 steps each way along the streamline")
+        ->check(CLI::Range(0u, 64u))
+        ->capture_default_str();
+    command->add_option("--rk4-step", params.step_px, "Sample and RK4 step in pixels")
+        ->check(CLI::Range(0.05, 8.0))
+        ->capture_default_str();
+    command->add_option("--threads", params.threads, "Worker threads (0: all cores)")
+        ->check(CLI::Range(0u, 256u))
+        ->capture_default_str();
+  };
+
+  daemon::FilterCommandOptions filter_options;
+  RecordingFlags filter_recording;
+  std::string filter_bitmap;
+  auto* filter_cmd = app.add_subcommand(
+      "filter",
+      "Reduce speckle with lowest-variance streamline filtering (Paper E): per pixel the "
+      "direction of lowest sample variance, then the mean along its RK4 streamline; writes a "
+      "survey directory. Fans are filtered in beam × range index space (docs/filtering.md). "
+      "Exit status 0: every scan written; 1: some skipped or writing failed; 2: input "
+      "unusable.");
+  filter_cmd->add_option("INPUT", filter_options.input, kInputHelp)->required();
+  filter_cmd->add_option("-o,--output", filter_options.output, "Survey directory to create")
+      ->required();
+  add_recording_flags(filter_cmd, filter_recording);
+  add_filter_params(filter_cmd, filter_options.params);
+  filter_cmd
+      ->add_option("--bitmap", filter_bitmap,
+                   "png | tif | exr (default: png for u8/u16, exr for f32)")
+      ->check(CLI::IsMember({"png", "tif", "exr"}));
+  filter_cmd->add_flag("--force", filter_options.overwrite,
+                       "Replace survey.toml and scans/ in a non-empty output directory");
+
+  daemon::BenchFilterOptions bench_filter_options;
+  std::string bench_filter_json;
+  auto* bench_filter_cmd = bench_cmd->add_subcommand(
+      "filter",
+      "Lowest-variance streamline filtering of 434×343 synthetic ultrasound scans: scans/s of "
+      "the fast and the plain per-pixel implementation side by side, the speed-up, and edge "
+      "displacement and noise reduction beside 3×3 median, 3×3 mean and bilateral filters");
+  bench_filter_cmd->add_option("--scans", bench_filter_options.scans, "Scans for the fast timing")
+      ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
+  bench_filter_cmd
+      ->add_option("--plain-scans", bench_filter_options.plain_scans, "Scans for the plain timing")
+      ->check(CLI::Range(1u, 1000u))
+      ->capture_default_str();
+  add_filter_params(bench_filter_cmd, bench_filter_options.params);
+  bench_filter_cmd->add_option("--json", bench_filter_json, "Write the JSON report to this file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -324,6 +384,20 @@ int main(int argc, char** argv) {
                                     .at(convert_bitmap);
       }
       return daemon::run_convert_command(convert);
+    }
+    if (*filter_cmd) {
+      if (!apply_recording_flags(filter_recording, filter_options.recording, "filter")) return 2;
+      if (!filter_bitmap.empty()) {
+        filter_options.bitmap_format = choices<io::BitmapFormat>({{"png", io::BitmapFormat::Png},
+                                                                  {"tif", io::BitmapFormat::Tiff},
+                                                                  {"exr", io::BitmapFormat::Exr}})
+                                           .at(filter_bitmap);
+      }
+      return daemon::run_filter_command(filter_options);
+    }
+    if (*bench_filter_cmd) {
+      if (!bench_filter_json.empty()) bench_filter_options.json = bench_filter_json;
+      return daemon::run_bench_filter(bench_filter_options);
     }
     if (*bench_render_cmd) {
       if (!bench_json.empty()) bench_options.json = bench_json;

@@ -83,15 +83,10 @@ FloatImage reference_streamline_filter(const FloatImage& image,
   FloatImage out(image.width, image.height);
   const auto sample = [&](float x, float y) { return sample_clamped(image, x, y); };
   const auto direction = [&](float x, float y, Vec2f reference) {
-    const float fx = std::floor(x);
-    const float fy = std::floor(y);
-    const auto corner = [&](int c) {
-      const std::uint32_t cu = clamped(fx + static_cast<float>(c & 1), image.width);
-      const std::uint32_t cv = clamped(fy + static_cast<float>(c >> 1), image.height);
-      const std::size_t i = std::size_t{cv} * image.width + cu;
-      return Vec2f{field.dx[i], field.dy[i]};
-    };
-    return detail::aligned_direction(corner, x - fx, y - fy, reference);
+    const std::uint32_t u = clamped(std::floor(x + 0.5f), image.width);
+    const std::uint32_t v = clamped(std::floor(y + 0.5f), image.height);
+    const std::size_t i = std::size_t{v} * image.width + u;
+    return detail::aligned(Vec2f{field.dx[i], field.dy[i]}, reference);
   };
   for (std::uint32_t v = 0; v < image.height; ++v) {
     for (std::uint32_t u = 0; u < image.width; ++u) {

@@ -17,27 +17,211 @@ namespace {
 
 using detail::Vec2f;
 
-// `image` with `pad` pixels of edge replication on every side.
-std::vector<float> padded_copy(const std::vector<float>& values, std::uint32_t width,
-                               std::uint32_t height, std::uint32_t pad) {
+// The kernels are built twice, for AVX2 and for baseline x86-64, and the loader picks one
+// per machine; both perform the same IEEE operations (no contraction into FMA: ISO C++
+// mode), so results do not depend on the choice.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define ECHOSLICE_FILTER_KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define ECHOSLICE_FILTER_KERNEL
+#endif
+
+// Buffers reused between calls on a thread: fresh multi-megabyte allocations page-fault on
+// every scan (glibc hands them back to the kernel on free), which cost ~10 ms per scan.
+struct Workspace {
+  std::vector<float> padded;
+  std::vector<std::uint16_t> index;
+  std::vector<float> field;
+};
+
+Workspace& workspace() {
+  thread_local Workspace buffers;
+  return buffers;
+}
+
+std::uint32_t clamp_index(std::int64_t i, std::uint32_t size) {
+  return static_cast<std::uint32_t>(std::clamp<std::int64_t>(i, 0, std::int64_t{size} - 1));
+}
+
+// `values` with `pad` pixels of edge replication on every side.
+void pad_into(const float* values, std::uint32_t width, std::uint32_t height, std::uint32_t pad,
+              std::vector<float>& out) {
   const std::uint32_t pw = width + 2 * pad;
   const std::uint32_t ph = height + 2 * pad;
-  std::vector<float> out(std::size_t{pw} * ph);
+  out.resize(std::size_t{pw} * ph);
   for (std::uint32_t y = 0; y < ph; ++y) {
-    const std::uint32_t sy =
-        static_cast<std::uint32_t>(std::clamp<std::int64_t>(std::int64_t{y} - pad, 0, height - 1));
-    const float* src = values.data() + std::size_t{sy} * width;
+    const float* src = values + std::size_t{clamp_index(std::int64_t{y} - pad, height)} * width;
     float* dst = out.data() + std::size_t{y} * pw;
     std::fill(dst, dst + pad, src[0]);
     std::copy(src, src + width, dst + pad);
     std::fill(dst + pad + width, dst + pw, src[width - 1]);
   }
-  return out;
 }
 
 std::uint32_t worker_count(std::uint32_t requested) {
   if (requested != 0) return requested;
   return std::max(1u, std::thread::hardware_concurrency());
+}
+
+struct Tap {
+  std::int32_t offset;  // of the top-left bilinear neighbour, in padded-image elements
+  float w00, w10, w01, w11;
+};
+
+// Stage 1 for rows [first, last): Paper E eq. 1 by rows, every direction's 2n + 1 samples
+// accumulated for a whole row at a time (contiguous loads the compiler vectorises).
+// `taps` holds, per direction, the samples k = −n..−1, 1..n; the centre sample is the pixel.
+ECHOSLICE_FILTER_KERNEL
+void direction_rows(const float* padded, std::uint32_t pw, std::uint32_t pad, std::uint32_t width,
+                    std::uint32_t first, std::uint32_t last, const Tap* taps,
+                    std::uint32_t directions, std::uint32_t samples, std::uint16_t* index) {
+  std::vector<float> sum(width), sum_sq(width), best(width);
+  std::vector<std::uint16_t> best_j(width);
+  const std::uint32_t taps_per_direction = 2 * samples;
+  const float inverse_count = 1.0f / static_cast<float>(2 * samples + 1);
+  for (std::uint32_t v = first; v < last; ++v) {
+    std::fill(best.begin(), best.end(), std::numeric_limits<float>::infinity());
+    std::fill(best_j.begin(), best_j.end(), std::uint16_t{0});
+    const float* row = padded + std::size_t{v + pad} * pw + pad;
+    for (std::uint32_t j = 0; j < directions; ++j) {
+      float* __restrict s1 = sum.data();
+      float* __restrict s2 = sum_sq.data();
+      for (std::uint32_t u = 0; u < width; ++u) {
+        s1[u] = row[u];
+        s2[u] = row[u] * row[u];
+      }
+      for (std::uint32_t k = 0; k < taps_per_direction; ++k) {
+        const Tap tap = taps[std::size_t{j} * taps_per_direction + k];
+        const float* __restrict p = row + tap.offset;
+        const float* __restrict q = p + pw;
+        for (std::uint32_t u = 0; u < width; ++u) {
+          const float s = tap.w00 * p[u] + tap.w10 * p[u + 1] + tap.w01 * q[u] + tap.w11 * q[u + 1];
+          s1[u] += s;
+          s2[u] += s * s;
+        }
+      }
+      // (Σs² − (Σs)²/N) is N·Var: the same order for every direction.
+      const auto jj = static_cast<std::uint16_t>(j);
+      for (std::uint32_t u = 0; u < width; ++u) {
+        const float var = s2[u] - s1[u] * s1[u] * inverse_count;
+        if (var < best[u]) {
+          best[u] = var;
+          best_j[u] = jj;
+        }
+      }
+    }
+    std::copy(best_j.begin(), best_j.end(), index + std::size_t{v} * width);
+  }
+}
+
+// Stage 2 runs on kLanes pixels of a row at once: a streamline is a chain of dependent
+// steps, and independent lanes let the core overlap them. Every lane performs exactly
+// detail::streamline_mean's operations, in the same order.
+constexpr std::uint32_t kLanes = 8;
+
+struct Lanes {
+  float x[kLanes];
+  float y[kLanes];
+};
+
+struct PaddedPlanes {
+  const float* values;  // the image, padded
+  const float* field;   // the direction field, padded, (dx, dy) interleaved
+  std::uint32_t pw;     // padded width
+};
+
+// Padded coordinates stay ≥ 0 (the pad exceeds the streamline's reach): truncation is floor.
+[[gnu::always_inline]] inline float sample_padded(const PaddedPlanes& planes, float x, float y) {
+  const auto ix = static_cast<std::int32_t>(x);
+  const auto iy = static_cast<std::int32_t>(y);
+  const float ax = x - static_cast<float>(ix);
+  const float ay = y - static_cast<float>(iy);
+  const float* p = planes.values + std::size_t(iy) * planes.pw + ix;
+  return (1.0f - ax) * (1.0f - ay) * p[0] + ax * (1.0f - ay) * p[1] +
+         (1.0f - ax) * ay * p[planes.pw] + ax * ay * p[planes.pw + 1];
+}
+
+[[gnu::always_inline]] inline void directions_at(const PaddedPlanes& planes, const Lanes& at,
+                                                 const Lanes& reference, Lanes& out) {
+  for (std::uint32_t l = 0; l < kLanes; ++l) {
+    const auto ix = static_cast<std::int32_t>(at.x[l] + 0.5f);
+    const auto iy = static_cast<std::int32_t>(at.y[l] + 0.5f);
+    const float* d = planes.field + 2 * (std::size_t(iy) * planes.pw + ix);
+    const Vec2f turned = detail::aligned(Vec2f{d[0], d[1]}, Vec2f{reference.x[l], reference.y[l]});
+    out.x[l] = turned.x;
+    out.y[l] = turned.y;
+  }
+}
+
+[[gnu::always_inline]] inline void streamline_means(const PaddedPlanes& planes, const Lanes& seed,
+                                                    const Lanes& d0, std::uint32_t m, float h,
+                                                    float* out) {
+  float sum[kLanes];
+  for (std::uint32_t l = 0; l < kLanes; ++l) sum[l] = sample_padded(planes, seed.x[l], seed.y[l]);
+  for (const float sign : {1.0f, -1.0f}) {
+    Lanes p = seed;
+    Lanes heading;
+    for (std::uint32_t l = 0; l < kLanes; ++l) {
+      heading.x[l] = sign * d0.x[l];
+      heading.y[l] = sign * d0.y[l];
+    }
+    for (std::uint32_t i = 0; i < m; ++i) {
+      Lanes k1, k2, k3, k4, at;
+      directions_at(planes, p, heading, k1);
+      for (std::uint32_t l = 0; l < kLanes; ++l) {
+        at.x[l] = p.x[l] + 0.5f * h * k1.x[l];
+        at.y[l] = p.y[l] + 0.5f * h * k1.y[l];
+      }
+      directions_at(planes, at, k1, k2);
+      for (std::uint32_t l = 0; l < kLanes; ++l) {
+        at.x[l] = p.x[l] + 0.5f * h * k2.x[l];
+        at.y[l] = p.y[l] + 0.5f * h * k2.y[l];
+      }
+      directions_at(planes, at, k2, k3);
+      for (std::uint32_t l = 0; l < kLanes; ++l) {
+        at.x[l] = p.x[l] + h * k3.x[l];
+        at.y[l] = p.y[l] + h * k3.y[l];
+      }
+      directions_at(planes, at, k3, k4);
+      for (std::uint32_t l = 0; l < kLanes; ++l) {
+        const float dx = (k1.x[l] + 2.0f * k2.x[l] + 2.0f * k3.x[l] + k4.x[l]) * (1.0f / 6.0f);
+        const float dy = (k1.y[l] + 2.0f * k2.y[l] + 2.0f * k3.y[l] + k4.y[l]) * (1.0f / 6.0f);
+        p.x[l] += h * dx;
+        p.y[l] += h * dy;
+        if (dx * dx + dy * dy > 1e-12f) {
+          heading.x[l] = dx;
+          heading.y[l] = dy;
+        }
+        sum[l] += sample_padded(planes, p.x[l], p.y[l]);
+      }
+    }
+  }
+  for (std::uint32_t l = 0; l < kLanes; ++l) out[l] = sum[l] / static_cast<float>(2 * m + 1);
+}
+
+// Stage 2 for rows [first, last).
+ECHOSLICE_FILTER_KERNEL
+void streamline_rows(const PaddedPlanes& planes, std::uint32_t pad, std::uint32_t width,
+                     std::uint32_t first, std::uint32_t last, std::uint32_t m, float h,
+                     float* out) {
+  for (std::uint32_t v = first; v < last; ++v) {
+    for (std::uint32_t u0 = 0; u0 < width; u0 += kLanes) {
+      // A row's lanes past its end repeat its last pixel and are dropped.
+      Lanes seed, d0;
+      for (std::uint32_t l = 0; l < kLanes; ++l) {
+        const std::uint32_t u = std::min(u0 + l, width - 1);
+        seed.x[l] = static_cast<float>(u + pad);
+        seed.y[l] = static_cast<float>(v + pad);
+        const float* d = planes.field + 2 * (std::size_t{v + pad} * planes.pw + u + pad);
+        d0.x[l] = d[0];
+        d0.y[l] = d[1];
+      }
+      float means[kLanes];
+      streamline_means(planes, seed, d0, m, h, means);
+      const std::uint32_t count = std::min(kLanes, width - u0);
+      std::copy(means, means + count, out + std::size_t{v} * width + u0);
+    }
+  }
 }
 
 }  // namespace
@@ -67,7 +251,11 @@ StreamlineFilter::StreamlineFilter(const StreamlineFilterParams& params) : param
   const auto count = static_cast<std::uint32_t>(std::ceil(180.0 / params.angle_step_deg - 1e-9));
   for (std::uint32_t j = 0; j < count; ++j) {
     angles_.push_back(std::numbers::pi * j / count);
+    cos_.push_back(static_cast<float>(std::cos(angles_.back())));
+    sin_.push_back(static_cast<float>(std::sin(angles_.back())));
   }
+  // Stage 1 reaches n·Δ, stage 2 at most m·h (every RK4 step is an average of unit
+  // vectors); bilinear sampling one pixel more.
   const double reach = std::max(params.samples * params.step_px, params.length * params.step_px);
   pad_ = static_cast<std::uint32_t>(std::ceil(reach)) + 2;
 }
@@ -76,26 +264,33 @@ double StreamlineFilter::direction_angle_deg(std::uint32_t j) const {
   return angles_.at(j) * 180.0 / std::numbers::pi;
 }
 
-std::vector<StreamlineFilter::Tap> StreamlineFilter::taps_for(std::uint32_t padded_width) const {
+void StreamlineFilter::direction_indices(const FloatImage& image, const std::vector<float>& padded,
+                                         std::uint16_t* index) const {
+  const std::uint32_t pw = image.width + 2 * pad_;
   const auto n = static_cast<std::int32_t>(params_.samples);
   std::vector<Tap> taps;
   for (const double theta : angles_) {
     const double cx = std::cos(theta);
     const double cy = std::sin(theta);
     for (std::int32_t k = -n; k <= n; ++k) {
+      if (k == 0) continue;
       const double x = k * params_.step_px * cx;
       const double y = k * params_.step_px * cy;
       const double fx = std::floor(x);
       const double fy = std::floor(y);
       const double ax = x - fx;
       const double ay = y - fy;
-      taps.push_back({static_cast<std::int32_t>(fy) * static_cast<std::int32_t>(padded_width) +
+      taps.push_back({static_cast<std::int32_t>(fy) * static_cast<std::int32_t>(pw) +
                           static_cast<std::int32_t>(fx),
                       static_cast<float>((1 - ax) * (1 - ay)), static_cast<float>(ax * (1 - ay)),
                       static_cast<float>((1 - ax) * ay), static_cast<float>(ax * ay)});
     }
   }
-  return taps;
+  detail::for_row_ranges(image.height, worker_count(params_.threads),
+                         [&](std::uint32_t first, std::uint32_t last) {
+                           direction_rows(padded.data(), pw, pad_, image.width, first, last,
+                                          taps.data(), direction_count(), params_.samples, index);
+                         });
 }
 
 DirectionField StreamlineFilter::directions(const FloatImage& image) const {
@@ -103,117 +298,49 @@ DirectionField StreamlineFilter::directions(const FloatImage& image) const {
   field.width = image.width;
   field.height = image.height;
   const std::size_t pixels = image.values.size();
-  field.dx.resize(pixels);
-  field.dy.resize(pixels);
   field.index.resize(pixels);
   if (pixels == 0) return field;
-
-  const std::uint32_t pw = image.width + 2 * pad_;
-  const std::vector<float> padded = padded_copy(image.values, image.width, image.height, pad_);
-  const std::vector<Tap> taps = taps_for(pw);
-  const std::uint32_t per_line = 2 * params_.samples + 1;
-  const float inverse_count = 1.0f / static_cast<float>(per_line);
-  std::vector<float> cos_table, sin_table;
-  for (const double theta : angles_) {
-    cos_table.push_back(static_cast<float>(std::cos(theta)));
-    sin_table.push_back(static_cast<float>(std::sin(theta)));
+  Workspace& buffers = workspace();
+  pad_into(image.values.data(), image.width, image.height, pad_, buffers.padded);
+  direction_indices(image, buffers.padded, field.index.data());
+  for (const std::uint16_t j : field.index) {
+    field.dx.push_back(cos_[j]);
+    field.dy.push_back(sin_[j]);
   }
-  const std::uint32_t width = image.width;
-
-  detail::for_row_ranges(
-      image.height, worker_count(params_.threads), [&](std::uint32_t first, std::uint32_t last) {
-        std::vector<float> sum(width), sum_sq(width), best(width);
-        std::vector<std::uint16_t> best_j(width);
-        for (std::uint32_t v = first; v < last; ++v) {
-          std::fill(best.begin(), best.end(), std::numeric_limits<float>::infinity());
-          std::fill(best_j.begin(), best_j.end(), std::uint16_t{0});
-          const float* row = padded.data() + std::size_t{v + pad_} * pw + pad_;
-          for (std::uint32_t j = 0; j < angles_.size(); ++j) {
-            float* __restrict s1 = sum.data();
-            float* __restrict s2 = sum_sq.data();
-            std::fill(s1, s1 + width, 0.0f);
-            std::fill(s2, s2 + width, 0.0f);
-            for (std::uint32_t k = 0; k < per_line; ++k) {
-              const Tap tap = taps[std::size_t{j} * per_line + k];
-              const float* __restrict p = row + tap.offset;
-              const float* __restrict q = p + pw;
-              for (std::uint32_t u = 0; u < width; ++u) {
-                const float s =
-                    tap.w00 * p[u] + tap.w10 * p[u + 1] + tap.w01 * q[u] + tap.w11 * q[u + 1];
-                s1[u] += s;
-                s2[u] += s * s;
-              }
-            }
-            // Paper E eq. 1; (Σs² − (Σs)²/N) is N·Var, the same order for every direction.
-            const auto jj = static_cast<std::uint16_t>(j);
-            for (std::uint32_t u = 0; u < width; ++u) {
-              const float var = s2[u] - s1[u] * s1[u] * inverse_count;
-              if (var < best[u]) {
-                best[u] = var;
-                best_j[u] = jj;
-              }
-            }
-          }
-          const std::size_t out = std::size_t{v} * width;
-          for (std::uint32_t u = 0; u < width; ++u) {
-            field.index[out + u] = best_j[u];
-            field.dx[out + u] = cos_table[best_j[u]];
-            field.dy[out + u] = sin_table[best_j[u]];
-          }
-        }
-      });
   return field;
 }
 
 FloatImage StreamlineFilter::apply(const FloatImage& image) const {
   FloatImage out(image.width, image.height);
   if (image.values.empty()) return out;
-  const DirectionField field = directions(image);
-
-  const std::uint32_t pad = pad_;
-  const std::uint32_t pw = image.width + 2 * pad;
-  const std::vector<float> padded = padded_copy(image.values, image.width, image.height, pad);
-  const std::vector<float> fx = padded_copy(field.dx, image.width, image.height, pad);
-  const std::vector<float> fy = padded_copy(field.dy, image.width, image.height, pad);
-  const float* values = padded.data();
-  const float* field_x = fx.data();
-  const float* field_y = fy.data();
-
-  // Padded coordinates stay ≥ 0 (pad exceeds the streamline's reach), so truncation is floor.
-  const auto sample = [=](float x, float y) {
-    const auto ix = static_cast<std::int32_t>(x);
-    const auto iy = static_cast<std::int32_t>(y);
-    const float ax = x - static_cast<float>(ix);
-    const float ay = y - static_cast<float>(iy);
-    const float* p = values + std::size_t(iy) * pw + ix;
-    return (1.0f - ax) * (1.0f - ay) * p[0] + ax * (1.0f - ay) * p[1] + (1.0f - ax) * ay * p[pw] +
-           ax * ay * p[pw + 1];
-  };
-  const auto direction = [=](float x, float y, Vec2f reference) {
-    const auto ix = static_cast<std::int32_t>(x);
-    const auto iy = static_cast<std::int32_t>(y);
-    const std::size_t base = std::size_t(iy) * pw + ix;
-    const std::size_t corners[4] = {base, base + 1, base + pw, base + pw + 1};
-    return detail::aligned_direction(
-        [&](int c) {
-          return Vec2f{field_x[corners[c]], field_y[corners[c]]};
-        },
-        x - static_cast<float>(ix), y - static_cast<float>(iy), reference);
-  };
-  const std::uint32_t m = params_.length;
-  const auto h = static_cast<float>(params_.step_px);
   const std::uint32_t width = image.width;
+  const std::uint32_t height = image.height;
+  const std::uint32_t pw = width + 2 * pad_;
+  const std::uint32_t ph = height + 2 * pad_;
 
+  Workspace& buffers = workspace();
+  pad_into(image.values.data(), width, height, pad_, buffers.padded);
+  buffers.index.resize(image.values.size());
+  direction_indices(image, buffers.padded, buffers.index.data());
+
+  // The field padded like the image, (dx, dy) interleaved: one cache line per lookup.
+  buffers.field.resize(2 * std::size_t{pw} * ph);
+  for (std::uint32_t y = 0; y < ph; ++y) {
+    const std::uint16_t* row =
+        buffers.index.data() + std::size_t{clamp_index(std::int64_t{y} - pad_, height)} * width;
+    float* dst = buffers.field.data() + 2 * std::size_t{y} * pw;
+    for (std::uint32_t x = 0; x < pw; ++x) {
+      const std::uint16_t j = row[clamp_index(std::int64_t{x} - pad_, width)];
+      dst[2 * x] = cos_[j];
+      dst[2 * x + 1] = sin_[j];
+    }
+  }
+
+  const PaddedPlanes planes{buffers.padded.data(), buffers.field.data(), pw};
+  const auto h = static_cast<float>(params_.step_px);
   detail::for_row_ranges(
-      image.height, worker_count(params_.threads), [&](std::uint32_t first, std::uint32_t last) {
-        for (std::uint32_t v = first; v < last; ++v) {
-          for (std::uint32_t u = 0; u < width; ++u) {
-            const std::size_t i = std::size_t{v} * width + u;
-            out.values[i] =
-                detail::streamline_mean(static_cast<float>(u + pad), static_cast<float>(v + pad),
-                                        Vec2f{field.dx[i], field.dy[i]}, m, h, sample, direction);
-          }
-        }
+      height, worker_count(params_.threads), [&](std::uint32_t first, std::uint32_t last) {
+        streamline_rows(planes, pad_, width, first, last, params_.length, h, out.values.data());
       });
   return out;
 }

@@ -12,24 +12,14 @@ struct Vec2f {
   float y;
 };
 
-// The direction field at a point, from the four bilinear neighbours each turned to agree
-// with `reference` (x and −x are the same line; without this, opposite neighbours cancel)
-// and renormalised. Where the turned neighbours cancel, the reference direction goes on.
-template <class Neighbours>
-inline Vec2f aligned_direction(const Neighbours& corner, float ax, float ay, Vec2f reference) {
-  const float weight[4] = {(1.0f - ax) * (1.0f - ay), ax * (1.0f - ay), (1.0f - ax) * ay, ax * ay};
-  float vx = 0.0f;
-  float vy = 0.0f;
-  for (int c = 0; c < 4; ++c) {
-    const Vec2f d = corner(c);
-    const float w = d.x * reference.x + d.y * reference.y < 0.0f ? -weight[c] : weight[c];
-    vx += w * d.x;
-    vy += w * d.y;
-  }
-  const float length2 = vx * vx + vy * vy;
-  if (length2 < 1e-12f) return reference;
-  const float inverse = 1.0f / std::sqrt(length2);
-  return {vx * inverse, vy * inverse};
+// The direction field is piecewise constant over pixel cells, one direction per pixel as the
+// search produced it: the nearest pixel's direction, turned to agree with `reference` (x and
+// −x are the same line). Bilinear interpolation of the field (the four neighbours turned and
+// renormalised) made stage 2 4× slower (135 ms against 33 ms per 434 × 343 scan, one core)
+// for no difference the tests or the phantom's measures could see.
+[[gnu::always_inline]] inline Vec2f aligned(Vec2f d, Vec2f reference) {
+  const float sign = d.x * reference.x + d.y * reference.y < 0.0f ? -1.0f : 1.0f;
+  return {sign * d.x, sign * d.y};
 }
 
 // Paper E eq. 2: the mean of the sample at the seed and of m RK4 steps of length h forward

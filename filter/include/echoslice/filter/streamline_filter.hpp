@@ -55,15 +55,15 @@ class StreamlineFilter {
   io::Scan apply(const io::Scan& scan) const;
 
  private:
-  struct Tap {
-    std::int32_t offset;  // of the top-left bilinear neighbour, in padded-image elements
-    float w00, w10, w01, w11;
-  };
-  std::vector<Tap> taps_for(std::uint32_t padded_width) const;
+  // Stage 1 into `index` (width × height), from the image padded by pad_.
+  void direction_indices(const FloatImage& image, const std::vector<float>& padded,
+                         std::uint16_t* index) const;
 
   StreamlineFilterParams params_;
   std::vector<double> angles_;  // θ_j in radians
-  std::uint32_t pad_ = 0;       // border that every sample position stays within
+  std::vector<float> cos_;
+  std::vector<float> sin_;
+  std::uint32_t pad_ = 0;  // border that every sample position stays within
 };
 
 }  // namespace echoslice::filter

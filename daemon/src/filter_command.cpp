@@ -1,0 +1,69 @@
+#include "echoslice/daemon/filter_command.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "echoslice/daemon/progress.hpp"
+#include "echoslice/io/survey_writer.hpp"
+
+namespace echoslice::daemon {
+
+int run_filter_command(const FilterCommandOptions& options) {
+  if (io::Status usable = filter::validate(options.params); !usable) {
+    fmt::print(stderr, "echoslice filter: {}\n", usable.error().message);
+    return 1;
+  }
+  auto recording = io::open_recording(options.input, options.recording);
+  if (!recording) {
+    fmt::print(stderr, "echoslice filter: {}\n", recording.error().message);
+    return 2;
+  }
+  io::SurveyManifest manifest = recording->manifest();
+  const filter::StreamlineFilterParams& p = options.params;
+  const std::string note = fmt::format(
+      "lowest-variance streamline filtered (angle step {}°, n = {}, m = {}, step {} px)",
+      p.angle_step_deg, p.samples, p.length, p.step_px);
+  manifest.description = manifest.description.empty() ? note : manifest.description + "; " + note;
+  auto writer = io::SurveyWriter::create(options.output, std::move(manifest),
+                                         {options.bitmap_format, options.overwrite});
+  if (!writer) {
+    fmt::print(stderr, "echoslice filter: {}\n", writer.error().message);
+    return 1;
+  }
+  const filter::StreamlineFilter streamline(options.params);
+  Progress progress(fmt::format("filter {}", options.input.string()), recording->scan_count());
+  std::optional<std::string> write_failure;
+  double filter_s = 0.0;
+  const io::SurveyReadReport report = recording->read(
+      [&](io::Scan&& scan) {
+        if (write_failure) return;
+        const auto start = std::chrono::steady_clock::now();
+        const io::Scan filtered = streamline.apply(scan);
+        filter_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (io::Status written = writer->write(filtered); !written) {
+          write_failure = written.error().message;
+        }
+      },
+      [&](std::size_t done) { progress.update(done); });
+  progress.finish();
+  for (const std::string& warning : report.warnings) {
+    fmt::print(stderr, "echoslice filter: warning: {}\n", warning);
+  }
+  for (const std::string& problem : report.problems) {
+    fmt::print(stderr, "echoslice filter: skipped {}\n", problem);
+  }
+  if (write_failure) {
+    fmt::print(stderr, "echoslice filter: {}\n", *write_failure);
+    return 1;
+  }
+  fmt::print("filtered {} ({}): {} scans written ({:.1f} ms per scan filtering), {} skipped → {}\n",
+             options.input.string(), io::to_string(recording->format()), writer->written(),
+             writer->written() ? 1e3 * filter_s / static_cast<double>(writer->written()) : 0.0,
+             report.skipped, options.output.string());
+  return report.skipped == 0 ? 0 : 1;
+}
+
+}  // namespace echoslice::daemon
