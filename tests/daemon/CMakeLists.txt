@@ -1,5 +1,6 @@
 # The executables, run as a user runs them.
-add_executable(echoslice_cli_tests echoslice_cli_test.cpp recording_cli_test.cpp)
+add_executable(echoslice_cli_tests echoslice_cli_test.cpp recording_cli_test.cpp
+  filter_cli_test.cpp)
 target_include_directories(echoslice_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_cli_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json GTest::gmock
   GTest::gtest_main)
