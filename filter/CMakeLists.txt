@@ -10,7 +10,9 @@ add_library(echoslice_filter
 add_library(echoslice::filter ALIAS echoslice_filter)
 target_include_directories(echoslice_filter PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_filter PUBLIC echoslice::io PRIVATE fmt::fmt)
-# The row loops of the direction search are written for the auto-vectoriser, which -O2 in
-# GCC 12 applies only to loops with known trip counts.
-target_compile_options(echoslice_filter PRIVATE -O3)
+# The row loops of the direction search are written for the auto-vectoriser. -O2 in GCC 12
+# vectorises only with the "very cheap" cost model, which skips them; -O3 vectorises them but
+# also jams the tap loop into the row loop, which runs scalar (stage 1: 12.9 ms against 4.9 ms
+# per 434 × 343 scan, one core).
+target_compile_options(echoslice_filter PRIVATE -O2 -ftree-vectorize -fvect-cost-model=dynamic)
 echoslice_target_defaults(echoslice_filter)

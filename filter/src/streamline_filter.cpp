@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <thread>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -68,6 +73,19 @@ struct Tap {
   float w00, w10, w01, w11;
 };
 
+// Σs and Σs² of one (direction, k) sample over a row. Restrict-qualified parameters (GCC
+// ignores restrict on local pointers): without them the loop ran scalar behind an alias check.
+[[gnu::always_inline]] inline void accumulate_tap(const float* __restrict p,
+                                                  const float* __restrict q, Tap tap,
+                                                  std::uint32_t width, float* __restrict s1,
+                                                  float* __restrict s2) {
+  for (std::uint32_t u = 0; u < width; ++u) {
+    const float s = tap.w00 * p[u] + tap.w10 * p[u + 1] + tap.w01 * q[u] + tap.w11 * q[u + 1];
+    s1[u] += s;
+    s2[u] += s * s;
+  }
+}
+
 // Stage 1 for rows [first, last): Paper E eq. 1 by rows, every direction's 2n + 1 samples
 // accumulated for a whole row at a time (contiguous loads the compiler vectorises).
 // `taps` holds, per direction, the samples k = −n..−1, 1..n; the centre sample is the pixel.
@@ -76,12 +94,12 @@ void direction_rows(const float* padded, std::uint32_t pw, std::uint32_t pad, st
                     std::uint32_t first, std::uint32_t last, const Tap* taps,
                     std::uint32_t directions, std::uint32_t samples, std::uint16_t* index) {
   std::vector<float> sum(width), sum_sq(width), best(width);
-  std::vector<std::uint16_t> best_j(width);
+  std::vector<std::int32_t> best_j(width);
   const std::uint32_t taps_per_direction = 2 * samples;
   const float inverse_count = 1.0f / static_cast<float>(2 * samples + 1);
   for (std::uint32_t v = first; v < last; ++v) {
     std::fill(best.begin(), best.end(), std::numeric_limits<float>::infinity());
-    std::fill(best_j.begin(), best_j.end(), std::uint16_t{0});
+    std::fill(best_j.begin(), best_j.end(), 0);
     const float* row = padded + std::size_t{v + pad} * pw + pad;
     for (std::uint32_t j = 0; j < directions; ++j) {
       float* __restrict s1 = sum.data();
@@ -92,25 +110,22 @@ void direction_rows(const float* padded, std::uint32_t pw, std::uint32_t pad, st
       }
       for (std::uint32_t k = 0; k < taps_per_direction; ++k) {
         const Tap tap = taps[std::size_t{j} * taps_per_direction + k];
-        const float* __restrict p = row + tap.offset;
-        const float* __restrict q = p + pw;
-        for (std::uint32_t u = 0; u < width; ++u) {
-          const float s = tap.w00 * p[u] + tap.w10 * p[u + 1] + tap.w01 * q[u] + tap.w11 * q[u + 1];
-          s1[u] += s;
-          s2[u] += s * s;
-        }
+        accumulate_tap(row + tap.offset, row + tap.offset + pw, tap, width, s1, s2);
       }
-      // (Σs² − (Σs)²/N) is N·Var: the same order for every direction.
-      const auto jj = static_cast<std::uint16_t>(j);
+      // (Σs² − (Σs)²/N) is N·Var: the same order for every direction. Selects, not
+      // branches: which direction wins is speckle, and mispredictions cost more than the sums.
+      float* __restrict b = best.data();
+      std::int32_t* __restrict bj = best_j.data();
+      const auto jj = static_cast<std::int32_t>(j);
       for (std::uint32_t u = 0; u < width; ++u) {
         const float var = s2[u] - s1[u] * s1[u] * inverse_count;
-        if (var < best[u]) {
-          best[u] = var;
-          best_j[u] = jj;
-        }
+        const bool better = var < b[u];
+        b[u] = better ? var : b[u];
+        bj[u] = better ? jj : bj[u];
       }
     }
-    std::copy(best_j.begin(), best_j.end(), index + std::size_t{v} * width);
+    std::transform(best_j.begin(), best_j.end(), index + std::size_t{v} * width,
+                   [](std::int32_t j) { return static_cast<std::uint16_t>(j); });
   }
 }
 
@@ -200,7 +215,6 @@ struct PaddedPlanes {
 }
 
 // Stage 2 for rows [first, last).
-ECHOSLICE_FILTER_KERNEL
 void streamline_rows(const PaddedPlanes& planes, std::uint32_t pad, std::uint32_t width,
                      std::uint32_t first, std::uint32_t last, std::uint32_t m, float h,
                      float* out) {
@@ -223,6 +237,120 @@ void streamline_rows(const PaddedPlanes& planes, std::uint32_t pad, std::uint32_
     }
   }
 }
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define ECHOSLICE_FILTER_AVX2 1
+#define ECHOSLICE_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
+
+ECHOSLICE_AVX2_INLINE __m256 sample_avx2(const float* values, __m256i pw, __m256 x, __m256 y) {
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256 ones = _mm256_set1_ps(1.0f);
+  const __m256i ix = _mm256_cvttps_epi32(x);
+  const __m256i iy = _mm256_cvttps_epi32(y);
+  const __m256 ax = _mm256_sub_ps(x, _mm256_cvtepi32_ps(ix));
+  const __m256 ay = _mm256_sub_ps(y, _mm256_cvtepi32_ps(iy));
+  const __m256i i00 = _mm256_add_epi32(_mm256_mullo_epi32(iy, pw), ix);
+  const __m256i i01 = _mm256_add_epi32(i00, pw);
+  const __m256 p00 = _mm256_i32gather_ps(values, i00, 4);
+  const __m256 p10 = _mm256_i32gather_ps(values, _mm256_add_epi32(i00, one), 4);
+  const __m256 p01 = _mm256_i32gather_ps(values, i01, 4);
+  const __m256 p11 = _mm256_i32gather_ps(values, _mm256_add_epi32(i01, one), 4);
+  const __m256 bx = _mm256_sub_ps(ones, ax);
+  const __m256 by = _mm256_sub_ps(ones, ay);
+  __m256 s = _mm256_mul_ps(_mm256_mul_ps(bx, by), p00);
+  s = _mm256_add_ps(s, _mm256_mul_ps(_mm256_mul_ps(ax, by), p10));
+  s = _mm256_add_ps(s, _mm256_mul_ps(_mm256_mul_ps(bx, ay), p01));
+  return _mm256_add_ps(s, _mm256_mul_ps(_mm256_mul_ps(ax, ay), p11));
+}
+
+ECHOSLICE_AVX2_INLINE void direction_avx2(const float* field, __m256i pw, __m256 x, __m256 y,
+                                          __m256 rx, __m256 ry, __m256& ox, __m256& oy) {
+  const __m256 half = _mm256_set1_ps(0.5f);
+  const __m256 ones = _mm256_set1_ps(1.0f);
+  const __m256i ix = _mm256_cvttps_epi32(_mm256_add_ps(x, half));
+  const __m256i iy = _mm256_cvttps_epi32(_mm256_add_ps(y, half));
+  const __m256i i = _mm256_slli_epi32(_mm256_add_epi32(_mm256_mullo_epi32(iy, pw), ix), 1);
+  const __m256 dx = _mm256_i32gather_ps(field, i, 4);
+  const __m256 dy = _mm256_i32gather_ps(field + 1, i, 4);
+  const __m256 dot = _mm256_add_ps(_mm256_mul_ps(dx, rx), _mm256_mul_ps(dy, ry));
+  const __m256 sign = _mm256_blendv_ps(ones, _mm256_set1_ps(-1.0f),
+                                       _mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_LT_OQ));
+  ox = _mm256_mul_ps(sign, dx);
+  oy = _mm256_mul_ps(sign, dy);
+}
+
+// Stage 2 for rows [first, last) with AVX2 gathers, 8 lanes per instruction: the same IEEE
+// operations in the same order as streamline_rows (checked bit for bit by the tests'
+// thread-count and fast-versus-plain comparisons on machines with and without AVX2).
+__attribute__((target("avx2"))) void streamline_rows_avx2(const PaddedPlanes& planes,
+                                                          std::uint32_t pad, std::uint32_t width,
+                                                          std::uint32_t first, std::uint32_t last,
+                                                          std::uint32_t m, float h, float* out) {
+  static_assert(kLanes == 8);
+  const float* values = planes.values;
+  const float* field = planes.field;
+  const __m256i pw = _mm256_set1_epi32(static_cast<std::int32_t>(planes.pw));
+  const __m256 half_h = _mm256_set1_ps(0.5f * h);
+  const __m256 hv = _mm256_set1_ps(h);
+  const __m256 two = _mm256_set1_ps(2.0f);
+  const __m256 sixth = _mm256_set1_ps(1.0f / 6.0f);
+  const __m256 tiny = _mm256_set1_ps(1e-12f);
+  const __m256 count = _mm256_set1_ps(static_cast<float>(2 * m + 1));
+
+  for (std::uint32_t v = first; v < last; ++v) {
+    for (std::uint32_t u0 = 0; u0 < width; u0 += kLanes) {
+      alignas(32) float seed_x[kLanes], d0_x[kLanes], d0_y[kLanes];
+      for (std::uint32_t l = 0; l < kLanes; ++l) {
+        const std::uint32_t u = std::min(u0 + l, width - 1);
+        seed_x[l] = static_cast<float>(u + pad);
+        const float* d = field + 2 * (std::size_t{v + pad} * planes.pw + u + pad);
+        d0_x[l] = d[0];
+        d0_y[l] = d[1];
+      }
+      const __m256 sx = _mm256_load_ps(seed_x);
+      const __m256 sy = _mm256_set1_ps(static_cast<float>(v + pad));
+      __m256 sum = sample_avx2(values, pw, sx, sy);
+      for (const float sign : {1.0f, -1.0f}) {
+        const __m256 sv = _mm256_set1_ps(sign);
+        __m256 px = sx, py = sy;
+        __m256 hx = _mm256_mul_ps(sv, _mm256_load_ps(d0_x));
+        __m256 hy = _mm256_mul_ps(sv, _mm256_load_ps(d0_y));
+        for (std::uint32_t i = 0; i < m; ++i) {
+          __m256 k1x, k1y, k2x, k2y, k3x, k3y, k4x, k4y;
+          direction_avx2(field, pw, px, py, hx, hy, k1x, k1y);
+          direction_avx2(field, pw, _mm256_add_ps(px, _mm256_mul_ps(half_h, k1x)),
+                         _mm256_add_ps(py, _mm256_mul_ps(half_h, k1y)), k1x, k1y, k2x, k2y);
+          direction_avx2(field, pw, _mm256_add_ps(px, _mm256_mul_ps(half_h, k2x)),
+                         _mm256_add_ps(py, _mm256_mul_ps(half_h, k2y)), k2x, k2y, k3x, k3y);
+          direction_avx2(field, pw, _mm256_add_ps(px, _mm256_mul_ps(hv, k3x)),
+                         _mm256_add_ps(py, _mm256_mul_ps(hv, k3y)), k3x, k3y, k4x, k4y);
+          const __m256 dx =
+              _mm256_mul_ps(_mm256_add_ps(_mm256_add_ps(_mm256_add_ps(k1x, _mm256_mul_ps(two, k2x)),
+                                                        _mm256_mul_ps(two, k3x)),
+                                          k4x),
+                            sixth);
+          const __m256 dy =
+              _mm256_mul_ps(_mm256_add_ps(_mm256_add_ps(_mm256_add_ps(k1y, _mm256_mul_ps(two, k2y)),
+                                                        _mm256_mul_ps(two, k3y)),
+                                          k4y),
+                            sixth);
+          px = _mm256_add_ps(px, _mm256_mul_ps(hv, dx));
+          py = _mm256_add_ps(py, _mm256_mul_ps(hv, dy));
+          const __m256 keep = _mm256_cmp_ps(
+              _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), tiny, _CMP_GT_OQ);
+          hx = _mm256_blendv_ps(hx, dx, keep);
+          hy = _mm256_blendv_ps(hy, dy, keep);
+          sum = _mm256_add_ps(sum, sample_avx2(values, pw, px, py));
+        }
+      }
+      alignas(32) float means[kLanes];
+      _mm256_store_ps(means, _mm256_div_ps(sum, count));
+      const std::uint32_t n = std::min(kLanes, width - u0);
+      std::copy(means, means + n, out + std::size_t{v} * width + u0);
+    }
+  }
+}
+#endif
 
 }  // namespace
 
@@ -338,8 +466,20 @@ FloatImage StreamlineFilter::apply(const FloatImage& image) const {
 
   const PaddedPlanes planes{buffers.padded.data(), buffers.field.data(), pw};
   const auto h = static_cast<float>(params_.step_px);
+#ifdef ECHOSLICE_FILTER_AVX2
+  // ECHOSLICE_FILTER_NO_AVX2 forces the portable path (to compare the two).
+  const bool avx2 =
+      __builtin_cpu_supports("avx2") && std::getenv("ECHOSLICE_FILTER_NO_AVX2") == nullptr;
+#endif
   detail::for_row_ranges(
       height, worker_count(params_.threads), [&](std::uint32_t first, std::uint32_t last) {
+#ifdef ECHOSLICE_FILTER_AVX2
+        if (avx2) {
+          streamline_rows_avx2(planes, pad_, width, first, last, params_.length, h,
+                               out.values.data());
+          return;
+        }
+#endif
         streamline_rows(planes, pad_, width, first, last, params_.length, h, out.values.data());
       });
   return out;

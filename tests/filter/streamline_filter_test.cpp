@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <numbers>
 #include <random>
@@ -220,6 +221,20 @@ TEST(StreamlineFilter, ResultsIdenticalAcrossThreadCounts) {
     EXPECT_EQ(std::memcmp(many.values.data(), one.values.data(), one.values.size() * 4), 0)
         << threads << " threads";
   }
+}
+
+TEST(StreamlineFilter, Avx2AndPortableKernelsAgreeBitForBit) {
+  // Where the CPU has AVX2, stage 2 uses gathers; ECHOSLICE_FILTER_NO_AVX2 forces the portable
+  // kernel. Both perform the same IEEE operations in the same order: equal bits.
+  const SpecklePhantom phantom = make_speckle_phantom(100, 70, 9);
+  const StreamlineFilter filter({});
+  const FloatImage vectorised = filter.apply(phantom.noisy);
+  setenv("ECHOSLICE_FILTER_NO_AVX2", "1", 1);
+  const FloatImage portable = filter.apply(phantom.noisy);
+  unsetenv("ECHOSLICE_FILTER_NO_AVX2");
+  ASSERT_EQ(vectorised.values.size(), portable.values.size());
+  EXPECT_EQ(
+      std::memcmp(vectorised.values.data(), portable.values.data(), portable.values.size() * 4), 0);
 }
 
 TEST(StreamlineFilter, FastImplementationMatchesThePlainOne) {
