@@ -14,9 +14,10 @@ struct Vec2f {
 
 // The direction field is piecewise constant over pixel cells, one direction per pixel as the
 // search produced it: the nearest pixel's direction, turned to agree with `reference` (x and
-// −x are the same line). Bilinear interpolation of the field (the four neighbours turned and
-// renormalised) made stage 2 4× slower (135 ms against 33 ms per 434 × 343 scan, one core)
-// for no difference the tests or the phantom's measures could see.
+// −x are the same line). A bilinear field (the four neighbours turned and renormalised) made
+// stage 2 2.1× slower (135 against 63 ms per 434 × 343 scan, one core, before AVX2) and
+// smoothed flat speckle more (noise reduction 3.76× against 3.39× in `echoslice bench
+// filter`) at the same boundary error (band rms 0.109 against 0.108).
 [[gnu::always_inline]] inline Vec2f aligned(Vec2f d, Vec2f reference) {
   const float sign = d.x * reference.x + d.y * reference.y < 0.0f ? -1.0f : 1.0f;
   return {sign * d.x, sign * d.y};
