@@ -7,16 +7,17 @@ add_library(echoslice_daemon
   src/render_command.cpp
   src/convert_command.cpp
   src/bench_command.cpp
-  src/filter_command.cpp
-  src/bench_filter_command.cpp
   src/render_config.cpp
 )
 add_library(echoslice::daemon ALIAS echoslice_daemon)
 target_include_directories(echoslice_daemon PUBLIC include)
 target_link_libraries(echoslice_daemon
-  PUBLIC echoslice::io echoslice::filter echoslice::render
+  PUBLIC echoslice::io echoslice::render
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 echoslice_target_defaults(echoslice_daemon)
+# Speckle filtering of recordings and its benchmark (issue 11).
+target_sources(echoslice_daemon PRIVATE src/filter_command.cpp src/bench_filter_command.cpp)
+target_link_libraries(echoslice_daemon PUBLIC echoslice::filter)
 
 add_executable(echoslice src/echoslice_main.cpp)
 target_link_libraries(echoslice PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt)

@@ -358,6 +358,20 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*filter_cmd) {
+      if (!apply_recording_flags(filter_recording, filter_options.recording, "filter")) return 2;
+      if (!filter_bitmap.empty()) {
+        filter_options.bitmap_format = choices<io::BitmapFormat>({{"png", io::BitmapFormat::Png},
+                                                                  {"tif", io::BitmapFormat::Tiff},
+                                                                  {"exr", io::BitmapFormat::Exr}})
+                                           .at(filter_bitmap);
+      }
+      return daemon::run_filter_command(filter_options);
+    }
+    if (*bench_filter_cmd) {
+      if (!bench_filter_json.empty()) bench_filter_options.json = bench_filter_json;
+      return daemon::run_bench_filter(bench_filter_options);
+    }
     if (*synth_cmd) {
       synth.synthetic.kind = *io::parse_synthetic_kind(synth_kind);
       synth.synthetic.track = *io::parse_synthetic_track(synth_track);
@@ -384,20 +398,6 @@ int main(int argc, char** argv) {
                                     .at(convert_bitmap);
       }
       return daemon::run_convert_command(convert);
-    }
-    if (*filter_cmd) {
-      if (!apply_recording_flags(filter_recording, filter_options.recording, "filter")) return 2;
-      if (!filter_bitmap.empty()) {
-        filter_options.bitmap_format = choices<io::BitmapFormat>({{"png", io::BitmapFormat::Png},
-                                                                  {"tif", io::BitmapFormat::Tiff},
-                                                                  {"exr", io::BitmapFormat::Exr}})
-                                           .at(filter_bitmap);
-      }
-      return daemon::run_filter_command(filter_options);
-    }
-    if (*bench_filter_cmd) {
-      if (!bench_filter_json.empty()) bench_filter_options.json = bench_filter_json;
-      return daemon::run_bench_filter(bench_filter_options);
     }
     if (*bench_render_cmd) {
       if (!bench_json.empty()) bench_options.json = bench_json;

@@ -1,6 +1,5 @@
 # The executables, run as a user runs them.
-add_executable(echoslice_cli_tests echoslice_cli_test.cpp recording_cli_test.cpp
-  filter_cli_test.cpp)
+add_executable(echoslice_cli_tests echoslice_cli_test.cpp recording_cli_test.cpp)
 target_include_directories(echoslice_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_cli_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json GTest::gmock
   GTest::gtest_main)
@@ -8,6 +7,7 @@ target_compile_definitions(echoslice_cli_tests PRIVATE
   ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>"
   ECHOSLICE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(echoslice_cli_tests echoslice)
+target_sources(echoslice_cli_tests PRIVATE filter_cli_test.cpp)
 echoslice_target_defaults(echoslice_cli_tests)
 # `echoslice render` creates GL contexts.
 gtest_discover_tests(echoslice_cli_tests DISCOVERY_TIMEOUT 60
