@@ -33,6 +33,7 @@ find_package(Boost 1.74 REQUIRED)  # Asio (header-only)
 find_package(Threads REQUIRED)
 
 add_subdirectory(io)
+add_subdirectory(filter)
 add_subdirectory(reconstruction)
 add_subdirectory(render)
 add_subdirectory(daemon)

@@ -17,6 +17,9 @@ target_link_libraries(echoslice_daemon
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Boost::headers
           Threads::Threads)
 echoslice_target_defaults(echoslice_daemon)
+# Speckle filtering of recordings and its benchmark (issue 11).
+target_sources(echoslice_daemon PRIVATE src/filter_command.cpp src/bench_filter_command.cpp)
+target_link_libraries(echoslice_daemon PUBLIC echoslice::filter)
 
 add_executable(echoslice src/echoslice_main.cpp)
 target_link_libraries(echoslice PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt)

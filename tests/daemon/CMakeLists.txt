@@ -7,6 +7,7 @@ target_compile_definitions(echoslice_cli_tests PRIVATE
   ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>"
   ECHOSLICE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(echoslice_cli_tests echoslice)
+target_sources(echoslice_cli_tests PRIVATE filter_cli_test.cpp)
 echoslice_target_defaults(echoslice_cli_tests)
 # `echoslice render` creates GL contexts.
 gtest_discover_tests(echoslice_cli_tests DISCOVERY_TIMEOUT 60
