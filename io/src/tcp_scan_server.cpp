@@ -25,8 +25,8 @@ struct TcpScanServer::Impl {
       : queue(q), limits(l), on_rejected(std::move(report)) {}
 
   void reject(const Rejected& r) {
+    if (on_rejected) on_rejected(r);  // reported before counted: a counter seen, its report made
     counters.rejected[static_cast<std::size_t>(r.reason)].fetch_add(1);
-    if (on_rejected) on_rejected(r);
   }
 
   // One connection: read, decode, hand over. Pushing may block while the queue is full,
@@ -48,8 +48,10 @@ struct TcpScanServer::Impl {
               self->decoder.feed(std::span(self->buffer.data(), n));
               while (auto event = self->decoder.next()) {
                 if (auto* scan = std::get_if<DecodedScan>(&*event)) {
-                  if (self->impl.queue.push(std::move(scan->scan))) {
-                    self->impl.counters.accepted.fetch_add(1);
+                  // Counted before the hand-over, so whoever takes the scan sees it counted.
+                  self->impl.counters.accepted.fetch_add(1);
+                  if (!self->impl.queue.push(std::move(scan->scan))) {
+                    self->impl.counters.accepted.fetch_sub(1);  // shutting down: not handed
                   }
                 } else {
                   self->impl.reject(std::get<Rejected>(*event));
