@@ -190,34 +190,28 @@ std::optional<DecodeEvent> FrameDecoder::next() {
   if (buffer_.size() < kFrameHeaderBytes + length) return std::nullopt;
   const std::uint64_t offset = consumed_;
   const std::size_t total = kFrameHeaderBytes + length;
-  if (version != kProtocolVersion) {
-    Rejected r{FrameRejection::BadVersion,
-               fmt::format("stream byte {}: protocol version {} (this reads version {}); frame "
-                           "of {} bytes skipped",
-                           offset, version, kProtocolVersion, total),
+  // A whole frame this decoder does not take: rejected, and skipped by its length.
+  auto skip = [&](FrameRejection reason, const std::string& why) -> std::optional<DecodeEvent> {
+    Rejected r{reason,
+               fmt::format("stream byte {}: {}; frame of {} bytes skipped", offset, why, total),
                offset, total};
     drop(total);
     return r;
+  };
+  if (version != kProtocolVersion) {
+    return skip(
+        FrameRejection::BadVersion,
+        fmt::format("protocol version {} (this reads version {})", version, kProtocolVersion));
   }
   if (kind != kScanFrameKind) {
-    Rejected r{FrameRejection::UnknownKind,
-               fmt::format("stream byte {}: frame kind {} (this reads {} = scan); {} bytes "
-                           "skipped",
-                           offset, kind, kScanFrameKind, total),
-               offset, total};
-    drop(total);
-    return r;
+    return skip(FrameRejection::UnknownKind,
+                fmt::format("frame kind {} (this reads {} = scan)", kind, kScanFrameKind));
   }
   const std::uint32_t expected = u32_at(buffer_.data() + 12);
   const std::uint32_t actual = crc_of(buffer_.data() + kFrameHeaderBytes, length);
   if (expected != actual) {
-    Rejected r{FrameRejection::BadChecksum,
-               fmt::format("stream byte {}: body CRC-32 {:#010x}, the header says {:#010x}; "
-                           "frame of {} bytes skipped",
-                           offset, actual, expected, total),
-               offset, total};
-    drop(total);
-    return r;
+    return skip(FrameRejection::BadChecksum,
+                fmt::format("body CRC-32 {:#010x}, the header says {:#010x}", actual, expected));
   }
   std::optional<DecodeEvent> event = decode_frame(length);
   drop(total);

@@ -124,7 +124,8 @@ struct VolumeRenderer::Impl {
   GLProgram stencil_blur_program;  // the 9-point covariance stencil
   GLProgram accumulate_program;
   GLTexture shadow_table;
-  std::optional<std::vector<float>> shadow_table_values;
+  std::vector<ShadowPoint> shadow_table_points;  // of the uploaded table; empty: none yet
+  ColourSpace shadow_table_space = ColourSpace::Rgb;
   GLTexture step_alpha;
   GLFramebuffer shaded_fbo;
   std::uint32_t shaded_width = 0;
@@ -437,12 +438,21 @@ struct VolumeRenderer::Impl {
     }
   }
 
+  // Tabulated (256 colour conversions) and uploaded only when the function changes.
   void upload_shadow_table(const ShadowTransferFunction& function) {
-    std::vector<float> values = function.tabulate(kShadowTableSize);
-    if (shadow_table_values == values) return;
+    const bool same = shadow_table_space == function.colour_space() &&
+                      std::equal(shadow_table_points.begin(), shadow_table_points.end(),
+                                 function.points().begin(), function.points().end(),
+                                 [](const ShadowPoint& a, const ShadowPoint& b) {
+                                   return a.shadowiness == b.shadowiness && a.colour == b.colour &&
+                                          a.blend == b.blend;
+                                 });
+    if (same && !shadow_table_points.empty()) return;
+    const std::vector<float> values = function.tabulate(kShadowTableSize);
     glTextureSubImage1D(shadow_table.get(), 0, 0, kShadowTableSize, GL_RGBA, GL_FLOAT,
                         values.data());
-    shadow_table_values = std::move(values);
+    shadow_table_points = function.points();
+    shadow_table_space = function.colour_space();
   }
 
   const OcclusionKernel& kernel_for(const Light& light, double distance) {

@@ -279,5 +279,21 @@ TEST_F(ShadingGL, DefaultShadowsAreBlueToned) {
   EXPECT_LT(blue.darkness[deepest], black.darkness[deepest]);
 }
 
+TEST_F(ShadingGL, OneRendererFollowsChangesOfTheShadowColours) {
+  // The shadow table is uploaded only when the function changes: switching must still show.
+  const auto scans = occluder_and_wall(10, true);
+  VolumeRenderer renderer(static_cast<std::uint32_t>(scans.size()));
+  for (const io::Scan& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
+  RenderSettings settings = facing_the_wall(64, 10);
+  settings.shadows.transfer = black_shadows();
+  const io::RgbaImage black = renderer.render(settings);
+  settings.shadows.transfer = blue_shadows();
+  const io::RgbaImage blue = renderer.render(settings);
+  settings.shadows.transfer = black_shadows();
+  const io::RgbaImage black_again = renderer.render(settings);
+  EXPECT_NE(black.pixels, blue.pixels);
+  EXPECT_EQ(black.pixels, black_again.pixels);
+}
+
 }  // namespace
 }  // namespace echoslice::render
