@@ -2,7 +2,8 @@
 // A TCP source of scans (docs/protocol.md): listens, and decodes each connection's byte
 // stream on one Boost.Asio IO thread; valid scans go to a ScanQueue, rejections are counted
 // by reason and reported. A connection that ends mid-frame counts as `truncated`; the server
-// keeps listening.
+// keeps listening. A full queue holds the IO thread, and so every connection (backpressure
+// for all senders, no scan dropped); stop() closes the queue to release it.
 
 #include <array>
 #include <atomic>
