@@ -9,7 +9,7 @@ packages=(
   libopenimageio-dev openimageio-tools libimath-dev fonts-dejavu-core
   libusb-1.0-0-dev libboost-dev libboost-system-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  zlib1g-dev libpugixml-dev
+  zlib1g-dev libpugixml-dev libopenigtlink-dev
   libgtest-dev libgmock-dev xvfb xauth
 )
 

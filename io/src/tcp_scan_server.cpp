@@ -20,13 +20,15 @@ struct TcpScanServer::Impl {
   std::function<void(const Rejected&)> on_rejected;
   SourceCounters counters;
   std::thread thread;
+  std::string address;
+  std::uint16_t port = 0;
 
   Impl(ScanQueue& q, DecoderLimits l, std::function<void(const Rejected&)> report)
       : queue(q), limits(l), on_rejected(std::move(report)) {}
 
   void reject(const Rejected& r) {
     if (on_rejected) on_rejected(r);  // reported before counted: a counter seen, its report made
-    counters.rejected[static_cast<std::size_t>(r.reason)].fetch_add(1);
+    counters.count_rejection(r.reason);
   }
 
   // One connection: read, decode, hand over. Pushing may block while the queue is full,
@@ -92,6 +94,8 @@ TcpScanServer::TcpScanServer(const std::string& address, std::uint16_t port, Sca
     throw std::runtime_error(
         fmt::format("cannot listen for scans on {}:{}: {}", address, port, ec.message()));
   }
+  impl_->address = address;
+  impl_->port = impl_->acceptor.local_endpoint().port();
   impl_->accept();
   impl_->thread = std::thread([this] { impl_->context.run(); });
 }
@@ -109,7 +113,10 @@ void TcpScanServer::stop() {
   impl_->thread.join();
 }
 
-std::uint16_t TcpScanServer::port() const { return impl_->acceptor.local_endpoint().port(); }
+std::uint16_t TcpScanServer::port() const { return impl_->port; }
+std::string TcpScanServer::description() const {
+  return fmt::format("tcp listen {}:{}", impl_->address, impl_->port);
+}
 const SourceCounters& TcpScanServer::counters() const { return impl_->counters; }
 
 }  // namespace echoslice::io

@@ -92,6 +92,10 @@ const char* to_string(FrameRejection reason) {
       return "invalid_scan";
     case FrameRejection::Truncated:
       return "truncated";
+    case FrameRejection::FragmentLost:
+      return "fragment_lost";
+    case FrameRejection::Unreadable:
+      return "unreadable";
   }
   return "unknown";
 }

@@ -13,22 +13,12 @@
 #include <string>
 
 #include "echoslice/io/scan_queue.hpp"
+#include "echoslice/io/scan_source.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 
 namespace echoslice::io {
 
-struct SourceCounters {
-  std::atomic<std::uint64_t> connections{0};
-  std::atomic<std::uint64_t> bytes{0};
-  std::atomic<std::uint64_t> accepted{0};
-  std::array<std::atomic<std::uint64_t>, kFrameRejectionCount> rejected{};
-
-  std::uint64_t rejected_for(FrameRejection reason) const {
-    return rejected[static_cast<std::size_t>(reason)].load();
-  }
-};
-
-class TcpScanServer {
+class TcpScanServer final : public ScanSource {
  public:
   // Binds `address`:`port` (port 0: any free one; see port()). Throws std::runtime_error
   // naming the address if it cannot listen there (a start-up error).
@@ -39,8 +29,9 @@ class TcpScanServer {
   TcpScanServer& operator=(const TcpScanServer&) = delete;
 
   std::uint16_t port() const;
-  const SourceCounters& counters() const;
-  void stop();
+  std::string description() const override;
+  const SourceCounters& counters() const override;
+  void stop() override;
 
  private:
   struct Impl;

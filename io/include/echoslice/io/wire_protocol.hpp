@@ -35,9 +35,12 @@ enum class FrameRejection {
   Malformed,    // the body does not parse (fields cut short, payload size ≠ dimensions)
   InvalidScan,  // the scan parses but fails validation (validate_scan's problem)
   Truncated,    // the stream ended inside a frame
+  // Reasons of the transports and formats around the frames:
+  FragmentLost,  // UDP: a fragment of the scan never arrived (or came too late); the scan is dropped
+  Unreadable,    // a message or file of another format (OpenIGTLink, a watched file) that fails to read
 };
 const char* to_string(FrameRejection reason);
-inline constexpr std::size_t kFrameRejectionCount = 8;
+inline constexpr std::size_t kFrameRejectionCount = 10;
 
 struct Rejected {
   FrameRejection reason;
