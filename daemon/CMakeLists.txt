@@ -9,13 +9,18 @@ add_library(echoslice_daemon
   src/send_command.cpp
   src/bench_command.cpp
   src/render_config.cpp
+  src/daemon_config.cpp
+  src/source_factory.cpp
+  src/latest_frame.cpp
+  src/daemon_status.cpp
+  src/live_daemon.cpp
 )
 add_library(echoslice::daemon ALIAS echoslice_daemon)
 target_include_directories(echoslice_daemon PUBLIC include)
 target_link_libraries(echoslice_daemon
   PUBLIC echoslice::io echoslice::render
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Boost::headers
-          Threads::Threads)
+          spdlog::spdlog Threads::Threads)
 echoslice_target_defaults(echoslice_daemon)
 # Speckle filtering of recordings and its benchmark (issue 11).
 target_sources(echoslice_daemon PRIVATE src/filter_command.cpp src/bench_filter_command.cpp)
@@ -25,3 +30,9 @@ add_executable(echoslice src/echoslice_main.cpp)
 target_link_libraries(echoslice PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt)
 target_compile_definitions(echoslice PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")
 echoslice_target_defaults(echoslice)
+
+# The live daemon (issue 7).
+add_executable(echosliced src/echosliced_main.cpp)
+target_link_libraries(echosliced PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt spdlog::spdlog)
+target_compile_definitions(echosliced PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")
+echoslice_target_defaults(echosliced)

@@ -1,5 +1,6 @@
 #include "echoslice/daemon/render_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -10,67 +11,13 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "config_values.hpp"
+
 namespace echoslice::daemon {
 
 namespace {
 
-struct Where {
-  std::string source;  // file or "--set"
-  std::optional<int> line;
-  std::string key;
-  std::string prefix() const {
-    return line ? fmt::format("{}:{}: {}: ", source, *line, key)
-                : fmt::format("{}: {}: ", source, key);
-  }
-};
-
-[[noreturn]] void fail(const Where& where, const std::string& message) {
-  throw ConfigError(where.prefix() + message);
-}
-
-std::uint32_t positive_integer(const toml::node& node, const Where& where, std::uint32_t max) {
-  const auto value = node.value<std::int64_t>();
-  if (!node.is_integer() || *value < 1 || *value > max) {
-    fail(where, fmt::format("must be an integer from 1 to {}", max));
-  }
-  return static_cast<std::uint32_t>(*value);
-}
-
-double positive_number(const toml::node& node, const Where& where) {
-  if (!node.is_number() || !(node.value<double>().value() > 0.0)) {
-    fail(where, "must be a positive number");
-  }
-  return node.value<double>().value();
-}
-
-glm::dvec3 vector3(const toml::node& node, const Where& where) {
-  const toml::array* array = node.as_array();
-  if (array == nullptr || array->size() != 3) fail(where, "must be an array of 3 numbers");
-  glm::dvec3 v;
-  for (std::size_t i = 0; i < 3; ++i) {
-    const toml::node* element = array->get(i);
-    if (element == nullptr || !element->is_number()) fail(where, "must be an array of 3 numbers");
-    v[static_cast<int>(i)] = element->value<double>().value();
-  }
-  return v;
-}
-
-std::string text(const toml::node& node, const Where& where, const char* what) {
-  if (!node.is_string()) fail(where, fmt::format("must be a string ({})", what));
-  return node.value<std::string>().value();
-}
-
-double finite_number(const toml::node& node, const Where& where) {
-  if (!node.is_number() || !std::isfinite(node.value<double>().value())) {
-    fail(where, "must be a number");
-  }
-  return node.value<double>().value();
-}
-
-bool boolean(const toml::node& node, const Where& where) {
-  if (!node.is_boolean()) fail(where, "must be true or false");
-  return node.value<bool>().value();
-}
+using namespace config;
 
 // Light keys are checked together: a tilt is valid only with the aperture in force.
 void set_light(RenderCommandOptions& options, const Where& where,
@@ -309,7 +256,8 @@ void apply(const std::string& key, const toml::node& node, const Where& where,
 
 }  // namespace
 
-void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options) {
+void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options,
+                              const std::vector<std::string>& other_sections) {
   toml::table table;
   try {
     table = toml::parse_file(file.string());
@@ -319,6 +267,10 @@ void apply_render_config_file(const std::filesystem::path& file, RenderCommandOp
   }
   const std::filesystem::path base = file.parent_path();
   for (const auto& [section, node] : table) {
+    if (std::find(other_sections.begin(), other_sections.end(), section.str()) !=
+        other_sections.end()) {
+      continue;  // the caller's
+    }
     const toml::table* keys = node.as_table();
     if (keys == nullptr) {
       fail({file.string(), static_cast<int>(node.source().begin.line), std::string(section.str())},

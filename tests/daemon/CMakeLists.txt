@@ -20,3 +20,16 @@ target_compile_definitions(echoslice_daemon_tests PRIVATE
   ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 echoslice_target_defaults(echoslice_daemon_tests)
 gtest_discover_tests(echoslice_daemon_tests DISCOVERY_TIMEOUT 60)
+
+# echosliced, the live daemon, run in the background as a user runs it (it renders: GL).
+add_executable(echosliced_tests echosliced_test.cpp)
+target_include_directories(echosliced_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echosliced_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
+  PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+target_compile_definitions(echosliced_tests PRIVATE
+  ECHOSLICED_PATH="$<TARGET_FILE:echosliced>"
+  ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>")
+add_dependencies(echosliced_tests echosliced echoslice)
+echoslice_target_defaults(echosliced_tests)
+gtest_discover_tests(echosliced_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")

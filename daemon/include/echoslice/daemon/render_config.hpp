@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "echoslice/daemon/render_command.hpp"
 
@@ -19,7 +20,9 @@ class ConfigError : public std::runtime_error {
 };
 
 // Applies the keys of a configuration file; relative paths in it are relative to its folder.
-void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options);
+// Top-level entries named in `other_sections` are left to the caller (the daemon's own).
+void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options,
+                              const std::vector<std::string>& other_sections = {});
 // Applies one `section.key=value` override; the value is TOML (`8`, `0.5`, `"alpha"`,
 // `[0, 0, 1]`; a bare word is taken as a string).
 void apply_render_override(std::string_view assignment, RenderCommandOptions& options);

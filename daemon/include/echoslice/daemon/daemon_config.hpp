@@ -1,0 +1,78 @@
+#pragma once
+// Configuration of `echosliced`: the render keys of `echoslice render` (render_config.hpp)
+// plus the daemon's own sections — [daemon], [ingest], [output] and the [[source]] tables.
+// config/echoslice.toml documents every key. Errors are ConfigError exceptions naming the
+// file (or --set / --source), the line, the key and what is accepted.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "echoslice/daemon/render_command.hpp"
+#include "echoslice/daemon/render_config.hpp"
+#include "echoslice/io/synthetic_source.hpp"
+#include "echoslice/io/wire_protocol.hpp"
+
+namespace echoslice::daemon {
+
+// `type = "tcp"`, `listen = "ADDRESS:PORT"`: the daemon listens for senders.
+struct TcpListenSource {
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 5600;
+};
+
+// `type = "synthetic"`: the built-in live survey. By default 10 pings a second (about 8 ×
+// the ME70-like survey's own rate, so that a demo fills the store in half a minute) on a
+// circle of 600 pings.
+struct SyntheticSourceConfig {
+  io::SyntheticSourceOptions options = live_defaults();
+  static io::SyntheticSourceOptions live_defaults() {
+    io::SyntheticSourceOptions o;
+    o.scans_per_lap = 600;
+    o.rate_hz = 10.0;
+    return o;
+  }
+};
+
+using SourceSettings = std::variant<TcpListenSource, SyntheticSourceConfig>;
+
+struct SourceConfig {
+  std::string origin;  // "FILE:LINE" or "--source": where errors about this source point
+  SourceSettings settings;
+};
+
+struct DaemonConfig {
+  RenderCommandOptions render;  // settings, store capacity, validation limits
+  std::vector<SourceConfig> sources;  // none: one synthetic source (`ingest.default_source`)
+
+  // [ingest]
+  std::uint32_t queue_capacity = 256;  // scans between the sources and the render thread
+  io::DecoderLimits decoder;           // ingest.max_frame_bytes (+ the [scan] limits)
+  io::SyntheticKind default_kind = io::SyntheticKind::Sonar;  // ingest.default_source
+
+  // [daemon]
+  double max_frame_rate_hz = 10.0;  // frames at most this often, and only when scans arrived
+  double status_interval_s = 10.0;  // a status line in the log this often (0: never)
+  std::optional<double> run_for_s;  // stop by itself after this long (tests, demos)
+
+  // [output]
+  std::filesystem::path frame_file = "echosliced-latest.png";  // empty: none
+  double frame_file_interval_s = 1.0;  // the file is rewritten at most this often
+  std::filesystem::path status_file;   // JSON status, rewritten with each status line
+};
+
+// The defaults: the render defaults with a store of 256 scans.
+DaemonConfig default_daemon_config();
+// Applies a configuration file; relative paths in it are relative to its folder.
+void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& config);
+// `section.key=value` for any render or daemon key; relative paths are relative to the
+// working directory.
+void apply_daemon_override(std::string_view assignment, DaemonConfig& config);
+// One source as a TOML inline table: `{type = "tcp", listen = "0.0.0.0:5600"}`.
+void add_daemon_source(std::string_view inline_table, DaemonConfig& config);
+
+}  // namespace echoslice::daemon

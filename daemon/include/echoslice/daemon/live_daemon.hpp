@@ -1,0 +1,75 @@
+#pragma once
+// The live pipeline of `echosliced`: sources (IO threads) → validation → one bounded queue →
+// the render thread (store, frames) → the latest-frame slot → consumers (the frame file).
+// When the renderer lags it takes every queued scan at once into the store and renders one
+// frame for them: frames are skipped, scans never. Only the render thread touches GL.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "echoslice/daemon/daemon_config.hpp"
+#include "echoslice/daemon/latest_frame.hpp"
+
+namespace echoslice::daemon {
+
+struct SourceStatus {
+  std::string description;
+  bool running = true;
+  std::uint64_t connections = 0;
+  std::uint64_t bytes = 0;
+  std::uint64_t accepted = 0;
+  std::array<std::uint64_t, io::kFrameRejectionCount> rejected{};
+  std::uint64_t rejected_total = 0;
+  double accepted_per_s = 0.0;  // over the last status interval
+  double megabytes_per_s = 0.0;
+};
+
+struct DaemonStatus {
+  double uptime_s = 0.0;
+  std::string renderer;  // GL_RENDERER
+  std::vector<SourceStatus> sources;
+  std::size_t queued = 0;
+  std::uint64_t stored = 0;   // scans that entered the store
+  std::uint64_t refused = 0;  // scans the store refused (out of time order, too large)
+  std::uint32_t live_scans = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t scans_without_own_frame = 0;  // frames skipped because the renderer lagged
+  double frames_per_s = 0.0;
+  double last_render_ms = 0.0;
+  double newest_scan_time_s = 0.0;
+};
+
+std::string status_json(const DaemonStatus& status);
+std::string status_line(const DaemonStatus& status);
+
+class LiveDaemon {
+ public:
+  // Starts the sources and the render thread. Throws std::runtime_error for start-up
+  // failures (no GL context, a port taken) with what and where.
+  explicit LiveDaemon(DaemonConfig config);
+  ~LiveDaemon();  // stops
+  LiveDaemon(const LiveDaemon&) = delete;
+  LiveDaemon& operator=(const LiveDaemon&) = delete;
+
+  // Runs until `should_stop` says so (polled every 100 ms), `daemon.run_for_s` passes, or
+  // the render thread fails; logs status lines. 0: a clean stop; 1: the render thread failed.
+  int run(const std::function<bool()>& should_stop);
+  // Stops the sources, then the render thread, then the consumers; idempotent.
+  void stop();
+
+  DaemonStatus status();
+  LatestFrame& frames();
+  const DaemonConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace echoslice::daemon

@@ -1,0 +1,261 @@
+#include "echoslice/daemon/daemon_config.hpp"
+
+#include <charconv>
+#include <functional>
+#include <map>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "config_values.hpp"
+
+namespace echoslice::daemon {
+
+namespace {
+
+using namespace config;
+
+const std::vector<std::string> kDaemonSections = {"daemon", "ingest", "output", "source"};
+
+using Setter = std::function<void(const toml::node&, const Where&, DaemonConfig&,
+                                  const std::filesystem::path& base)>;
+
+double non_negative_number(const toml::node& node, const Where& where) {
+  const double value = finite_number(node, where);
+  if (value < 0.0) fail(where, "must be a number ≥ 0");
+  return value;
+}
+
+std::filesystem::path path_or_none(const toml::node& node, const Where& where,
+                                   const std::filesystem::path& base) {
+  const std::string value = text(node, where, "a path, or \"\" for none");
+  if (value.empty()) return {};
+  const std::filesystem::path path(value);
+  return path.is_absolute() ? path : base / path;
+}
+
+const std::map<std::string, Setter, std::less<>>& setters() {
+  static const std::map<std::string, Setter, std::less<>> kSetters = {
+      {"daemon.max_frame_rate_hz",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.max_frame_rate_hz = positive_number(n, w);
+       }},
+      {"daemon.status_interval_s",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.status_interval_s = non_negative_number(n, w);
+       }},
+      {"daemon.run_for_s",
+       [](const auto& n, const auto& w, auto& c, const auto&) { c.run_for_s = positive_number(n, w); }},
+      {"ingest.queue_capacity",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.queue_capacity = positive_integer(n, w, 1u << 16);
+       }},
+      {"ingest.max_frame_bytes",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.decoder.max_body_bytes = positive_integer(n, w, 1u << 30);
+       }},
+      {"ingest.default_source",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         const auto kind = io::parse_synthetic_kind(text(n, w, "\"sonar\" or \"ultrasound\""));
+         if (!kind) fail(w, "must be \"sonar\" or \"ultrasound\"");
+         c.default_kind = *kind;
+       }},
+      {"output.frame_file",
+       [](const auto& n, const auto& w, auto& c, const auto& base) {
+         c.frame_file = path_or_none(n, w, base);
+       }},
+      {"output.frame_file_interval_s",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.frame_file_interval_s = non_negative_number(n, w);
+       }},
+      {"output.status_file",
+       [](const auto& n, const auto& w, auto& c, const auto& base) {
+         c.status_file = path_or_none(n, w, base);
+       }},
+  };
+  return kSetters;
+}
+
+std::string daemon_keys() {
+  std::string keys;
+  for (const auto& [key, setter] : setters()) keys += (keys.empty() ? "" : ", ") + key;
+  return keys;
+}
+
+void apply(const std::string& key, const toml::node& node, const Where& where,
+           DaemonConfig& config, const std::filesystem::path& base) {
+  const auto it = setters().find(key);
+  if (it == setters().end()) fail(where, fmt::format("unknown key (known: {})", daemon_keys()));
+  it->second(node, where, config, base);
+}
+
+// "ADDRESS:PORT" (the address may be an IPv6 literal in brackets).
+TcpListenSource endpoint(const std::string& value, const Where& where) {
+  const auto colon = value.rfind(':');
+  std::uint16_t port = 0;
+  if (colon == std::string::npos || colon == 0) {
+    fail(where, fmt::format("\"{}\" must be ADDRESS:PORT, e.g. \"127.0.0.1:5600\"", value));
+  }
+  const char* first = value.data() + colon + 1;
+  const char* last = value.data() + value.size();
+  const auto [end, ec] = std::from_chars(first, last, port);
+  if (ec != std::errc() || end != last || first == last) {
+    fail(where, fmt::format("\"{}\": the port must be a number from 0 to 65535", value));
+  }
+  std::string address = value.substr(0, colon);
+  if (address.size() > 2 && address.front() == '[' && address.back() == ']') {
+    address = address.substr(1, address.size() - 2);
+  }
+  return {address, port};
+}
+
+// The keys a source's table may hold, by type; every other key is an error.
+const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys() {
+  static const std::map<std::string, std::vector<std::string>, std::less<>> kKeys = {
+      {"tcp", {"type", "listen"}},
+      {"synthetic", {"type", "kind", "scans_per_lap", "seed", "rate_hz", "count"}},
+  };
+  return kKeys;
+}
+
+std::string source_types() {
+  std::string types;
+  for (const auto& [type, keys] : source_keys()) types += (types.empty() ? "\"" : ", \"") + type + "\"";
+  return types;
+}
+
+SourceConfig parse_source(const toml::table& table, const std::string& origin) {
+  auto where = [&](std::string_view key) {
+    const toml::node* node = table.get(key);
+    const auto line = node ? std::optional<int>(static_cast<int>(node->source().begin.line))
+                           : std::optional<int>();
+    return Where{origin, line, fmt::format("source.{}", key)};
+  };
+  const toml::node* type_node = table.get("type");
+  if (type_node == nullptr) {
+    fail(Where{origin, std::nullopt, "source"},
+         fmt::format("needs a type ({})", source_types()));
+  }
+  const std::string type = text(*type_node, where("type"), source_types().c_str());
+  const auto keys = source_keys().find(type);
+  if (keys == source_keys().end()) {
+    fail(where("type"), fmt::format("unknown source type \"{}\" (known: {})", type, source_types()));
+  }
+  for (const auto& [key, value] : table) {
+    if (std::find(keys->second.begin(), keys->second.end(), key.str()) == keys->second.end()) {
+      std::string known;
+      for (const std::string& k : keys->second) known += (known.empty() ? "" : ", ") + k;
+      fail(where(key.str()), fmt::format("unknown key for a {} source (known: {})", type, known));
+    }
+  }
+  SourceConfig source{origin, TcpListenSource{}};
+  if (type == "tcp") {
+    const toml::node* listen = table.get("listen");
+    if (listen == nullptr) fail(where("listen"), "a tcp source needs listen = \"ADDRESS:PORT\"");
+    source.settings = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+  } else if (type == "synthetic") {
+    SyntheticSourceConfig synthetic;
+    io::SyntheticSourceOptions& o = synthetic.options;
+    if (const toml::node* n = table.get("kind")) {
+      const auto kind = io::parse_synthetic_kind(text(*n, where("kind"), "sonar or ultrasound"));
+      if (!kind) fail(where("kind"), "must be \"sonar\" or \"ultrasound\"");
+      o.kind = *kind;
+    }
+    if (const toml::node* n = table.get("scans_per_lap")) {
+      o.scans_per_lap = positive_integer(*n, where("scans_per_lap"), 1u << 20);
+      if (o.scans_per_lap < 2) fail(where("scans_per_lap"), "must be at least 2");
+    }
+    if (const toml::node* n = table.get("seed")) {
+      o.seed = positive_integer(*n, where("seed"), 0xffffffffu);
+    }
+    if (const toml::node* n = table.get("rate_hz")) o.rate_hz = positive_number(*n, where("rate_hz"));
+    if (const toml::node* n = table.get("count")) {
+      o.count = positive_integer(*n, where("count"), 0xffffffffu);
+    }
+    source.settings = synthetic;
+  }
+  return source;
+}
+
+toml::table parse_toml_value(std::string_view value) {
+  try {
+    return toml::parse("value = " + std::string(value));
+  } catch (const toml::parse_error&) {
+    return toml::table{{"value", std::string(value)}};  // a bare word is a string
+  }
+}
+
+}  // namespace
+
+DaemonConfig default_daemon_config() {
+  DaemonConfig config;
+  config.render.capacity = 256;
+  return config;
+}
+
+void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& config) {
+  apply_render_config_file(file, config.render, kDaemonSections);
+  const toml::table table = toml::parse_file(file.string());  // parsed without error above
+  const std::filesystem::path base = file.parent_path();
+  for (const auto& [section, node] : table) {
+    const std::string name(section.str());
+    const int line = static_cast<int>(node.source().begin.line);
+    if (name == "source") {
+      const toml::array* sources = node.as_array();
+      if (sources == nullptr) {
+        fail({file.string(), line, "source"}, "sources are [[source]] tables");
+      }
+      for (const toml::node& entry : *sources) {
+        const toml::table* source = entry.as_table();
+        const int at = static_cast<int>(entry.source().begin.line);
+        if (source == nullptr) fail({file.string(), at, "source"}, "sources are [[source]] tables");
+        config.sources.push_back(parse_source(*source, fmt::format("{}:{}", file.string(), at)));
+      }
+      continue;
+    }
+    if (std::find(kDaemonSections.begin(), kDaemonSections.end(), name) == kDaemonSections.end()) {
+      continue;  // a render section, applied above
+    }
+    const toml::table* keys = node.as_table();
+    if (keys == nullptr) fail({file.string(), line, name}, fmt::format("must be a section [{}]", name));
+    for (const auto& [key, value] : *keys) {
+      const std::string full = fmt::format("{}.{}", name, key.str());
+      apply(full, value, {file.string(), static_cast<int>(value.source().begin.line), full}, config,
+            base);
+    }
+  }
+  config.decoder.scan = config.render.limits;
+}
+
+void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
+  const auto equals = assignment.find('=');
+  const std::string key(assignment.substr(0, std::min(equals, assignment.size())));
+  const std::string section = key.substr(0, key.find('.'));
+  if (std::find(kDaemonSections.begin(), kDaemonSections.end(), section) == kDaemonSections.end() ||
+      equals == std::string_view::npos) {
+    apply_render_override(assignment, config.render);
+    config.decoder.scan = config.render.limits;
+    return;
+  }
+  if (section == "source") {
+    throw ConfigError(fmt::format("--set {}: sources are added with --source '{{type = ...}}'",
+                                  assignment));
+  }
+  const toml::table parsed = parse_toml_value(assignment.substr(equals + 1));
+  apply(key, *parsed.get("value"), {"--set", std::nullopt, key}, config,
+        std::filesystem::current_path());
+}
+
+void add_daemon_source(std::string_view inline_table, DaemonConfig& config) {
+  const toml::table parsed = parse_toml_value(inline_table);
+  const toml::table* table = parsed.get("value")->as_table();
+  if (table == nullptr) {
+    throw ConfigError(fmt::format(
+        "--source {}: expected a TOML inline table, e.g. '{{type = \"tcp\", listen = "
+        "\"127.0.0.1:5600\"}}'",
+        inline_table));
+  }
+  config.sources.push_back(parse_source(*table, "--source"));
+}
+
+}  // namespace echoslice::daemon

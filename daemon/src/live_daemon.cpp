@@ -1,0 +1,343 @@
+#include "echoslice/daemon/live_daemon.hpp"
+
+#include <exception>
+#include <fstream>
+#include <future>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "echoslice/io/scan_queue.hpp"
+#include "echoslice/render/headless_context.hpp"
+#include "echoslice/render/volume_renderer.hpp"
+#include "source_factory.hpp"
+
+namespace echoslice::daemon {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+// Written beside the target and renamed over it, so a reader never sees a partial file
+// (also when the daemon is killed mid-write). The extension stays last: OpenImageIO picks
+// the format by it.
+std::filesystem::path partial_name(const std::filesystem::path& file) {
+  return file.parent_path() /
+         fmt::format(".{}.partial{}", file.stem().string(), file.extension().string());
+}
+
+io::Status replace_file(const std::filesystem::path& file,
+                        const std::function<io::Status(const std::filesystem::path&)>& write) {
+  const std::filesystem::path partial = partial_name(file);
+  if (io::Status written = write(partial); !written) return written;
+  std::error_code ec;
+  std::filesystem::rename(partial, file, ec);
+  if (ec) {
+    return io::Error{fmt::format("{}: cannot replace: {}", file.string(), ec.message())};
+  }
+  return io::Success{};
+}
+
+// Rejections are logged, but a flood of bad input must not flood the log: at most this many
+// lines a second, then one line saying how many were left out (the counters have them all).
+class RejectionLog {
+ public:
+  void report(const std::string& source, const io::Rejected& rejected) {
+    std::lock_guard lock(mutex_);
+    const auto now = Clock::now();
+    if (now - window_start_ > std::chrono::seconds(1)) {
+      if (suppressed_ > 0) spdlog::warn("{} more rejections not logged", suppressed_);
+      window_start_ = now;
+      in_window_ = 0;
+      suppressed_ = 0;
+    }
+    if (++in_window_ > kLinesPerSecond) {
+      ++suppressed_;
+      return;
+    }
+    spdlog::warn("{}: rejected ({}): {}", source, io::to_string(rejected.reason), rejected.message);
+  }
+
+ private:
+  static constexpr int kLinesPerSecond = 20;
+  std::mutex mutex_;
+  Clock::time_point window_start_ = Clock::now();
+  int in_window_ = 0;
+  std::uint64_t suppressed_ = 0;
+};
+
+}  // namespace
+
+struct LiveDaemon::Impl {
+  DaemonConfig config;
+  io::ScanQueue queue;
+  RejectionLog rejection_log;
+  std::vector<std::unique_ptr<io::ScanSource>> sources;
+  LatestFrame frames;
+  const Clock::time_point started = Clock::now();
+
+  std::atomic<bool> stopping{false};
+  std::atomic<bool> render_failed{false};
+  std::thread render_thread;
+  std::thread frame_file_thread;
+
+  // Written by the render thread, read for status.
+  mutable std::mutex stats_mutex;
+  std::string renderer_name;
+  std::uint64_t stored = 0;
+  std::uint64_t refused = 0;
+  std::uint32_t live_scans = 0;
+  std::uint64_t frame_count = 0;
+  std::uint64_t scans_without_own_frame = 0;
+  double last_render_ms = 0.0;
+  double newest_scan_time_s = 0.0;
+
+  // The status interval's previous counters, for rates.
+  std::mutex rates_mutex;
+  Clock::time_point previous_at = started;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> previous_counts;  // accepted, bytes
+  std::uint64_t previous_frames = 0;
+
+  explicit Impl(DaemonConfig c) : config(std::move(c)), queue(config.queue_capacity) {}
+
+  void render_loop(std::promise<void>& ready) {
+    std::unique_ptr<render::HeadlessContext> context;
+    std::unique_ptr<render::VolumeRenderer> renderer;
+    try {
+      context = render::HeadlessContext::create();
+      const std::uint32_t capacity = config.render.capacity.value_or(256);
+      renderer = std::make_unique<render::VolumeRenderer>(capacity, config.render.time_to_live_s,
+                                                          config.render.tile_grid);
+      std::lock_guard lock(stats_mutex);
+      renderer_name = context->renderer();
+    } catch (...) {
+      ready.set_exception(std::current_exception());
+      return;
+    }
+    ready.set_value();
+    const auto frame_period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / config.max_frame_rate_hz));
+    Clock::time_point next_frame = Clock::now();
+    std::uint64_t scans_since_frame = 0;
+    std::uint64_t refusals_logged = 0;
+    try {
+      while (!stopping.load()) {
+        // Wait for scans, but not past the next frame when scans are already waiting for it.
+        const auto wait = scans_since_frame > 0
+                              ? std::chrono::duration_cast<std::chrono::milliseconds>(
+                                    std::max(Clock::duration::zero(), next_frame - Clock::now()))
+                              : std::chrono::milliseconds(100);
+        std::vector<io::Scan> batch = queue.take_all(std::max(wait, std::chrono::milliseconds(1)));
+        if (!batch.empty()) {
+          const std::vector<io::Status> inserted = renderer->insert_batch(batch);
+          std::uint64_t ok = 0;
+          for (const io::Status& status : inserted) {
+            if (status) {
+              ++ok;
+            } else if (refusals_logged++ < 10 || (refusals_logged & (refusals_logged - 1)) == 0) {
+              spdlog::warn("store refused a scan ({} refused so far): {}", refusals_logged,
+                           status.error().message);
+            }
+          }
+          scans_since_frame += ok;
+          std::lock_guard lock(stats_mutex);
+          stored += ok;
+          refused += inserted.size() - ok;
+          live_scans = renderer->store().size();
+          if (ok > 0) newest_scan_time_s = batch.back().timestamp_s;
+        }
+        if (scans_since_frame == 0 || Clock::now() < next_frame) continue;
+        const auto begin = Clock::now();
+        auto frame = std::make_shared<Frame>();
+        frame->image = renderer->render(config.render.settings);
+        frame->rendered_at = Clock::now();
+        frame->render_ms = 1e3 * seconds_between(begin, frame->rendered_at);
+        const reconstruction::ScanStore& store = renderer->store();
+        const std::vector<std::uint32_t> live = store.live_layers();
+        frame->scans = static_cast<std::uint32_t>(live.size());
+        if (!live.empty()) {
+          frame->oldest_scan_time_s = store.layer(live.front()).timestamp_s;
+          frame->newest_scan_time_s = store.layer(live.back()).timestamp_s;
+        }
+        {
+          std::lock_guard lock(stats_mutex);
+          frame->number = ++frame_count;
+          scans_without_own_frame += scans_since_frame - 1;
+          last_render_ms = frame->render_ms;
+        }
+        frames.publish(std::move(frame));
+        scans_since_frame = 0;
+        next_frame = std::max(next_frame + frame_period, begin);
+      }
+    } catch (const std::exception& error) {
+      spdlog::error("render thread stopped: {}", error.what());
+      render_failed.store(true);
+    }
+  }
+
+  void frame_file_loop() {
+    std::uint64_t written = 0;
+    Clock::time_point last_write{};
+    const auto interval = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(config.frame_file_interval_s));
+    while (!stopping.load()) {
+      const auto frame = frames.wait_newer(written, std::chrono::milliseconds(200));
+      if (!frame) continue;
+      if (Clock::now() - last_write < interval) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        continue;  // the newest frame at the end of the interval is the one written
+      }
+      const io::Status status = replace_file(config.frame_file, [&](const auto& path) {
+        return io::write_image(path, frame->image);
+      });
+      if (!status) spdlog::error("frame file: {}", status.error().message);
+      written = frame->number;
+      last_write = Clock::now();
+    }
+    // A clean stop leaves the last frame in the file, not one up to an interval older.
+    if (const auto last = frames.latest(); last && last->number > written) {
+      const io::Status status = replace_file(config.frame_file, [&](const auto& path) {
+        return io::write_image(path, last->image);
+      });
+      if (!status) spdlog::error("frame file: {}", status.error().message);
+    }
+  }
+
+  DaemonStatus status() {
+    DaemonStatus s;
+    const auto now = Clock::now();
+    s.uptime_s = seconds_between(started, now);
+    s.queued = queue.size();
+    {
+      std::lock_guard lock(stats_mutex);
+      s.renderer = renderer_name;
+      s.stored = stored;
+      s.refused = refused;
+      s.live_scans = live_scans;
+      s.frames = frame_count;
+      s.scans_without_own_frame = scans_without_own_frame;
+      s.last_render_ms = last_render_ms;
+      s.newest_scan_time_s = newest_scan_time_s;
+    }
+    std::lock_guard lock(rates_mutex);
+    const double elapsed = std::max(1e-6, seconds_between(previous_at, now));
+    previous_counts.resize(sources.size());
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const io::SourceCounters& c = sources[i]->counters();
+      SourceStatus source;
+      source.description = sources[i]->description();
+      source.running = sources[i]->running();
+      source.connections = c.connections.load();
+      source.bytes = c.bytes.load();
+      source.accepted = c.accepted.load();
+      for (std::size_t r = 0; r < source.rejected.size(); ++r) source.rejected[r] = c.rejected[r].load();
+      source.rejected_total = c.rejected_total();
+      source.accepted_per_s =
+          static_cast<double>(source.accepted - previous_counts[i].first) / elapsed;
+      source.megabytes_per_s =
+          static_cast<double>(source.bytes - previous_counts[i].second) / elapsed / 1e6;
+      previous_counts[i] = {source.accepted, source.bytes};
+      s.sources.push_back(source);
+    }
+    s.frames_per_s = static_cast<double>(s.frames - previous_frames) / elapsed;
+    previous_frames = s.frames;
+    previous_at = now;
+    return s;
+  }
+
+  void report_status() {
+    const DaemonStatus s = status();
+    spdlog::info("{}", status_line(s));
+    if (config.status_file.empty()) return;
+    const io::Status written = replace_file(config.status_file, [&](const auto& path) -> io::Status {
+      std::ofstream out(path);
+      out << status_json(s);
+      out.close();
+      if (!out) return io::Error{fmt::format("{}: cannot write", path.string())};
+      return io::Success{};
+    });
+    if (!written) spdlog::error("status file: {}", written.error().message);
+  }
+};
+
+LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
+  Impl& d = *impl_;
+  std::promise<void> ready;
+  auto started = ready.get_future();
+  d.render_thread = std::thread([&d, &ready] { d.render_loop(ready); });
+  try {
+    started.get();  // the GL context and the store exist, or the reason they do not
+  } catch (...) {
+    d.render_thread.join();
+    throw;
+  }
+  spdlog::info("rendering on {}, store of {} scans", d.renderer_name,
+               d.config.render.capacity.value_or(256));
+  try {
+    std::vector<SourceConfig> sources = d.config.sources;
+    if (sources.empty()) {
+      SyntheticSourceConfig synthetic;
+      synthetic.options.kind = d.config.default_kind;
+      sources.push_back({"the default (no source configured)", synthetic});
+    }
+    for (const SourceConfig& source : sources) {
+      d.sources.push_back(make_source(
+          source, d.config, d.queue,
+          [&d](const std::string& name, const io::Rejected& r) { d.rejection_log.report(name, r); }));
+      spdlog::info("source: {}", d.sources.back()->description());
+    }
+  } catch (...) {
+    stop();
+    throw;
+  }
+  if (!d.config.frame_file.empty()) {
+    d.frame_file_thread = std::thread([&d] { d.frame_file_loop(); });
+    spdlog::info("frames to {} (at most every {} s)", d.config.frame_file.string(),
+                 d.config.frame_file_interval_s);
+  }
+}
+
+LiveDaemon::~LiveDaemon() { stop(); }
+
+int LiveDaemon::run(const std::function<bool()>& should_stop) {
+  Impl& d = *impl_;
+  Clock::time_point next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                     std::chrono::duration<double>(d.config.status_interval_s));
+  while (!should_stop() && !d.render_failed.load()) {
+    if (d.config.run_for_s && seconds_between(d.started, Clock::now()) >= *d.config.run_for_s) break;
+    if (d.config.status_interval_s > 0.0 && Clock::now() >= next_status) {
+      d.report_status();
+      next_status += std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(d.config.status_interval_s));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const bool failed = d.render_failed.load();
+  stop();
+  d.report_status();  // the final counts
+  return failed ? 1 : 0;
+}
+
+void LiveDaemon::stop() {
+  Impl& d = *impl_;
+  if (d.stopping.exchange(true)) return;
+  // The queue first: a source blocked handing over a scan must return to see its stop.
+  d.queue.close();
+  for (auto& source : d.sources) source->stop();
+  if (d.render_thread.joinable()) d.render_thread.join();
+  d.frames.close();
+  if (d.frame_file_thread.joinable()) d.frame_file_thread.join();
+}
+
+DaemonStatus LiveDaemon::status() { return impl_->status(); }
+LatestFrame& LiveDaemon::frames() { return impl_->frames; }
+const DaemonConfig& LiveDaemon::config() const { return impl_->config; }
+
+}  // namespace echoslice::daemon

@@ -1,0 +1,275 @@
+// echosliced as a user runs it: the real executable in the background, configured by flags,
+// fed over real sockets on loopback by `echoslice send` and by hand-made frames, stopped by
+// SIGTERM. What it did is read back from its status file and its frame file.
+
+#include <signal.h>
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <thread>
+#include <utility>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <boost/asio.hpp>
+
+#include "child_process.hpp"
+#include "echoslice/io/wire_protocol.hpp"
+#include "run_command.hpp"
+#include "scan_factory.hpp"
+#include "temp_dir.hpp"
+
+namespace echoslice {
+namespace {
+
+using nlohmann::json;
+using testing::ChildProcess;
+using testing::run_command;
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+// Small frames and a quick status: the tests are about the pipeline, not the picture.
+std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<std::string> more) {
+  std::vector<std::string> args = {ECHOSLICED_PATH,
+                                   "--set", "render.width=96",
+                                   "--set", "render.height=64",
+                                   "--set", "render.planes=32",
+                                   "--set", "daemon.status_interval_s=0.1",
+                                   "--set", "output.frame_file_interval_s=0",
+                                   "--set", "output.frame_file=" + (dir / "frame.png").string(),
+                                   "--set", "output.status_file=" + (dir / "status.json").string()};
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+std::optional<json> read_status(const testing::TempDir& dir) {
+  std::ifstream in(dir / "status.json");
+  if (!in) return std::nullopt;
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error&) {
+    return std::nullopt;  // cannot happen with the atomic rename; fail the wait, not the parse
+  }
+}
+
+// The newest status once `condition` holds for it (up to 30 s: 2 cores, sanitizers).
+template <class F>
+std::optional<json> status_when(const testing::TempDir& dir, ChildProcess& daemon, F&& condition) {
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < deadline && daemon.running()) {
+    if (auto status = read_status(dir); status && condition(*status)) return status;
+    std::this_thread::sleep_for(20ms);
+  }
+  return std::nullopt;
+}
+
+// The port a `tcp listen 127.0.0.1:0` source was given.
+std::uint16_t listening_port(const json& status) {
+  const std::string description = status["sources"][0]["source"];
+  std::smatch match;
+  EXPECT_TRUE(std::regex_search(description, match, std::regex(R"(127\.0\.0\.1:(\d+))")))
+      << description;
+  return static_cast<std::uint16_t>(std::stoi(match[1]));
+}
+
+// Pixels of the frame file that are not the black background.
+std::size_t lit_pixels(const std::filesystem::path& file, int width, int height) {
+  OIIO::ImageBuf image(file.string());
+  EXPECT_TRUE(image.read()) << file << ": " << image.geterror();
+  EXPECT_EQ(image.spec().width, width);
+  EXPECT_EQ(image.spec().height, height);
+  const int channels = image.spec().nchannels;
+  std::vector<float> pixels(static_cast<std::size_t>(width * height * channels));
+  EXPECT_TRUE(image.get_pixels(image.roi(), OIIO::TypeDesc::FLOAT, pixels.data()));
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i + 2 < pixels.size(); i += static_cast<std::size_t>(channels)) {
+    if (pixels[i] + pixels[i + 1] + pixels[i + 2] > 0.02f) ++lit;
+  }
+  return lit;
+}
+
+TEST(Echosliced, RunsOnItsSyntheticDefaultAndWritesFramesAndStatus) {
+  testing::TempDir dir;
+  ChildProcess daemon(daemon_args(dir, {"--run-for", "4"}), dir / "log.txt");
+  const auto exit_status = daemon.wait(60s);
+  ASSERT_EQ(exit_status, 0) << daemon.output();
+  const auto status = read_status(dir);
+  ASSERT_TRUE(status);
+  EXPECT_THAT(std::string((*status)["sources"][0]["source"]), HasSubstr("synthetic sonar"));
+  EXPECT_GE((*status)["sources"][0]["accepted"].get<int>(), 10) << status->dump(2);
+  EXPECT_EQ((*status)["store"]["stored"], (*status)["sources"][0]["accepted"]);
+  EXPECT_GE((*status)["frames"]["rendered"].get<int>(), 1);
+  EXPECT_GT(lit_pixels(dir / "frame.png", 96, 64), 50u);
+  EXPECT_THAT(daemon.output(), HasSubstr("source: synthetic sonar"));
+}
+
+TEST(Echosliced, RendersAStreamFromEchosliceSendCountsEveryScanAndStopsOnSigterm) {
+  testing::TempDir dir;
+  const std::string survey = (dir / "survey").string();
+  ASSERT_EQ(run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " synth " + testing::quoted(survey) +
+                        " --pings 40 --width 24 --height 48")
+                .exit_status,
+            0);
+  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})",
+                                        "--set", "ingest.queue_capacity=4"}),
+                      dir / "log.txt");
+  const auto listening = status_when(dir, daemon, [](const json&) { return true; });
+  ASSERT_TRUE(listening) << daemon.output();
+  const std::uint16_t port = listening_port(*listening);
+  const auto sent = run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " +
+                                testing::quoted(survey) + " --to 127.0.0.1:" +
+                                std::to_string(port) + " --speed 0");
+  ASSERT_EQ(sent.exit_status, 0) << sent.output;
+  const auto all_in = status_when(dir, daemon, [](const json& s) {
+    return s["store"]["stored"] == 40 && s["frames"]["rendered"].get<int>() >= 1;
+  });
+  ASSERT_TRUE(all_in) << daemon.output();
+  daemon.signal(SIGTERM);
+  ASSERT_EQ(daemon.wait(30s), 0) << daemon.output();
+  const auto last = read_status(dir);
+  ASSERT_TRUE(last);
+  EXPECT_EQ((*last)["sources"][0]["accepted"], 40);
+  EXPECT_EQ((*last)["sources"][0]["rejected"], 0);
+  EXPECT_EQ((*last)["store"]["refused"], 0);
+  // Every scan reached the store, each in a frame of its own or in a later one.
+  EXPECT_EQ((*last)["frames"]["rendered"].get<int>() +
+                (*last)["frames"]["scans_without_own_frame"].get<int>(),
+            40);
+  EXPECT_GT(lit_pixels(dir / "frame.png", 96, 64), 50u);
+  EXPECT_THAT(daemon.output(), HasSubstr("stopped by SIGTERM"));
+  // No partial file left behind.
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr(".partial")));
+  }
+}
+
+io::Scan scan_number(std::uint64_t n) {
+  io::Scan scan = testing::make_scan(16, 12);
+  scan.sequence = n;
+  scan.timestamp_s = 50.0 + static_cast<double>(n);
+  scan.pose[3] = glm::dvec4(0.0, 0.01 * static_cast<double>(n), 0.0, 1.0);
+  return scan;
+}
+
+TEST(Echosliced, SurvivesTheMalformedBatteryAndKeepsEveryValidScanAroundIt) {
+  testing::TempDir dir;
+  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})",
+                                        "--set", "ingest.max_frame_bytes=1048576"}),
+                      dir / "log.txt");
+  const auto listening = status_when(dir, daemon, [](const json&) { return true; });
+  ASSERT_TRUE(listening) << daemon.output();
+  const std::uint16_t port = listening_port(*listening);
+
+  std::uint64_t next = 1;
+  std::vector<std::uint8_t> stream;
+  auto append = [&](const std::vector<std::uint8_t>& bytes) {
+    stream.insert(stream.end(), bytes.begin(), bytes.end());
+  };
+  auto valid = [&] { append(io::encode_scan(scan_number(next++))); };
+  valid();
+  append({'n', 'o', 't', ' ', 'a', ' ', 'f', 'r', 'a', 'm', 'e'});  // garbage
+  valid();
+  auto checksum = io::encode_scan(scan_number(100));
+  checksum[io::kFrameHeaderBytes + 40] ^= 0x10;
+  append(checksum);
+  valid();
+  auto version = io::encode_scan(scan_number(101));
+  version[4] = 7;
+  append(version);
+  valid();
+  io::Scan nan_pose = scan_number(102);
+  nan_pose.pose[3][0] = std::numeric_limits<double>::quiet_NaN();
+  append(io::encode_scan(nan_pose));
+  valid();
+  io::Scan mismatch = scan_number(103);
+  mismatch.pixels.resize(mismatch.pixels.size() - 3);
+  append(io::encode_scan(mismatch));
+  valid();
+  io::Scan zero = scan_number(104);
+  zero.width = 0;
+  zero.pixels.clear();
+  append(io::encode_scan(zero));
+  valid();
+  auto oversized = io::encode_scan(scan_number(105));
+  const std::uint32_t huge = 0x7fffffff;
+  std::memcpy(oversized.data() + 8, &huge, 4);
+  append(oversized);  // its magic is skipped, the rest of it is one run of garbage
+  valid();
+  const auto cut = io::encode_scan(scan_number(next));
+  append(std::vector<std::uint8_t>(cut.begin(), cut.begin() + 100));  // the sender dies here
+
+  {
+    boost::asio::io_context context;
+    boost::asio::ip::tcp::socket socket(context);
+    socket.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+    boost::asio::write(socket, boost::asio::buffer(stream));
+  }  // closed mid-frame
+  {  // and a sender that comes back
+    boost::asio::io_context context;
+    boost::asio::ip::tcp::socket socket(context);
+    socket.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+    boost::asio::write(socket, boost::asio::buffer(io::encode_scan(scan_number(next++))));
+  }
+  const std::uint64_t valid_scans = next - 1;  // 8 in the battery, 1 after it
+  const auto done = status_when(dir, daemon, [&](const json& s) {
+    return s["store"]["stored"] == valid_scans && s["sources"][0]["rejected"] == 9;
+  });
+  ASSERT_TRUE(done) << daemon.output() << (read_status(dir) ? read_status(dir)->dump(2) : "");
+  const json reasons = (*done)["sources"][0]["rejected_by_reason"];
+  EXPECT_EQ(reasons["garbage"], 2);
+  EXPECT_EQ(reasons["bad_checksum"], 1);
+  EXPECT_EQ(reasons["bad_version"], 1);
+  EXPECT_EQ(reasons["invalid_scan"], 2);
+  EXPECT_EQ(reasons["malformed"], 1);
+  EXPECT_EQ(reasons["oversized"], 1);
+  EXPECT_EQ(reasons["truncated"], 1);
+  EXPECT_EQ((*done)["sources"][0]["connections"], 2);
+  // Each rejection is in the log with its reason and where in the stream it was.
+  EXPECT_THAT(daemon.output(), HasSubstr("rejected (bad_checksum)"));
+  EXPECT_THAT(daemon.output(), HasSubstr("rejected (truncated)"));
+  daemon.signal(SIGINT);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
+TEST(Echosliced, ConfigurationErrorsNameTheKeyAndLineAndExitWithStatusTwo) {
+  testing::TempDir dir;
+  const auto file = dir / "bad.toml";
+  std::ofstream(file) << "[output]\nframe_file = \"x.png\"\nframe_fiel_interval_s = 2\n";
+  auto result = run_command(testing::quoted(ECHOSLICED_PATH) + " --config " +
+                            testing::quoted(file.string()));
+  EXPECT_EQ(result.exit_status, 2);
+  EXPECT_THAT(result.output, HasSubstr("bad.toml:3: output.frame_fiel_interval_s: unknown key"));
+  EXPECT_THAT(result.output, HasSubstr("output.frame_file_interval_s"));  // the known keys
+
+  result = run_command(testing::quoted(ECHOSLICED_PATH) + R"( --source '{type = "tcpp"}')");
+  EXPECT_EQ(result.exit_status, 2);
+  EXPECT_THAT(result.output, HasSubstr("unknown source type \"tcpp\""));
+
+  // A port in use is a start-up error naming the address.
+  boost::asio::io_context context;
+  boost::asio::ip::tcp::acceptor taken(context, {boost::asio::ip::make_address("127.0.0.1"), 0});
+  const std::string port = std::to_string(taken.local_endpoint().port());
+  result = run_command(testing::quoted(ECHOSLICED_PATH) +
+                       " --set output.frame_file= --source '{type = \"tcp\", listen = "
+                       "\"127.0.0.1:" + port + "\"}'");
+  EXPECT_EQ(result.exit_status, 2);
+  EXPECT_THAT(result.output, HasSubstr("127.0.0.1:" + port));
+  EXPECT_THAT(result.output, HasSubstr("--source"));
+}
+
+TEST(Echosliced, HelpExplainsTheDefaultAndTheSignals) {
+  const auto result = run_command(testing::quoted(ECHOSLICED_PATH) + " --help");
+  EXPECT_EQ(result.exit_status, 0);
+  EXPECT_THAT(result.output, HasSubstr("synthetic sonar survey"));
+  EXPECT_THAT(result.output, HasSubstr("SIGTERM"));
+  EXPECT_THAT(result.output, HasSubstr("--source"));
+}
+
+}  // namespace
+}  // namespace echoslice
