@@ -17,6 +17,17 @@ bool ScanQueue::push(Scan&& scan) {
   return true;
 }
 
+PushResult ScanQueue::try_push_for(Scan&& scan, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  if (!not_full_.wait_for(lock, timeout, [&] { return closed_ || scans_.size() < capacity_; })) {
+    return PushResult::Full;
+  }
+  if (closed_) return PushResult::Closed;
+  scans_.push_back(std::move(scan));
+  not_empty_.notify_one();
+  return PushResult::Pushed;
+}
+
 std::vector<Scan> ScanQueue::take_all(std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
   if (scans_.empty() && timeout.count() > 0) {

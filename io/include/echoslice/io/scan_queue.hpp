@@ -14,12 +14,18 @@
 
 namespace echoslice::io {
 
+enum class PushResult { Pushed, Full, Closed };
+
 class ScanQueue {
  public:
   explicit ScanQueue(std::size_t capacity);
 
   // Blocks while the queue is full; false (the scan not taken) once closed.
   bool push(Scan&& scan);
+  // Like push, but waits at most `timeout` for room: a producer that must stay stoppable
+  // (several sources share one queue, so stopping one cannot close it) retries in slices.
+  // Unless Pushed, `scan` is left untouched.
+  PushResult try_push_for(Scan&& scan, std::chrono::milliseconds timeout);
   // Everything queued, oldest first; waits up to `timeout` for the first scan.
   std::vector<Scan> take_all(std::chrono::milliseconds timeout = std::chrono::milliseconds(0));
   // Wakes and refuses producers; what is queued can still be taken.
