@@ -28,6 +28,9 @@ add_library(echoslice_io
   src/plus_sequence.cpp
   src/kmall_reader.cpp
   src/recording.cpp
+  src/scan_file_rejection.cpp
+  src/replay_clock.cpp
+  src/replay_source.cpp
 )
 add_library(echoslice::io ALIAS echoslice_io)
 target_include_directories(echoslice_io PUBLIC include PRIVATE src)
