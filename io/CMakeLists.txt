@@ -31,6 +31,7 @@ add_library(echoslice_io
   src/scan_file_rejection.cpp
   src/replay_clock.cpp
   src/replay_source.cpp
+  src/watched_directory_source.cpp
 )
 add_library(echoslice::io ALIAS echoslice_io)
 target_include_directories(echoslice_io PUBLIC include PRIVATE src)
