@@ -5,6 +5,7 @@
 
 #include "echoslice/io/replay_source.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <mutex>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 #include "echoslice/io/scan_files.hpp"
 #include "echoslice/io/survey_writer.hpp"
 #include "echoslice/io/synthetic_survey.hpp"
+#include "shared_data.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::io {
@@ -249,6 +251,32 @@ TEST(ReplaySource, StopReturnsPromptlyWhileTheQueueIsFullAndLeavesItOpen) {
   // Other sources may share the queue: it still takes scans.
   EXPECT_EQ(queue.take_all().size(), 1u);
   EXPECT_EQ(queue.try_push_for(Scan{}, 1ms), PushResult::Pushed);
+}
+
+TEST(ReplaySource, ReplaysAPlusSequenceAsItsReaderReadsIt) {
+  const std::string file = "ultrasound/NwirePhantomFreehand.igs.mha";
+  ECHOSLICE_REQUIRE_SHARED_DATA(file);
+  const auto input = testing::shared_data_dir() / file;
+  auto recording = open_recording(input);
+  ASSERT_TRUE(recording.ok());
+  std::vector<Scan> expected;
+  const SurveyReadReport report =
+      recording->read([&](Scan&& scan) { expected.push_back(std::move(scan)); });
+  ASSERT_FALSE(expected.empty());
+
+  ScanQueue queue(4);
+  std::atomic<std::size_t> reported{0};
+  ReplaySource replay(input, queue, at_speed(0.0), [&](const Rejected&) { ++reported; });
+  const std::vector<Scan> scans = take(queue, expected.size());
+  ASSERT_TRUE(eventually([&] { return !replay.running(); }));
+  ASSERT_EQ(scans.size(), expected.size());
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    EXPECT_EQ(scans[i].timestamp_s, expected[i].timestamp_s) << "frame " << i;
+    EXPECT_EQ(scans[i].pixels, expected[i].pixels) << "frame " << i;
+  }
+  // The reader's problems are reported (and counted) when the pass ends.
+  EXPECT_EQ(reported.load(), report.problems.size());
+  EXPECT_EQ(replay.counters().rejected_total(), report.problems.size());
 }
 
 TEST(ReplaySource, UnusableInputThrowsNamingThePath) {
