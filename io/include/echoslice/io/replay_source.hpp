@@ -40,6 +40,7 @@ class ReplaySource final : public ScanSource {
   ReplaySource& operator=(const ReplaySource&) = delete;
 
   std::string description() const override;  // "replay survey /data/line3 ×2 loop"
+  // connections: passes begun; bytes: pixel bytes handed over.
   const SourceCounters& counters() const override;
   // Returns within a few tens of milliseconds, even while the queue is full; the scan being
   // handed over then is dropped (not counted as accepted).

@@ -38,6 +38,7 @@ class WatchedDirectorySource final : public ScanSource {
   WatchedDirectorySource& operator=(const WatchedDirectorySource&) = delete;
 
   std::string description() const override;  // "watch /data/live"
+  // connections: 1 (the directory watched); bytes: pixel bytes handed over.
   const SourceCounters& counters() const override;
   // Returns within a few tens of milliseconds, even while the queue is full; the scan being
   // handed over then is dropped (not counted as accepted).
