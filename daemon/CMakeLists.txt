@@ -36,3 +36,11 @@ add_executable(echosliced src/echosliced_main.cpp)
 target_link_libraries(echosliced PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(echosliced PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")
 echoslice_target_defaults(echosliced)
+
+# `cmake --install build`: the executables, the shipped configuration and the systemd unit.
+include(GNUInstallDirs)
+install(TARGETS echoslice echosliced RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/echoslice/config
+        PATTERN "echosliced.service" EXCLUDE)
+install(FILES ${PROJECT_SOURCE_DIR}/config/echosliced.service
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/systemd/system)

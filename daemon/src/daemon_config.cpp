@@ -15,7 +15,7 @@ namespace {
 
 using namespace config;
 
-const std::vector<std::string> kDaemonSections = {"daemon", "ingest", "output", "source"};
+const std::vector<std::string>& kDaemonSections = kDaemonOnlySections;
 
 using Setter = std::function<void(const toml::node&, const Where&, DaemonConfig&,
                                   const std::filesystem::path& base)>;
@@ -60,17 +60,19 @@ const std::map<std::string, Setter, std::less<>>& setters() {
          if (!kind) fail(w, "must be \"sonar\" or \"ultrasound\"");
          c.default_kind = *kind;
        }},
+      // Outputs are relative to the working directory (the service's state directory), not
+      // to the configuration's folder (often read-only, /etc).
       {"output.frame_file",
-       [](const auto& n, const auto& w, auto& c, const auto& base) {
-         c.frame_file = path_or_none(n, w, base);
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.frame_file = path_or_none(n, w, {});
        }},
       {"output.frame_file_interval_s",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.frame_file_interval_s = non_negative_number(n, w);
        }},
       {"output.status_file",
-       [](const auto& n, const auto& w, auto& c, const auto& base) {
-         c.status_file = path_or_none(n, w, base);
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.status_file = path_or_none(n, w, {});
        }},
   };
   return kSetters;
@@ -114,6 +116,8 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys(
   static const std::map<std::string, std::vector<std::string>, std::less<>> kKeys = {
       {"tcp", {"type", "listen"}},
       {"synthetic", {"type", "kind", "scans_per_lap", "seed", "rate_hz", "count"}},
+      {"replay", {"type", "path", "speed", "loop", "calibration"}},
+      {"watch", {"type", "directory", "existing"}},
   };
   return kKeys;
 }
@@ -124,16 +128,29 @@ std::string source_types() {
   return types;
 }
 
-SourceConfig parse_source(const toml::table& table, const std::string& origin) {
+std::filesystem::path required_path(const toml::table& table, std::string_view key,
+                                    const Where& where, const std::filesystem::path& base,
+                                    const std::string& type) {
+  const toml::node* node = table.get(key);
+  if (node == nullptr) fail(where, fmt::format("a {} source needs {} = \"PATH\"", type, key));
+  const std::filesystem::path path = path_or_none(*node, where, base);
+  if (path.empty()) fail(where, "must be a path");
+  return path;
+}
+
+// `from`: the file (or "--source"); `line`: the table's line in the file.
+SourceConfig parse_source(const toml::table& table, const std::string& from,
+                          std::optional<int> line, const std::filesystem::path& base) {
+  const std::string origin = line ? fmt::format("{}:{}", from, *line) : from;
   auto where = [&](std::string_view key) {
     const toml::node* node = table.get(key);
-    const auto line = node ? std::optional<int>(static_cast<int>(node->source().begin.line))
-                           : std::optional<int>();
-    return Where{origin, line, fmt::format("source.{}", key)};
+    const auto at = node && line ? std::optional<int>(static_cast<int>(node->source().begin.line))
+                                 : line;
+    return Where{from, at, fmt::format("source.{}", key)};
   };
   const toml::node* type_node = table.get("type");
   if (type_node == nullptr) {
-    fail(Where{origin, std::nullopt, "source"},
+    fail(Where{from, line, "source"},
          fmt::format("needs a type ({})", source_types()));
   }
   const std::string type = text(*type_node, where("type"), source_types().c_str());
@@ -173,8 +190,38 @@ SourceConfig parse_source(const toml::table& table, const std::string& origin) {
       o.count = positive_integer(*n, where("count"), 0xffffffffu);
     }
     source.settings = synthetic;
+  } else if (type == "replay") {
+    ReplaySourceConfig replay;
+    replay.path = required_path(table, "path", where("path"), base, type);
+    if (const toml::node* n = table.get("speed")) {
+      replay.options.speed = non_negative_number(*n, where("speed"));
+    }
+    if (const toml::node* n = table.get("loop")) replay.options.loop = boolean(*n, where("loop"));
+    if (table.get("calibration") != nullptr) {
+      replay.options.recording.calibration =
+          required_path(table, "calibration", where("calibration"), base, type);
+    }
+    source.settings = replay;
+  } else if (type == "watch") {
+    WatchSourceConfig watch;
+    watch.directory = required_path(table, "directory", where("directory"), base, type);
+    if (const toml::node* n = table.get("existing")) {
+      watch.options.ingest_existing = boolean(*n, where("existing"));
+    }
+    source.settings = watch;
   }
   return source;
+}
+
+// The [scan] limits hold for every source, whenever they are set.
+void apply_limits_to_sources(DaemonConfig& config) {
+  for (SourceConfig& source : config.sources) {
+    if (auto* replay = std::get_if<ReplaySourceConfig>(&source.settings)) {
+      replay->options.recording.limits = config.render.limits;
+    } else if (auto* watch = std::get_if<WatchSourceConfig>(&source.settings)) {
+      watch->options.limits = config.render.limits;
+    }
+  }
 }
 
 toml::table parse_toml_value(std::string_view value) {
@@ -194,7 +241,7 @@ DaemonConfig default_daemon_config() {
 }
 
 void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& config) {
-  apply_render_config_file(file, config.render, kDaemonSections);
+  apply_render_config_file(file, config.render);
   const toml::table table = toml::parse_file(file.string());  // parsed without error above
   const std::filesystem::path base = file.parent_path();
   for (const auto& [section, node] : table) {
@@ -209,7 +256,8 @@ void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& c
         const toml::table* source = entry.as_table();
         const int at = static_cast<int>(entry.source().begin.line);
         if (source == nullptr) fail({file.string(), at, "source"}, "sources are [[source]] tables");
-        config.sources.push_back(parse_source(*source, fmt::format("{}:{}", file.string(), at)));
+        config.sources.push_back(
+            parse_source(*source, file.string(), at, base));
       }
       continue;
     }
@@ -225,6 +273,7 @@ void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& c
     }
   }
   config.decoder.scan = config.render.limits;
+  apply_limits_to_sources(config);
 }
 
 void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
@@ -235,6 +284,7 @@ void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
       equals == std::string_view::npos) {
     apply_render_override(assignment, config.render);
     config.decoder.scan = config.render.limits;
+    apply_limits_to_sources(config);
     return;
   }
   if (section == "source") {
@@ -255,7 +305,8 @@ void add_daemon_source(std::string_view inline_table, DaemonConfig& config) {
         "\"127.0.0.1:5600\"}}'",
         inline_table));
   }
-  config.sources.push_back(parse_source(*table, "--source"));
+  config.sources.push_back(parse_source(*table, "--source", std::nullopt, std::filesystem::current_path()));
+  apply_limits_to_sources(config);
 }
 
 }  // namespace echoslice::daemon

@@ -256,8 +256,7 @@ void apply(const std::string& key, const toml::node& node, const Where& where,
 
 }  // namespace
 
-void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options,
-                              const std::vector<std::string>& other_sections) {
+void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options) {
   toml::table table;
   try {
     table = toml::parse_file(file.string());
@@ -267,9 +266,9 @@ void apply_render_config_file(const std::filesystem::path& file, RenderCommandOp
   }
   const std::filesystem::path base = file.parent_path();
   for (const auto& [section, node] : table) {
-    if (std::find(other_sections.begin(), other_sections.end(), section.str()) !=
-        other_sections.end()) {
-      continue;  // the caller's
+    if (std::find(kDaemonOnlySections.begin(), kDaemonOnlySections.end(), section.str()) !=
+        kDaemonOnlySections.end()) {
+      continue;  // the daemon's
     }
     const toml::table* keys = node.as_table();
     if (keys == nullptr) {

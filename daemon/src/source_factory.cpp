@@ -4,8 +4,10 @@
 
 #include <fmt/format.h>
 
+#include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_server.hpp"
+#include "echoslice/io/watched_directory_source.hpp"
 
 namespace echoslice::daemon {
 
@@ -33,6 +35,18 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
             },
             [&](const SyntheticSourceConfig& synthetic) -> std::unique_ptr<io::ScanSource> {
               return std::make_unique<io::SyntheticSource>(synthetic.options, queue);
+            },
+            [&](const ReplaySourceConfig& replay) -> std::unique_ptr<io::ScanSource> {
+              const std::string name = fmt::format("replay {}", replay.path.string());
+              return std::make_unique<io::ReplaySource>(
+                  replay.path, queue, replay.options,
+                  [report, name](const io::Rejected& r) { report(name, r); });
+            },
+            [&](const WatchSourceConfig& watch) -> std::unique_ptr<io::ScanSource> {
+              const std::string name = fmt::format("watch {}", watch.directory.string());
+              return std::make_unique<io::WatchedDirectorySource>(
+                  watch.directory, queue, watch.options,
+                  [report, name](const io::Rejected& r) { report(name, r); });
             },
         },
         source.settings);

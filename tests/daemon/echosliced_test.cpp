@@ -9,6 +9,8 @@
 #include <fstream>
 #include <limits>
 #include <regex>
+#include <sstream>
+#include <algorithm>
 #include <thread>
 #include <utility>
 
@@ -234,6 +236,53 @@ TEST(Echosliced, SurvivesTheMalformedBatteryAndKeepsEveryValidScanAroundIt) {
   EXPECT_THAT(daemon.output(), HasSubstr("rejected (bad_checksum)"));
   EXPECT_THAT(daemon.output(), HasSubstr("rejected (truncated)"));
   daemon.signal(SIGINT);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
+TEST(Echosliced, ReplaysARecordingAndIngestsAWatchedDirectoryAsTheAcquisitionWritesIt) {
+  testing::TempDir dir;
+  const auto recorded = dir / "recorded";
+  ASSERT_EQ(run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " synth " +
+                        testing::quoted(recorded.string()) + " --pings 30 --width 24 --height 48")
+                .exit_status,
+            0);
+  // The acquisition's directory: its survey.toml now, its scans one by one later.
+  const auto live = dir / "live";
+  std::filesystem::create_directories(live / "scans");
+  std::filesystem::copy_file(recorded / "survey.toml", live / "survey.toml");
+  ChildProcess daemon(
+      daemon_args(dir, {"--source",
+                        "{type = \"replay\", speed = 0, path = \"" + recorded.string() + "\"}",
+                        "--source", "{type = \"watch\", directory = \"" + live.string() + "\"}"}),
+      dir / "log.txt");
+  const auto replayed = status_when(dir, daemon, [](const json& s) {
+    return s["sources"][0]["accepted"] == 30 && s["sources"][0]["running"] == false;
+  });
+  ASSERT_TRUE(replayed) << daemon.output();
+  EXPECT_EQ((*replayed)["sources"][1]["accepted"], 0);
+  // Later scans than the replay's (the store takes scans in time order): the watched
+  // directory gets the recording's scans with their times moved on by an hour.
+  std::vector<std::filesystem::path> headers;
+  for (const auto& entry : std::filesystem::directory_iterator(recorded / "scans")) {
+    if (entry.path().extension() == ".toml") headers.push_back(entry.path());
+  }
+  std::sort(headers.begin(), headers.end());
+  for (std::size_t i = 0; i < 5; ++i) {
+    const auto bitmap = std::filesystem::path(headers[i]).replace_extension(".png");
+    std::filesystem::copy_file(bitmap, live / "scans" / bitmap.filename());
+    std::ifstream in(headers[i]);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string shifted = std::regex_replace(
+        text.str(), std::regex(R"(timestamp = (\d+)\.)"), "timestamp = 9$1.");
+    std::ofstream(live / "scans" / headers[i].filename()) << shifted;
+  }
+  const auto watched = status_when(dir, daemon, [](const json& s) {
+    return s["sources"][1]["accepted"] == 5 && s["store"]["stored"] == 35;
+  });
+  ASSERT_TRUE(watched) << daemon.output() << (read_status(dir) ? read_status(dir)->dump(2) : "");
+  EXPECT_EQ((*watched)["store"]["refused"], 0);
+  daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
 

@@ -14,7 +14,9 @@
 
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
+#include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
+#include "echoslice/io/watched_directory_source.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 
 namespace echoslice::daemon {
@@ -38,7 +40,20 @@ struct SyntheticSourceConfig {
   }
 };
 
-using SourceSettings = std::variant<TcpListenSource, SyntheticSourceConfig>;
+// `type = "replay"`: a recording (survey, PLUS sequence, KMALL) at its recorded pace.
+struct ReplaySourceConfig {
+  std::filesystem::path path;
+  io::ReplayOptions options;
+};
+
+// `type = "watch"`: a survey directory an acquisition writes into.
+struct WatchSourceConfig {
+  std::filesystem::path directory;
+  io::WatchedDirectoryOptions options;
+};
+
+using SourceSettings =
+    std::variant<TcpListenSource, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
 
 struct SourceConfig {
   std::string origin;  // "FILE:LINE" or "--source": where errors about this source point

@@ -19,10 +19,13 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The sections only the daemon reads (daemon_config.hpp): one file configures both, so
+// `echoslice render --config` passes over them.
+inline const std::vector<std::string> kDaemonOnlySections = {"daemon", "ingest", "output",
+                                                             "source"};
+
 // Applies the keys of a configuration file; relative paths in it are relative to its folder.
-// Top-level entries named in `other_sections` are left to the caller (the daemon's own).
-void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options,
-                              const std::vector<std::string>& other_sections = {});
+void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options);
 // Applies one `section.key=value` override; the value is TOML (`8`, `0.5`, `"alpha"`,
 // `[0, 0, 1]`; a bare word is taken as a string).
 void apply_render_override(std::string_view assignment, RenderCommandOptions& options);

@@ -1,0 +1,130 @@
+// Daemon configuration: its sections beside the render keys in one file, --set and --source,
+// and errors that name the file, line and key and say what is accepted.
+
+#include "echoslice/daemon/daemon_config.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "temp_dir.hpp"
+
+namespace echoslice::daemon {
+namespace {
+
+using echoslice::testing::TempDir;
+using echoslice::testing::write_file;
+using ::testing::HasSubstr;
+
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "no error";
+}
+
+TEST(DaemonConfig, ShippedConfigurationRunsTheSyntheticDefaultWithAStoreOf256) {
+  DaemonConfig config = default_daemon_config();
+  apply_daemon_config_file(ECHOSLICE_CONFIG_DIR "/echoslice.toml", config);
+  EXPECT_TRUE(config.sources.empty());  // none configured: the synthetic survey
+  EXPECT_EQ(config.render.capacity, 256u);
+  EXPECT_EQ(config.queue_capacity, 256u);
+  EXPECT_EQ(config.max_frame_rate_hz, 10.0);
+  EXPECT_EQ(config.render.settings.width, 768u);  // the render keys of the same file
+}
+
+TEST(DaemonConfig, SourcesAreReadFromTablesWithPathsRelativeToTheFile) {
+  TempDir dir;
+  const auto file = dir / "etc" / "d.toml";
+  std::filesystem::create_directories(dir / "etc");
+  write_file(file, R"(
+[daemon]
+max_frame_rate_hz = 4
+[output]
+frame_file = "frames/latest.png"
+[[source]]
+type = "tcp"
+listen = "0.0.0.0:6000"
+[[source]]
+type = "replay"
+path = "../surveys/line3"
+speed = 2.5
+loop = true
+[[source]]
+type = "watch"
+directory = "/data/incoming"
+existing = false
+[[source]]
+type = "synthetic"
+kind = "ultrasound"
+rate_hz = 30
+[scan]
+max_width = 512
+)");
+  DaemonConfig config = default_daemon_config();
+  apply_daemon_config_file(file, config);
+  EXPECT_EQ(config.max_frame_rate_hz, 4.0);
+  EXPECT_EQ(config.frame_file, "frames/latest.png");  // the working directory's
+  ASSERT_EQ(config.sources.size(), 4u);
+  const auto& tcp = std::get<TcpListenSource>(config.sources[0].settings);
+  EXPECT_EQ(tcp.address, "0.0.0.0");
+  EXPECT_EQ(tcp.port, 6000);
+  EXPECT_THAT(config.sources[0].origin, HasSubstr("d.toml:6"));
+  const auto& replay = std::get<ReplaySourceConfig>(config.sources[1].settings);
+  EXPECT_EQ(replay.path, dir / "etc" / "../surveys/line3");
+  EXPECT_EQ(replay.options.speed, 2.5);
+  EXPECT_TRUE(replay.options.loop);
+  EXPECT_EQ(replay.options.recording.limits.max_width, 512u);  // [scan] holds for sources
+  const auto& watch = std::get<WatchSourceConfig>(config.sources[2].settings);
+  EXPECT_EQ(watch.directory, "/data/incoming");
+  EXPECT_FALSE(watch.options.ingest_existing);
+  const auto& synthetic = std::get<SyntheticSourceConfig>(config.sources[3].settings);
+  EXPECT_EQ(synthetic.options.kind, io::SyntheticKind::Ultrasound);
+  EXPECT_EQ(synthetic.options.rate_hz, 30.0);
+  EXPECT_EQ(config.decoder.scan.max_width, 512u);
+}
+
+TEST(DaemonConfig, OverridesReachDaemonAndRenderKeysAlike) {
+  DaemonConfig config = default_daemon_config();
+  apply_daemon_override("ingest.queue_capacity=8", config);
+  apply_daemon_override("output.frame_file=", config);
+  apply_daemon_override("render.width=320", config);
+  add_daemon_source(R"({type = "tcp", listen = "[::1]:5700"})", config);
+  EXPECT_EQ(config.queue_capacity, 8u);
+  EXPECT_TRUE(config.frame_file.empty());
+  EXPECT_EQ(config.render.settings.width, 320u);
+  ASSERT_EQ(config.sources.size(), 1u);
+  EXPECT_EQ(std::get<TcpListenSource>(config.sources[0].settings).address, "::1");
+}
+
+TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
+  TempDir dir;
+  DaemonConfig config = default_daemon_config();
+  const auto typo = dir / "a.toml";
+  write_file(typo, "[ingest]\nqueue_capacty = 3\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(typo, config); }),
+              HasSubstr("a.toml:2: ingest.queue_capacty: unknown key (known: "));
+  const auto port = dir / "b.toml";
+  write_file(port, "[[source]]\ntype = \"tcp\"\nlisten = \"x:99999\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(port, config); }),
+              HasSubstr("b.toml:3: source.listen: \"x:99999\": the port must be a number"));
+  const auto key = dir / "c.toml";
+  write_file(key, "[[source]]\ntype = \"watch\"\ndir = \"/x\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(key, config); }),
+              HasSubstr("c.toml:3: source.dir: unknown key for a watch source (known: type, "
+                        "directory, existing)"));
+  const auto missing = dir / "d.toml";
+  write_file(missing, "[[source]]\ntype = \"replay\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(missing, config); }),
+              HasSubstr("a replay source needs path = \"PATH\""));
+  EXPECT_THAT(error_of([&] { add_daemon_source("tcp", config); }),
+              HasSubstr("expected a TOML inline table"));
+  EXPECT_THAT(error_of([&] { apply_daemon_override("daemon.max_frame_rate_hz=-1", config); }),
+              HasSubstr("--set: daemon.max_frame_rate_hz: must be a positive number"));
+  EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "synthetic", kind = "radar"})", config); }),
+              HasSubstr("must be \"sonar\" or \"ultrasound\""));
+}
+
+}  // namespace
+}  // namespace echoslice::daemon
