@@ -22,6 +22,8 @@ add_library(echoslice_io
   src/wire_protocol.cpp
   src/scan_queue.cpp
   src/tcp_scan_server.cpp
+  src/tcp_scan_client.cpp
+  src/stream_ingest.cpp
   src/synthetic_source.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp

@@ -114,7 +114,7 @@ TcpListenSource endpoint(const std::string& value, const Where& where) {
 // The keys a source's table may hold, by type; every other key is an error.
 const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys() {
   static const std::map<std::string, std::vector<std::string>, std::less<>> kKeys = {
-      {"tcp", {"type", "listen"}},
+      {"tcp", {"type", "listen", "connect", "reconnect_s"}},
       {"synthetic", {"type", "kind", "scans_per_lap", "seed", "rate_hz", "count"}},
       {"replay", {"type", "path", "speed", "loop", "calibration"}},
       {"watch", {"type", "directory", "existing"}},
@@ -168,8 +168,27 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
   SourceConfig source{origin, TcpListenSource{}};
   if (type == "tcp") {
     const toml::node* listen = table.get("listen");
-    if (listen == nullptr) fail(where("listen"), "a tcp source needs listen = \"ADDRESS:PORT\"");
-    source.settings = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+    const toml::node* connect = table.get("connect");
+    if ((listen == nullptr) == (connect == nullptr)) {
+      fail(where("listen"), "a tcp source needs either listen = \"ADDRESS:PORT\" (the daemon "
+                            "listens) or connect = \"HOST:PORT\" (it connects out)");
+    }
+    if (listen != nullptr) {
+      if (table.get("reconnect_s") != nullptr) {
+        fail(where("reconnect_s"), "only for a source that connects out (connect = ...)");
+      }
+      source.settings = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+    } else {
+      const TcpListenSource to = endpoint(text(*connect, where("connect"), "HOST:PORT"), where("connect"));
+      TcpConnectSource client;
+      client.options.host = to.address;
+      client.options.port = to.port;
+      if (const toml::node* n = table.get("reconnect_s")) {
+        client.options.reconnect_interval = std::chrono::milliseconds(
+            static_cast<std::int64_t>(1e3 * positive_number(*n, where("reconnect_s"))));
+      }
+      source.settings = client;
+    }
   } else if (type == "synthetic") {
     SyntheticSourceConfig synthetic;
     io::SyntheticSourceOptions& o = synthetic.options;
@@ -211,17 +230,6 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     source.settings = watch;
   }
   return source;
-}
-
-// The [scan] limits hold for every source, whenever they are set.
-void apply_limits_to_sources(DaemonConfig& config) {
-  for (SourceConfig& source : config.sources) {
-    if (auto* replay = std::get_if<ReplaySourceConfig>(&source.settings)) {
-      replay->options.recording.limits = config.render.limits;
-    } else if (auto* watch = std::get_if<WatchSourceConfig>(&source.settings)) {
-      watch->options.limits = config.render.limits;
-    }
-  }
 }
 
 toml::table parse_toml_value(std::string_view value) {
@@ -273,7 +281,6 @@ void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& c
     }
   }
   config.decoder.scan = config.render.limits;
-  apply_limits_to_sources(config);
 }
 
 void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
@@ -284,8 +291,7 @@ void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
       equals == std::string_view::npos) {
     apply_render_override(assignment, config.render);
     config.decoder.scan = config.render.limits;
-    apply_limits_to_sources(config);
-    return;
+      return;
   }
   if (section == "source") {
     throw ConfigError(fmt::format("--set {}: sources are added with --source '{{type = ...}}'",
@@ -306,7 +312,6 @@ void add_daemon_source(std::string_view inline_table, DaemonConfig& config) {
         inline_table));
   }
   config.sources.push_back(parse_source(*table, "--source", std::nullopt, std::filesystem::current_path()));
-  apply_limits_to_sources(config);
 }
 
 }  // namespace echoslice::daemon

@@ -6,6 +6,7 @@
 
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
+#include "echoslice/io/tcp_scan_client.hpp"
 #include "echoslice/io/tcp_scan_server.hpp"
 #include "echoslice/io/watched_directory_source.hpp"
 
@@ -33,19 +34,31 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
                   tcp.address, tcp.port, queue, config.decoder,
                   [report, name](const io::Rejected& r) { report(name, r); });
             },
+            [&](const TcpConnectSource& tcp) -> std::unique_ptr<io::ScanSource> {
+              const std::string name =
+                  fmt::format("tcp {}:{}", tcp.options.host, tcp.options.port);
+              io::TcpClientOptions options = tcp.options;
+              options.limits = config.decoder;
+              return std::make_unique<io::TcpScanClient>(
+                  options, queue, [report, name](const io::Rejected& r) { report(name, r); });
+            },
             [&](const SyntheticSourceConfig& synthetic) -> std::unique_ptr<io::ScanSource> {
               return std::make_unique<io::SyntheticSource>(synthetic.options, queue);
             },
             [&](const ReplaySourceConfig& replay) -> std::unique_ptr<io::ScanSource> {
               const std::string name = fmt::format("replay {}", replay.path.string());
+              io::ReplayOptions options = replay.options;
+              options.recording.limits = config.render.limits;  // [scan] holds for every source
               return std::make_unique<io::ReplaySource>(
-                  replay.path, queue, replay.options,
+                  replay.path, queue, options,
                   [report, name](const io::Rejected& r) { report(name, r); });
             },
             [&](const WatchSourceConfig& watch) -> std::unique_ptr<io::ScanSource> {
               const std::string name = fmt::format("watch {}", watch.directory.string());
+              io::WatchedDirectoryOptions options = watch.options;
+              options.limits = config.render.limits;
               return std::make_unique<io::WatchedDirectorySource>(
-                  watch.directory, queue, watch.options,
+                  watch.directory, queue, options,
                   [report, name](const io::Rejected& r) { report(name, r); });
             },
         },

@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <boost/asio.hpp>
 
+#include "stream_ingest.hpp"
+
 namespace echoslice::io {
 
 namespace asio = boost::asio;
@@ -26,11 +28,6 @@ struct TcpScanServer::Impl {
   Impl(ScanQueue& q, DecoderLimits l, std::function<void(const Rejected&)> report)
       : queue(q), limits(l), on_rejected(std::move(report)) {}
 
-  void reject(const Rejected& r) {
-    if (on_rejected) on_rejected(r);  // reported before counted: a counter seen, its report made
-    counters.count_rejection(r.reason);
-  }
-
   // One connection: read, decode, hand over. Pushing may block while the queue is full,
   // which holds this IO thread and so slows every sender rather than dropping scans.
   struct Session : std::enable_shared_from_this<Session> {
@@ -45,23 +42,13 @@ struct TcpScanServer::Impl {
       auto self = shared_from_this();
       socket.async_read_some(
           asio::buffer(buffer), [self](boost::system::error_code ec, std::size_t n) {
-            if (n > 0) {
-              self->impl.counters.bytes.fetch_add(n);
-              self->decoder.feed(std::span(self->buffer.data(), n));
-              while (auto event = self->decoder.next()) {
-                if (auto* scan = std::get_if<DecodedScan>(&*event)) {
-                  // Counted before the hand-over, so whoever takes the scan sees it counted.
-                  self->impl.counters.accepted.fetch_add(1);
-                  if (!self->impl.queue.push(std::move(scan->scan))) {
-                    self->impl.counters.accepted.fetch_sub(1);  // shutting down: not handed
-                  }
-                } else {
-                  self->impl.reject(std::get<Rejected>(*event));
-                }
-              }
+            if (n > 0 && !detail::ingest_bytes(self->decoder, std::span(self->buffer.data(), n),
+                                               self->impl.queue, self->impl.counters,
+                                               self->impl.on_rejected)) {
+              return;  // the queue closed: shutting down
             }
             if (ec) {  // the peer closed, or the connection broke: what was cut short is counted
-              for (const Rejected& r : self->decoder.finish()) self->impl.reject(r);
+              detail::end_stream(self->decoder, self->impl.counters, self->impl.on_rejected);
               return;
             }
             self->read();

@@ -59,6 +59,10 @@ existing = false
 type = "synthetic"
 kind = "ultrasound"
 rate_hz = 30
+[[source]]
+type = "tcp"
+connect = "sonar-pc.local:7000"
+reconnect_s = 0.5
 [scan]
 max_width = 512
 )");
@@ -66,7 +70,7 @@ max_width = 512
   apply_daemon_config_file(file, config);
   EXPECT_EQ(config.max_frame_rate_hz, 4.0);
   EXPECT_EQ(config.frame_file, "frames/latest.png");  // the working directory's
-  ASSERT_EQ(config.sources.size(), 4u);
+  ASSERT_EQ(config.sources.size(), 5u);
   const auto& tcp = std::get<TcpListenSource>(config.sources[0].settings);
   EXPECT_EQ(tcp.address, "0.0.0.0");
   EXPECT_EQ(tcp.port, 6000);
@@ -75,14 +79,18 @@ max_width = 512
   EXPECT_EQ(replay.path, dir / "etc" / "../surveys/line3");
   EXPECT_EQ(replay.options.speed, 2.5);
   EXPECT_TRUE(replay.options.loop);
-  EXPECT_EQ(replay.options.recording.limits.max_width, 512u);  // [scan] holds for sources
   const auto& watch = std::get<WatchSourceConfig>(config.sources[2].settings);
   EXPECT_EQ(watch.directory, "/data/incoming");
   EXPECT_FALSE(watch.options.ingest_existing);
   const auto& synthetic = std::get<SyntheticSourceConfig>(config.sources[3].settings);
   EXPECT_EQ(synthetic.options.kind, io::SyntheticKind::Ultrasound);
   EXPECT_EQ(synthetic.options.rate_hz, 30.0);
-  EXPECT_EQ(config.decoder.scan.max_width, 512u);
+  const auto& client = std::get<TcpConnectSource>(config.sources[4].settings);
+  EXPECT_EQ(client.options.host, "sonar-pc.local");
+  EXPECT_EQ(client.options.port, 7000);
+  EXPECT_EQ(client.options.reconnect_interval, std::chrono::milliseconds(500));
+  EXPECT_EQ(config.render.limits.max_width, 512u);
+  EXPECT_EQ(config.decoder.scan.max_width, 512u);  // the wire decoder validates with them
 }
 
 TEST(DaemonConfig, OverridesReachDaemonAndRenderKeysAlike) {
@@ -114,6 +122,10 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(key, config); }),
               HasSubstr("c.toml:3: source.dir: unknown key for a watch source (known: type, "
                         "directory, existing)"));
+  const auto both = dir / "e.toml";
+  write_file(both, "[[source]]\ntype = \"tcp\"\nlisten = \"a:1\"\nconnect = \"b:2\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(both, config); }),
+              HasSubstr("needs either listen"));
   const auto missing = dir / "d.toml";
   write_file(missing, "[[source]]\ntype = \"replay\"\n");
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(missing, config); }),

@@ -12,6 +12,7 @@ add_executable(echoslice_io_tests
   kmall_reader_test.cpp
   wire_protocol_test.cpp
   tcp_scan_server_test.cpp
+  tcp_scan_client_test.cpp
   replay_source_test.cpp
   watched_directory_source_test.cpp
 )

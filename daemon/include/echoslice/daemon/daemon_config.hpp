@@ -16,6 +16,7 @@
 #include "echoslice/daemon/render_config.hpp"
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
+#include "echoslice/io/tcp_scan_client.hpp"
 #include "echoslice/io/watched_directory_source.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 
@@ -25,6 +26,12 @@ namespace echoslice::daemon {
 struct TcpListenSource {
   std::string address = "127.0.0.1";
   std::uint16_t port = 5600;
+};
+
+// `type = "tcp"`, `connect = "HOST:PORT"`: the daemon connects to a server of scans and
+// reconnects every `reconnect_s`.
+struct TcpConnectSource {
+  io::TcpClientOptions options;
 };
 
 // `type = "synthetic"`: the built-in live survey. By default 10 pings a second (about 8 ×
@@ -53,7 +60,7 @@ struct WatchSourceConfig {
 };
 
 using SourceSettings =
-    std::variant<TcpListenSource, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
+    std::variant<TcpListenSource, TcpConnectSource, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
 
 struct SourceConfig {
   std::string origin;  // "FILE:LINE" or "--source": where errors about this source point
