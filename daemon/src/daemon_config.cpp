@@ -138,6 +138,38 @@ std::filesystem::path required_path(const toml::table& table, std::string_view k
   return path;
 }
 
+// `filter = true | false | {angle_step_deg, samples, length, step_px, threads}`.
+std::optional<filter::StreamlineFilterParams> filter_params(const toml::node& node,
+                                                             const Where& where) {
+  if (node.is_boolean()) {
+    return node.value<bool>().value() ? std::optional(filter::StreamlineFilterParams{})
+                                      : std::nullopt;
+  }
+  const toml::table* table = node.as_table();
+  if (table == nullptr) {
+    fail(where, "must be true, false or a table {angle_step_deg, samples, length, step_px, threads}");
+  }
+  filter::StreamlineFilterParams params;
+  for (const auto& [key, value] : *table) {
+    const Where at{where.source, where.line, fmt::format("{}.{}", where.key, key.str())};
+    if (key.str() == "angle_step_deg") {
+      params.angle_step_deg = positive_number(value, at);
+    } else if (key.str() == "samples") {
+      params.samples = positive_integer(value, at, 64);
+    } else if (key.str() == "length") {
+      params.length = positive_integer(value, at, 64);
+    } else if (key.str() == "step_px") {
+      params.step_px = positive_number(value, at);
+    } else if (key.str() == "threads") {
+      params.threads = positive_integer(value, at, 256);
+    } else {
+      fail(at, "unknown key (known: angle_step_deg, samples, length, step_px, threads)");
+    }
+  }
+  if (const io::Status valid = filter::validate(params); !valid) fail(where, valid.error().message);
+  return params;
+}
+
 // `from`: the file (or "--source"); `line`: the table's line in the file.
 SourceConfig parse_source(const toml::table& table, const std::string& from,
                           std::optional<int> line, const std::filesystem::path& base) {
@@ -159,13 +191,16 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     fail(where("type"), fmt::format("unknown source type \"{}\" (known: {})", type, source_types()));
   }
   for (const auto& [key, value] : table) {
+    if (key.str() == "filter") continue;  // every type may have one
     if (std::find(keys->second.begin(), keys->second.end(), key.str()) == keys->second.end()) {
       std::string known;
       for (const std::string& k : keys->second) known += (known.empty() ? "" : ", ") + k;
-      fail(where(key.str()), fmt::format("unknown key for a {} source (known: {})", type, known));
+      fail(where(key.str()),
+           fmt::format("unknown key for a {} source (known: {}, filter)", type, known));
     }
   }
-  SourceConfig source{origin, TcpListenSource{}};
+  SourceConfig source{origin, TcpListenSource{}, std::nullopt};
+  if (const toml::node* n = table.get("filter")) source.filter = filter_params(*n, where("filter"));
   if (type == "tcp") {
     const toml::node* listen = table.get("listen");
     const toml::node* connect = table.get("connect");
@@ -303,7 +338,15 @@ void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
 }
 
 void add_daemon_source(std::string_view inline_table, DaemonConfig& config) {
-  const toml::table parsed = parse_toml_value(inline_table);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("value = " + std::string(inline_table));
+  } catch (const toml::parse_error& error) {
+    throw ConfigError(fmt::format(
+        "--source {}: not a TOML inline table ({}; an inline table is one line: "
+        "'{{type = \"tcp\", listen = \"127.0.0.1:5600\"}}')",
+        inline_table, error.description()));
+  }
   const toml::table* table = parsed.get("value")->as_table();
   if (table == nullptr) {
     throw ConfigError(fmt::format(

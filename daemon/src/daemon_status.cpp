@@ -12,7 +12,7 @@ std::string status_json(const DaemonStatus& status) {
     for (std::size_t i = 0; i < s.rejected.size(); ++i) {
       if (s.rejected[i] > 0) rejected[io::to_string(static_cast<io::FrameRejection>(i))] = s.rejected[i];
     }
-    sources.push_back({{"source", s.description},
+    nlohmann::json entry = {{"source", s.description},
                        {"running", s.running},
                        {"connections", s.connections},
                        {"bytes", s.bytes},
@@ -20,7 +20,9 @@ std::string status_json(const DaemonStatus& status) {
                        {"rejected", s.rejected_total},
                        {"rejected_by_reason", rejected},
                        {"accepted_per_s", s.accepted_per_s},
-                       {"megabytes_per_s", s.megabytes_per_s}});
+                       {"megabytes_per_s", s.megabytes_per_s}};
+    if (s.filtered > 0) entry["filter"] = {{"filtered", s.filtered}, {"mean_ms", s.mean_filter_ms}};
+    sources.push_back(entry);
   }
   const nlohmann::json json = {
       {"uptime_s", status.uptime_s},
@@ -50,6 +52,7 @@ std::string status_line(const DaemonStatus& status) {
   for (const SourceStatus& s : status.sources) {
     line += fmt::format(" | {}: {} accepted ({:.1f}/s, {:.2f} MB/s), {} rejected", s.description,
                         s.accepted, s.accepted_per_s, s.megabytes_per_s, s.rejected_total);
+    if (s.filtered > 0) line += fmt::format(", filtered in {:.1f} ms", s.mean_filter_ms);
     if (!s.running) line += ", finished";
   }
   return line;

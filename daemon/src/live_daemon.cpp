@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/scan_queue.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
@@ -80,6 +81,8 @@ struct LiveDaemon::Impl {
   io::ScanQueue queue;
   RejectionLog rejection_log;
   std::vector<std::unique_ptr<io::ScanSource>> sources;
+  // sources[i]'s filter stage, or null: the source hands over to `queue` directly.
+  std::vector<std::unique_ptr<filter::FilterStage>> stages;
   LatestFrame frames;
   const Clock::time_point started = Clock::now();
 
@@ -239,6 +242,10 @@ struct LiveDaemon::Impl {
       source.accepted = c.accepted.load();
       for (std::size_t r = 0; r < source.rejected.size(); ++r) source.rejected[r] = c.rejected[r].load();
       source.rejected_total = c.rejected_total();
+      if (stages[i]) {
+        source.filtered = stages[i]->filtered();
+        source.mean_filter_ms = stages[i]->mean_filter_ms();
+      }
       source.accepted_per_s =
           static_cast<double>(source.accepted - previous_counts[i].first) / elapsed;
       source.megabytes_per_s =
@@ -285,13 +292,22 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
     if (sources.empty()) {
       SyntheticSourceConfig synthetic;
       synthetic.options.kind = d.config.default_kind;
-      sources.push_back({"the default (no source configured)", synthetic});
+      sources.push_back({"the default (no source configured)", synthetic, std::nullopt});
     }
     for (const SourceConfig& source : sources) {
+      io::ScanQueue* hand_over = &d.queue;
+      d.stages.push_back(nullptr);
+      if (source.filter) {
+        d.stages.back() = std::make_unique<filter::FilterStage>(*source.filter, d.queue);
+        hand_over = &d.stages.back()->input();
+      }
       d.sources.push_back(make_source(
-          source, d.config, d.queue,
+          source, d.config, *hand_over,
           [&d](const std::string& name, const io::Rejected& r) { d.rejection_log.report(name, r); }));
-      spdlog::info("source: {}", d.sources.back()->description());
+      spdlog::info("source: {}{}", d.sources.back()->description(),
+                   source.filter ? fmt::format(", speckle-filtered (streamline, {}° steps)",
+                                               source.filter->angle_step_deg)
+                                 : std::string());
     }
   } catch (...) {
     stop();
@@ -328,9 +344,15 @@ int LiveDaemon::run(const std::function<bool()>& should_stop) {
 void LiveDaemon::stop() {
   Impl& d = *impl_;
   if (d.stopping.exchange(true)) return;
-  // The queue first: a source blocked handing over a scan must return to see its stop.
+  // The queues first: a source or stage blocked handing over a scan must return to see its stop.
   d.queue.close();
+  for (auto& stage : d.stages) {
+    if (stage) stage->input().close();
+  }
   for (auto& source : d.sources) source->stop();
+  for (auto& stage : d.stages) {
+    if (stage) stage->stop();
+  }
   if (d.render_thread.joinable()) d.render_thread.join();
   d.frames.close();
   if (d.frame_file_thread.joinable()) d.frame_file_thread.join();

@@ -47,6 +47,11 @@ void ScanQueue::close() {
   not_empty_.notify_all();
 }
 
+bool ScanQueue::closed() const {
+  std::lock_guard lock(mutex_);
+  return closed_;
+}
+
 std::size_t ScanQueue::size() const {
   std::lock_guard lock(mutex_);
   return scans_.size();

@@ -59,6 +59,7 @@ existing = false
 type = "synthetic"
 kind = "ultrasound"
 rate_hz = 30
+filter = {angle_step_deg = 10, length = 3}
 [[source]]
 type = "tcp"
 connect = "sonar-pc.local:7000"
@@ -85,6 +86,11 @@ max_width = 512
   const auto& synthetic = std::get<SyntheticSourceConfig>(config.sources[3].settings);
   EXPECT_EQ(synthetic.options.kind, io::SyntheticKind::Ultrasound);
   EXPECT_EQ(synthetic.options.rate_hz, 30.0);
+  ASSERT_TRUE(config.sources[3].filter);
+  EXPECT_EQ(config.sources[3].filter->angle_step_deg, 10.0);
+  EXPECT_EQ(config.sources[3].filter->length, 3u);
+  EXPECT_EQ(config.sources[3].filter->samples, 5u);  // the default
+  EXPECT_FALSE(config.sources[0].filter);
   const auto& client = std::get<TcpConnectSource>(config.sources[4].settings);
   EXPECT_EQ(client.options.host, "sonar-pc.local");
   EXPECT_EQ(client.options.port, 7000);
@@ -121,7 +127,7 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   write_file(key, "[[source]]\ntype = \"watch\"\ndir = \"/x\"\n");
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(key, config); }),
               HasSubstr("c.toml:3: source.dir: unknown key for a watch source (known: type, "
-                        "directory, existing)"));
+                        "directory, existing, filter)"));
   const auto both = dir / "e.toml";
   write_file(both, "[[source]]\ntype = \"tcp\"\nlisten = \"a:1\"\nconnect = \"b:2\"\n");
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(both, config); }),
@@ -130,8 +136,12 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   write_file(missing, "[[source]]\ntype = \"replay\"\n");
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(missing, config); }),
               HasSubstr("a replay source needs path = \"PATH\""));
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(R"({type = "synthetic", filter = {sample = 3}})", config);
+              }),
+              HasSubstr("--source: source.filter.sample: unknown key (known: angle_step_deg"));
   EXPECT_THAT(error_of([&] { add_daemon_source("tcp", config); }),
-              HasSubstr("expected a TOML inline table"));
+              HasSubstr("--source tcp: not a TOML inline table"));
   EXPECT_THAT(error_of([&] { apply_daemon_override("daemon.max_frame_rate_hz=-1", config); }),
               HasSubstr("--set: daemon.max_frame_rate_hz: must be a positive number"));
   EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "synthetic", kind = "radar"})", config); }),

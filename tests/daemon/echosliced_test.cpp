@@ -286,6 +286,22 @@ TEST(Echosliced, ReplaysARecordingAndIngestsAWatchedDirectoryAsTheAcquisitionWri
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
 
+TEST(Echosliced, FiltersASourcesScansOnTheirWayToTheStore) {
+  testing::TempDir dir;
+  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "synthetic", kind = "ultrasound", rate_hz = 40, count = 20, )"
+                       R"(filter = {angle_step_deg = 20, threads = 2}})"}),
+                      dir / "log.txt");
+  const auto done = status_when(dir, daemon, [](const json& s) {
+    return s["store"]["stored"] == 20 && s["sources"][0].contains("filter") &&
+           s["sources"][0]["filter"]["filtered"] == 20;
+  });
+  ASSERT_TRUE(done) << daemon.output() << (read_status(dir) ? read_status(dir)->dump(2) : "");
+  EXPECT_GT((*done)["sources"][0]["filter"]["mean_ms"].get<double>(), 0.0);
+  EXPECT_THAT(daemon.output(), HasSubstr("speckle-filtered (streamline, 20° steps)"));
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
 TEST(Echosliced, ConfigurationErrorsNameTheKeyAndLineAndExitWithStatusTwo) {
   testing::TempDir dir;
   const auto file = dir / "bad.toml";

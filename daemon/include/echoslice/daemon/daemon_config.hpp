@@ -14,6 +14,7 @@
 
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
+#include "echoslice/filter/streamline_filter.hpp"
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_client.hpp"
@@ -65,6 +66,9 @@ using SourceSettings =
 struct SourceConfig {
   std::string origin;  // "FILE:LINE" or "--source": where errors about this source point
   SourceSettings settings;
+  // `filter = true` or `filter = {angle_step_deg = 15, samples = 5, length = 5, threads = 0}`:
+  // speckle reduction of this source's scans before the store (docs/filtering.md).
+  std::optional<filter::StreamlineFilterParams> filter;
 };
 
 struct DaemonConfig {

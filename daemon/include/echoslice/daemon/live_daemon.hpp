@@ -28,6 +28,8 @@ struct SourceStatus {
   std::uint64_t rejected_total = 0;
   double accepted_per_s = 0.0;  // over the last status interval
   double megabytes_per_s = 0.0;
+  std::uint64_t filtered = 0;   // through the source's filter stage (none: 0)
+  double mean_filter_ms = 0.0;
 };
 
 struct DaemonStatus {

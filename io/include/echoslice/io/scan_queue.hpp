@@ -31,6 +31,7 @@ class ScanQueue {
   // Wakes and refuses producers; what is queued can still be taken.
   void close();
   std::size_t size() const;
+  bool closed() const;
   std::size_t capacity() const { return capacity_; }
 
  private:
