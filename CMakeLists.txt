@@ -31,6 +31,12 @@ find_package(ZLIB REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Asio (header-only)
 find_package(Threads REQUIRED)
+# Debian's OpenIGTLink 1.11 config sets variables only (no targets; the library in /usr/lib).
+find_package(OpenIGTLink REQUIRED)
+find_library(OpenIGTLink_LIBRARY OpenIGTLink HINTS ${OpenIGTLink_LIBRARY_DIRS} REQUIRED)
+add_library(OpenIGTLink::OpenIGTLink INTERFACE IMPORTED)
+target_include_directories(OpenIGTLink::OpenIGTLink SYSTEM INTERFACE ${OpenIGTLink_INCLUDE_DIRS})
+target_link_libraries(OpenIGTLink::OpenIGTLink INTERFACE ${OpenIGTLink_LIBRARY})
 
 add_subdirectory(io)
 add_subdirectory(filter)

@@ -22,6 +22,7 @@ add_library(echoslice_io
   src/wire_protocol.cpp
   src/scan_queue.cpp
   src/tcp_scan_server.cpp
+  src/igtl_client.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp
   src/plus_calibration.cpp
@@ -34,5 +35,5 @@ target_include_directories(echoslice_io PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_io
   PUBLIC glm::glm
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO ZLIB::ZLIB pugixml::pugixml
-          Boost::headers Threads::Threads)
+          Boost::headers Threads::Threads OpenIGTLink::OpenIGTLink)
 echoslice_target_defaults(echoslice_io)

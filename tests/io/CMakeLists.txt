@@ -12,10 +12,11 @@ add_executable(echoslice_io_tests
   kmall_reader_test.cpp
   wire_protocol_test.cpp
   tcp_scan_server_test.cpp
+  igtl_client_test.cpp
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_tests PRIVATE
-  echoslice::io PkgConfig::OpenImageIO ZLIB::ZLIB fmt::fmt Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+  echoslice::io PkgConfig::OpenImageIO ZLIB::ZLIB fmt::fmt Boost::headers Threads::Threads OpenIGTLink::OpenIGTLink GTest::gmock GTest::gtest_main)
 # The real recordings beside the repository (../shared/data).
 target_compile_definitions(echoslice_io_tests PRIVATE
   ECHOSLICE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

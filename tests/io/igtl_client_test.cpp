@@ -1,0 +1,487 @@
+// The OpenIGTLink source against a server made with the same library (igtl::ServerSocket) on
+// loopback, sending the frames of the spine phantom sweep as PlusServer packs them. Scans
+// arrive in order, bit-exact, posed as the PLUS sequence reader poses the same frames; poses
+// from TRANSFORM messages; a server that starts late, one that drops the connection inside a
+// message and comes back; a corrupt CRC and a 3D image counted with the next frame kept.
+
+#include "echoslice/io/igtl_client.hpp"
+
+#include <sys/socket.h>
+
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <glm/mat4x4.hpp>
+
+#include <igtlImageMessage.h>
+#include <igtlServerSocket.h>
+#include <igtlStatusMessage.h>
+#include <igtlTransformMessage.h>
+#include <igtl_image.h>
+
+#include "echoslice/io/plus_calibration.hpp"
+#include "echoslice/io/plus_sequence.hpp"
+#include "shared_data.hpp"
+
+namespace echoslice::io {
+namespace {
+
+using testing::shared_data_dir;
+
+const std::string kSpine = "ultrasound/SpinePhantomFreehand.igs.mha";
+const std::string kSpineXml = "ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml";
+constexpr std::size_t kFrames = 20;
+
+// A frame as the PLUS reader gives it, with the ImageToReference (pixels → mm) it came from.
+struct Frame {
+  Scan scan;
+  glm::dmat4 image_to_reference_mm{1.0};
+};
+
+// The first kFrames frames of the spine sweep, read once.
+const std::vector<Frame>& spine_frames() {
+  static const std::vector<Frame> frames = [] {
+    std::vector<Frame> out;
+    auto calibration = read_plus_calibration(shared_data_dir() / kSpineXml);
+    EXPECT_TRUE(calibration.ok()) << calibration.error().message;
+    auto reader = PlusSequenceReader::open(shared_data_dir() / kSpine, calibration.value());
+    EXPECT_TRUE(reader.ok()) << reader.error().message;
+    reader->read([&](Scan&& scan) {
+      if (out.size() >= kFrames) return;
+      auto pose = reader->frame_pose(scan.sequence);
+      EXPECT_TRUE(pose.ok());
+      out.push_back(Frame{std::move(scan), pose->image_to_reference_mm});
+    });
+    return out;
+  }();
+  return frames;
+}
+
+#define REQUIRE_SPINE()                                          \
+  do {                                                           \
+    ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);                       \
+    ECHOSLICE_REQUIRE_SHARED_DATA(kSpineXml);                    \
+    ASSERT_GE(spine_frames().size(), kFrames) << "frames read";  \
+  } while (0)
+
+igtl::TimeStamp::Pointer stamp(double t) {
+  igtl::TimeStamp::Pointer ts = igtl::TimeStamp::New();
+  ts->SetTime(t);
+  return ts;
+}
+
+// IMAGE as PlusServer's vtkPlusIgtlMessageCommon::PackImageMessage makes it: the video frame's
+// spacing (1, 1, 1), ImageToReference's columns as the "normals" (the pixel scale in them), the
+// translation moved from pixel (0, 0)'s centre to the image centre ((size − 1)/2 pixels in).
+igtl::ImageMessage::Pointer image_message(const Frame& frame, bool embed_pose = true,
+                                          const std::string& device = "Image_Reference") {
+  const Scan& scan = frame.scan;
+  igtl::ImageMessage::Pointer message = igtl::ImageMessage::New();
+  message->SetDeviceName(device.c_str());
+  message->SetDimensions(static_cast<int>(scan.width), static_cast<int>(scan.height), 1);
+  message->SetSpacing(1.0f, 1.0f, 1.0f);
+  message->SetScalarType(igtl::ImageMessage::TYPE_UINT8);
+  message->SetEndian(igtl::ImageMessage::ENDIAN_LITTLE);
+  message->AllocateScalars();
+  std::memcpy(message->GetScalarPointer(), scan.pixels.data(), scan.pixels.size());
+  igtl::Matrix4x4 matrix;
+  igtl::IdentityMatrix(matrix);
+  if (embed_pose) {
+    const glm::dmat4& m = frame.image_to_reference_mm;
+    const glm::dvec4 centre = m[3] + 0.5 * (scan.width - 1.0) * m[0] +
+                              0.5 * (scan.height - 1.0) * m[1];
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) matrix[row][col] = static_cast<float>(m[col][row]);
+      matrix[row][3] = static_cast<float>(centre[row]);
+    }
+  }
+  message->SetMatrix(matrix);
+  igtl::TimeStamp::Pointer ts = stamp(scan.timestamp_s);
+  message->SetTimeStamp(ts);
+  message->Pack();
+  return message;
+}
+
+igtl::TransformMessage::Pointer transform_message(const glm::dmat4& m, double t,
+                                                  const std::string& device) {
+  igtl::TransformMessage::Pointer message = igtl::TransformMessage::New();
+  message->SetDeviceName(device.c_str());
+  igtl::Matrix4x4 matrix;
+  for (int row = 0; row < 4; ++row) {
+    for (int col = 0; col < 4; ++col) matrix[row][col] = static_cast<float>(m[col][row]);
+  }
+  message->SetMatrix(matrix);
+  igtl::TimeStamp::Pointer ts = stamp(t);
+  message->SetTimeStamp(ts);
+  message->Pack();
+  return message;
+}
+
+void send(igtl::Socket& socket, igtl::MessageBase& message) {
+  ASSERT_EQ(socket.Send(message.GetPackPointer(), message.GetPackSize()), 1);
+}
+
+// Debian's OpenIGTLink 1.11 binds a server socket without SO_REUSEADDR, so a server restarted
+// on the port of a connection it closed (now in TIME_WAIT) could not listen again for a minute;
+// PlusServer can. This does what CreateServer does, with the option set first.
+class ReusableServerSocket final : public igtl::ServerSocket {
+ public:
+  using Self = ReusableServerSocket;
+  using Pointer = igtl::SmartPointer<Self>;
+  igtlTypeMacro(ReusableServerSocket, igtl::ServerSocket)
+  igtlNewMacro(ReusableServerSocket)
+
+  bool listen_on(int port) {
+    m_SocketDescriptor = CreateSocket();
+    if (m_SocketDescriptor < 0) return false;
+    const int on = 1;
+    setsockopt(m_SocketDescriptor, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on));
+    if (BindSocket(m_SocketDescriptor, port) != 0 || Listen(m_SocketDescriptor) != 0) {
+      CloseSocket();
+      return false;
+    }
+    return true;
+  }
+
+ private:
+  ReusableServerSocket() = default;
+  ~ReusableServerSocket() override = default;
+};
+
+class TestServer {
+ public:
+  explicit TestServer(int port = 0) : socket_(ReusableServerSocket::New()) {
+    ok_ = socket_->listen_on(port);
+    port_ = socket_->GetServerPort();
+  }
+  ~TestServer() { socket_->CloseSocket(); }
+  bool ok() const { return ok_; }
+  std::uint16_t port() const { return static_cast<std::uint16_t>(port_); }
+  igtl::ClientSocket::Pointer accept() { return socket_->WaitForConnection(10000); }
+
+ private:
+  ReusableServerSocket::Pointer socket_;
+  bool ok_ = false;
+  int port_ = 0;
+};
+
+// Takes scans until `count` have arrived or 10 s pass.
+std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
+  std::vector<Scan> scans;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (scans.size() < count && std::chrono::steady_clock::now() < deadline) {
+    for (Scan& s : queue.take_all(std::chrono::milliseconds(50))) scans.push_back(std::move(s));
+  }
+  return scans;
+}
+
+template <class F>
+bool eventually(F&& condition) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+IgtlClientOptions options_for(std::uint16_t port) {
+  IgtlClientOptions options;
+  options.port = port;
+  options.reconnect_interval = std::chrono::milliseconds(50);
+  return options;
+}
+
+struct Reports {
+  std::mutex mutex;
+  std::vector<Rejected> list;
+  std::function<void(const Rejected&)> callback() {
+    return [this](const Rejected& r) {
+      std::lock_guard lock(mutex);
+      list.push_back(r);
+    };
+  }
+  std::vector<Rejected> get() {
+    std::lock_guard lock(mutex);
+    return list;
+  }
+};
+
+// The IGTL matrix and spacing are float32 (24-bit mantissa, ~6e-8 relative) while the PLUS
+// reader computes in double from the file's text: after the client's double arithmetic each
+// pose element agrees to a few float ulps. 1e-6 · max(1, |expected|): an absolute 1e-6 for the
+// rotation's unit-scale elements, 1 µm-ish for translations of tenths of a metre.
+void expect_same_scan(const Scan& actual, const Scan& expected, std::size_t index) {
+  EXPECT_EQ(actual.width, expected.width) << "frame " << index;
+  EXPECT_EQ(actual.height, expected.height) << "frame " << index;
+  EXPECT_EQ(actual.pixel_format, expected.pixel_format) << "frame " << index;
+  EXPECT_TRUE(actual.pixels == expected.pixels) << "frame " << index << ": pixels differ";
+  // igtl time stamps hold nanoseconds as a 32-bit fraction of a second: ±2 ns after the trip.
+  EXPECT_NEAR(actual.timestamp_s, expected.timestamp_s, 1e-6) << "frame " << index;
+  for (int i = 0; i < 16; ++i) {
+    const double e = pose_element(expected.pose, i);
+    EXPECT_NEAR(pose_element(actual.pose, i), e, 1e-6 * std::max(1.0, std::abs(e)))
+        << "frame " << index << " pose[" << i << "]";
+  }
+  const auto& a = std::get<CartesianGeometry>(actual.geometry);
+  const auto& g = std::get<CartesianGeometry>(expected.geometry);
+  // The reader takes the pixel scale from the calibration alone; the stream has only
+  // ImageToReference, whose column lengths also carry the rounding of the file's six-digit
+  // tracker matrices (about 1e-6 relative on some of these frames): 5e-6 relative.
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(a.spacing_m[k], g.spacing_m[k], 5e-6 * g.spacing_m[k]) << "frame " << index;
+    EXPECT_NEAR(a.origin_m[k], g.origin_m[k], 5e-6 * std::abs(g.origin_m[k])) << "frame " << index;
+  }
+}
+
+class IgtlClient : public ::testing::Test {
+ protected:
+  // A client that ends its connection mid-send must not kill the test with SIGPIPE.
+  static void SetUpTestSuite() { std::signal(SIGPIPE, SIG_IGN); }
+};
+
+TEST_F(IgtlClient, DeliversThePlusFramesInOrderBitExactPosedAsThePlusReaderPosesThem) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  IgtlClientOptions options = options_for(server.port());
+  options.valid_extent = frames[0].scan.valid_extent;
+  IgtlScanClient client(options, queue);
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  for (const Frame& frame : frames) send(*connection, *image_message(frame));
+  const std::vector<Scan> scans = take(queue, kFrames);
+  ASSERT_EQ(scans.size(), kFrames);
+  for (std::size_t i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(scans[i].sequence, i);
+    EXPECT_EQ(scans[i].valid_extent, frames[i].scan.valid_extent);
+    expect_same_scan(scans[i], frames[i].scan, i);
+  }
+  EXPECT_EQ(client.counters().accepted.load(), kFrames);
+  EXPECT_EQ(client.counters().rejected_total(), 0u);
+  EXPECT_EQ(client.counters().connections.load(), 1u);
+  EXPECT_TRUE(client.connected());
+  EXPECT_EQ(client.state(), fmt::format("connected to 127.0.0.1:{}", server.port()));
+}
+
+TEST_F(IgtlClient, PosesImagesFromTheNewestTransformMessageAtOrBeforeThem) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  Reports reports;
+  IgtlClientOptions options = options_for(server.port());
+  options.transform_device = "ImageToReference";
+  IgtlScanClient client(options, queue, reports.callback());
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  // An image before any transform has no pose.
+  send(*connection, *image_message(frames[0], false));
+  for (const Frame& frame : frames) {
+    // Transforms of another tool, and one stamped after the image, must not pose it.
+    send(*connection, *transform_message(glm::dmat4(1.0), frame.scan.timestamp_s, "StylusToReference"));
+    send(*connection, *transform_message(frame.image_to_reference_mm, frame.scan.timestamp_s,
+                                         "ImageToReference"));
+    send(*connection,
+         *transform_message(glm::dmat4(2.0), frame.scan.timestamp_s + 1e-3, "ImageToReference"));
+    send(*connection, *image_message(frame, false));
+  }
+  const std::vector<Scan> scans = take(queue, kFrames);
+  ASSERT_EQ(scans.size(), kFrames);
+  for (std::size_t i = 0; i < kFrames; ++i) expect_same_scan(scans[i], frames[i].scan, i);
+  const auto rejected = reports.get();
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_EQ(rejected[0].reason, FrameRejection::InvalidScan);
+  EXPECT_NE(rejected[0].message.find("no TRANSFORM of device \"ImageToReference\""),
+            std::string::npos)
+      << rejected[0].message;
+  EXPECT_EQ(client.messages_skipped(), kFrames);  // the stylus transforms
+}
+
+TEST_F(IgtlClient, ConnectsToAServerThatStartsAfterIt) {
+  REQUIRE_SPINE();
+  std::uint16_t port = 0;
+  {
+    TestServer probe;  // a port nobody listens on once it closes
+    ASSERT_TRUE(probe.ok());
+    port = probe.port();
+  }
+  ScanQueue queue(64);
+  IgtlScanClient client(options_for(port), queue);
+  ASSERT_TRUE(eventually([&] { return !client.last_error().empty(); }));
+  EXPECT_EQ(client.state(), fmt::format("connecting to 127.0.0.1:{}", port));
+  EXPECT_NE(client.last_error().find(fmt::format("cannot connect to 127.0.0.1:{}", port)),
+            std::string::npos)
+      << client.last_error();
+  TestServer server(port);
+  ASSERT_TRUE(server.ok());
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  for (std::size_t i = 0; i < 3; ++i) send(*connection, *image_message(spine_frames()[i]));
+  const std::vector<Scan> scans = take(queue, 3);
+  ASSERT_EQ(scans.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) expect_same_scan(scans[i], spine_frames()[i].scan, i);
+  EXPECT_EQ(client.counters().connections.load(), 1u);
+}
+
+TEST_F(IgtlClient, ReconnectsWhenTheServerDropsInsideAMessageAndComesBack) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  ScanQueue queue(64);
+  Reports reports;
+  std::uint16_t port = 0;
+  std::unique_ptr<IgtlScanClient> client;
+  {
+    TestServer server;
+    ASSERT_TRUE(server.ok());
+    port = server.port();
+    client = std::make_unique<IgtlScanClient>(options_for(port), queue, reports.callback());
+    igtl::ClientSocket::Pointer connection = server.accept();
+    ASSERT_TRUE(connection.IsNotNull());
+    for (std::size_t i = 0; i < 10; ++i) send(*connection, *image_message(frames[i]));
+    // Frame 10 is cut short: its header and part of the body, then the server goes away.
+    auto cut = image_message(frames[10]);
+    ASSERT_EQ(connection->Send(cut->GetPackPointer(), cut->GetPackSize() / 2), 1);
+    connection->CloseSocket();
+  }
+  ASSERT_TRUE(eventually([&] { return !client->connected(); }));
+  TestServer again(port);
+  ASSERT_TRUE(again.ok()) << "cannot listen on port " << port << " again";
+  igtl::ClientSocket::Pointer connection = again.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  for (std::size_t i = 10; i < kFrames; ++i) send(*connection, *image_message(frames[i]));
+  const std::vector<Scan> scans = take(queue, kFrames);
+  ASSERT_EQ(scans.size(), kFrames);
+  for (std::size_t i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(scans[i].sequence, i);
+    expect_same_scan(scans[i], frames[i].scan, i);
+  }
+  EXPECT_EQ(client->counters().connections.load(), 2u);
+  EXPECT_EQ(client->counters().rejected_for(FrameRejection::Truncated), 1u);
+  const auto rejected = reports.get();
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_NE(rejected[0].message.find("IMAGE message of device \"Image_Reference\""),
+            std::string::npos)
+      << rejected[0].message;
+}
+
+TEST_F(IgtlClient, ACorruptCrcIsCountedNamingDeviceAndTimeAndTheNextFrameIsTaken) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  Reports reports;
+  IgtlScanClient client(options_for(server.port()), queue, reports.callback());
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  send(*connection, *image_message(frames[0]));
+  auto corrupt = image_message(frames[1]);
+  static_cast<unsigned char*>(corrupt->GetPackBodyPointer())[IGTL_IMAGE_HEADER_SIZE + 1000] ^= 1;
+  send(*connection, *corrupt);
+  send(*connection, *image_message(frames[2]));
+  const std::vector<Scan> scans = take(queue, 2);
+  ASSERT_EQ(scans.size(), 2u);
+  expect_same_scan(scans[0], frames[0].scan, 0);
+  expect_same_scan(scans[1], frames[2].scan, 2);
+  EXPECT_EQ(scans[1].sequence, 1u);  // the source's numbering has no gap
+  EXPECT_EQ(client.counters().rejected_for(FrameRejection::Unreadable), 1u);
+  const auto rejected = reports.get();
+  ASSERT_EQ(rejected.size(), 1u);
+  const std::string& message = rejected[0].message;
+  EXPECT_NE(message.find("device \"Image_Reference\""), std::string::npos) << message;
+  EXPECT_NE(message.find(fmt::format("stamped {:.6f} s", frames[1].scan.timestamp_s)),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("CRC-64"), std::string::npos) << message;
+  EXPECT_EQ(client.last_error(), message);
+}
+
+TEST_F(IgtlClient, RejectsA3dImageAndTakesTheNextFrame) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  Reports reports;
+  IgtlScanClient client(options_for(server.port()), queue, reports.callback());
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  igtl::ImageMessage::Pointer volume = igtl::ImageMessage::New();
+  volume->SetDeviceName("Image_Reference");
+  volume->SetDimensions(16, 12, 3);
+  volume->SetScalarType(igtl::ImageMessage::TYPE_UINT8);
+  volume->AllocateScalars();
+  std::memset(volume->GetScalarPointer(), 7, static_cast<std::size_t>(volume->GetImageSize()));
+  igtl::TimeStamp::Pointer ts = stamp(5.0);
+  volume->SetTimeStamp(ts);
+  volume->Pack();
+  send(*connection, *volume);
+  send(*connection, *image_message(frames[0]));
+  const std::vector<Scan> scans = take(queue, 1);
+  ASSERT_EQ(scans.size(), 1u);
+  expect_same_scan(scans[0], frames[0].scan, 0);
+  EXPECT_EQ(client.counters().rejected_for(FrameRejection::Unreadable), 1u);
+  const auto rejected = reports.get();
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_NE(rejected[0].message.find("a 3D image of 16 × 12 × 3"), std::string::npos)
+      << rejected[0].message;
+  EXPECT_NE(rejected[0].message.find("stamped 5.000000 s"), std::string::npos)
+      << rejected[0].message;
+}
+
+TEST_F(IgtlClient, SkipsOtherMessageTypesAndImagesOfOtherDevices) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  IgtlScanClient client(options_for(server.port()), queue);
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  igtl::StatusMessage::Pointer status = igtl::StatusMessage::New();
+  status->SetDeviceName("Server");
+  status->SetCode(igtl::StatusMessage::STATUS_OK);
+  status->SetStatusString("all well");
+  status->Pack();
+  send(*connection, *status);
+  send(*connection, *image_message(frames[0], true, "Video_Reference"));
+  send(*connection, *transform_message(glm::dmat4(1.0), 1.0, "ProbeToReference"));
+  send(*connection, *image_message(frames[1]));
+  const std::vector<Scan> scans = take(queue, 1);
+  ASSERT_EQ(scans.size(), 1u);
+  expect_same_scan(scans[0], frames[1].scan, 1);
+  EXPECT_EQ(client.messages_skipped(), 3u);
+  EXPECT_EQ(client.counters().rejected_total(), 0u);
+}
+
+TEST_F(IgtlClient, StopReturnsPromptlyWhileBlockedInAReceive) {
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(4);
+  IgtlScanClient client(options_for(server.port()), queue);
+  igtl::ClientSocket::Pointer connection = server.accept();  // and then silence
+  ASSERT_TRUE(connection.IsNotNull());
+  ASSERT_TRUE(eventually([&] { return client.connected(); }));
+  const auto start = std::chrono::steady_clock::now();
+  client.stop();
+  const auto took = std::chrono::steady_clock::now() - start;
+  EXPECT_LT(took, std::chrono::milliseconds(500));
+  EXPECT_FALSE(client.connected());
+}
+
+}  // namespace
+}  // namespace echoslice::io
