@@ -6,6 +6,7 @@
 #include <atomic>
 #include <bit>
 #include <cerrno>
+#include <climits>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
@@ -222,12 +223,16 @@ struct IgtlScanClient::Impl {
       m.crc = raw.crc;
       m.where = fmt::format("igtl {} stream byte {}: {} message of device \"{}\" stamped {:.6f} s",
                             peer(), m.offset, m.type, m.device, m.timestamp_s);
-      if (raw.body_size > options.max_message_bytes) {
-        reject(m, FrameRejection::Unreadable,
-               fmt::format("body of {} bytes is beyond the limit of {} (not trusted: the "
-                           "connection is dropped and made again)",
-                           raw.body_size, options.max_message_bytes));
-        return "a message beyond the size limit";
+      // The library sizes its buffers in int.
+      constexpr std::uint64_t kLargestBody = INT_MAX - IGTL_HEADER_SIZE;
+      if (raw.body_size > std::min<std::uint64_t>(options.max_message_bytes, kLargestBody)) {
+        const std::string what =
+            fmt::format("body of {} bytes is beyond the limit of {} (not trusted: the "
+                        "connection is dropped and made again)",
+                        raw.body_size, std::min<std::uint64_t>(options.max_message_bytes,
+                                                               kLargestBody));
+        reject(m, FrameRejection::Unreadable, what);
+        return fmt::format("dropped the connection: stream byte {}: {}", m.offset, what);
       }
       if (raw.version != 1) {
         reject(m, FrameRejection::Unreadable,

@@ -219,7 +219,8 @@ struct Reports {
 
 // The IGTL matrix and spacing are float32 (24-bit mantissa, ~6e-8 relative) while the PLUS
 // reader computes in double from the file's text: after the client's double arithmetic each
-// pose element agrees to a few float ulps. 1e-6 · max(1, |expected|): an absolute 1e-6 for the
+// pose element agrees to a few float ulps (measured: rotation within 1.7e-8, translation within
+// 8e-9 m on these frames). 1e-6 · max(1, |expected|): an absolute 1e-6 for the
 // rotation's unit-scale elements, 1 µm-ish for translations of tenths of a metre.
 void expect_same_scan(const Scan& actual, const Scan& expected, std::size_t index) {
   EXPECT_EQ(actual.width, expected.width) << "frame " << index;
@@ -441,6 +442,52 @@ TEST_F(IgtlClient, RejectsA3dImageAndTakesTheNextFrame) {
       << rejected[0].message;
   EXPECT_NE(rejected[0].message.find("stamped 5.000000 s"), std::string::npos)
       << rejected[0].message;
+}
+
+TEST_F(IgtlClient, AVersion2HeaderIsUnreadableAndSkippedByItsLength) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  Reports reports;
+  IgtlScanClient client(options_for(server.port()), queue, reports.callback());
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  auto newer = image_message(frames[0]);
+  static_cast<unsigned char*>(newer->GetPackPointer())[1] = 2;  // u16 version, big-endian
+  send(*connection, *newer);
+  send(*connection, *image_message(frames[1]));
+  const std::vector<Scan> scans = take(queue, 1);
+  ASSERT_EQ(scans.size(), 1u);
+  expect_same_scan(scans[0], frames[1].scan, 1);
+  const auto rejected = reports.get();
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_EQ(rejected[0].reason, FrameRejection::Unreadable);
+  EXPECT_NE(rejected[0].message.find("header version 2"), std::string::npos)
+      << rejected[0].message;
+}
+
+TEST_F(IgtlClient, AMessageBeyondTheSizeLimitDropsTheConnectionWhichIsMadeAgain) {
+  REQUIRE_SPINE();
+  const auto& frames = spine_frames();
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(64);
+  IgtlClientOptions options = options_for(server.port());
+  options.max_message_bytes = 1000;  // an 820 × 616 frame is beyond it
+  IgtlScanClient client(options, queue);
+  igtl::ClientSocket::Pointer first = server.accept();
+  ASSERT_TRUE(first.IsNotNull());
+  // The client may close before all of it is sent: the result of the send does not matter.
+  auto big = image_message(frames[0]);
+  first->Send(big->GetPackPointer(), big->GetPackSize());
+  igtl::ClientSocket::Pointer second = server.accept();
+  ASSERT_TRUE(second.IsNotNull()) << "the client did not connect again";
+  EXPECT_EQ(client.counters().rejected_for(FrameRejection::Unreadable), 1u);
+  EXPECT_NE(client.last_error().find("beyond the limit of 1000"), std::string::npos)
+      << client.last_error();
+  EXPECT_TRUE(eventually([&] { return client.counters().connections.load() == 2u; }));
 }
 
 TEST_F(IgtlClient, SkipsOtherMessageTypesAndImagesOfOtherDevices) {

@@ -3,8 +3,8 @@
 // PlusServer-compatible server, takes IMAGE messages (2D, u8/u16/f32) and, optionally, the
 // TRANSFORM messages that pose them; valid scans go to a ScanQueue, rejections are counted by
 // reason and reported. It reconnects, at an interval, when the server is not up yet or the
-// connection drops. A full queue holds the IO thread (the server's socket buffer fills and
-// PlusServer drops frames on its side); stop() closes the queue to release it.
+// connection drops. A full queue holds the IO thread, and through TCP the server (no scan is
+// dropped here); stop() closes the queue to release it.
 
 #include <chrono>
 #include <cstdint>
@@ -33,7 +33,8 @@ struct IgtlClientOptions {
   // A transform older than this (image time − transform time) does not pose an image.
   double max_transform_age_s = 1.0;
   std::chrono::milliseconds reconnect_interval{1000};
-  // Largest message body accepted; a larger one is not trusted and the connection is dropped.
+  // Largest message body accepted (at most 2 GiB, the library's int sizes); a larger one is not
+  // trusted and the connection is dropped.
   std::uint32_t max_message_bytes = 256u << 20;
   ValidationLimits limits;
   // IMAGE messages carry no clip rectangle; the calibration's, when given, goes on every scan.
