@@ -8,6 +8,7 @@
 
 #include <sys/socket.h>
 
+#include <bit>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -513,6 +514,68 @@ TEST_F(IgtlClient, SkipsOtherMessageTypesAndImagesOfOtherDevices) {
   expect_same_scan(scans[0], frames[1].scan, 1);
   EXPECT_EQ(client.messages_skipped(), 3u);
   EXPECT_EQ(client.counters().rejected_total(), 0u);
+}
+
+// No shared data: a 4 × 3 image with unit normals, spacing 0.5 × 0.25 mm and its centre at
+// (10, 20, 30) mm. OpenIGTLink's origin is the image centre, 1.5 and 1 pixels from pixel
+// (0, 0)'s centre, so that centre lies at (9.25, 19.75, 30) mm.
+TEST_F(IgtlClient, ReadsBigEndianU16AndF32ImagesWithTheCentreAsOrigin) {
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(8);
+  IgtlClientOptions options = options_for(server.port());
+  options.image_device = "";  // any
+  IgtlScanClient client(options, queue);
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  const std::uint16_t u16[12] = {0, 1, 2, 3, 256, 257, 1000, 4095, 40000, 65535, 7, 8};
+  const float f32[12] = {0.0f, 0.5f, 1.0f, 0.25f, 0.125f, 1e-3f, 0.75f, 0.3f, 0.9f, 0.1f, 0.2f, 0.6f};
+  for (int type : {igtl::ImageMessage::TYPE_UINT16, igtl::ImageMessage::TYPE_FLOAT32}) {
+    igtl::ImageMessage::Pointer m = igtl::ImageMessage::New();
+    m->SetDeviceName(type == igtl::ImageMessage::TYPE_UINT16 ? "Probe_A" : "Probe_B");
+    m->SetDimensions(4, 3, 1);
+    m->SetSpacing(0.5f, 0.25f, 1.0f);
+    m->SetOrigin(10.0f, 20.0f, 30.0f);
+    m->SetScalarType(type);
+    m->SetEndian(igtl::ImageMessage::ENDIAN_BIG);
+    m->AllocateScalars();
+    auto* out = static_cast<unsigned char*>(m->GetScalarPointer());
+    for (int i = 0; i < 12; ++i) {
+      if (type == igtl::ImageMessage::TYPE_UINT16) {
+        out[2 * i] = static_cast<unsigned char>(u16[i] >> 8);
+        out[2 * i + 1] = static_cast<unsigned char>(u16[i] & 0xff);
+      } else {
+        const auto bits = std::bit_cast<std::uint32_t>(f32[i]);
+        for (int b = 0; b < 4; ++b) out[4 * i + b] = static_cast<unsigned char>(bits >> (24 - 8 * b));
+      }
+    }
+    igtl::TimeStamp::Pointer ts = stamp(static_cast<double>(type));
+    m->SetTimeStamp(ts);
+    m->Pack();
+    send(*connection, *m);
+  }
+  const std::vector<Scan> scans = take(queue, 2);
+  ASSERT_EQ(scans.size(), 2u);
+  EXPECT_EQ(scans[0].pixel_format, PixelFormat::U16);
+  EXPECT_EQ(scans[1].pixel_format, PixelFormat::F32);
+  std::vector<std::uint8_t> expected_u16(sizeof(u16));
+  std::memcpy(expected_u16.data(), u16, sizeof(u16));
+  std::vector<std::uint8_t> expected_f32(sizeof(f32));
+  std::memcpy(expected_f32.data(), f32, sizeof(f32));
+  EXPECT_EQ(scans[0].pixels, expected_u16);
+  EXPECT_EQ(scans[1].pixels, expected_f32);
+  for (const Scan& scan : scans) {
+    // float32 on the wire: 0.5, 0.25 and the centre are exact; the subtraction is in double.
+    const auto& g = std::get<CartesianGeometry>(scan.geometry);
+    EXPECT_DOUBLE_EQ(g.spacing_m[0], 0.5e-3);
+    EXPECT_DOUBLE_EQ(g.spacing_m[1], 0.25e-3);
+    EXPECT_DOUBLE_EQ(g.origin_m[0], -0.25e-3);
+    EXPECT_DOUBLE_EQ(g.origin_m[1], -0.125e-3);
+    EXPECT_DOUBLE_EQ(pose_element(scan.pose, 3), 9.25e-3);
+    EXPECT_DOUBLE_EQ(pose_element(scan.pose, 7), 19.75e-3);
+    EXPECT_DOUBLE_EQ(pose_element(scan.pose, 11), 30e-3);
+    for (int i : {0, 5, 10, 15}) EXPECT_DOUBLE_EQ(pose_element(scan.pose, i), 1.0);
+  }
 }
 
 TEST_F(IgtlClient, StopReturnsPromptlyWhileBlockedInAReceive) {
