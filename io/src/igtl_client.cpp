@@ -213,33 +213,36 @@ struct IgtlScanClient::Impl {
       igtl_header raw;
       std::memcpy(&raw, header->GetPackPointer(), IGTL_HEADER_SIZE);
       igtl_header_convert_byte_order(&raw);
+      // Copied out: the struct is packed, and its fields must not be bound to references.
+      const std::uint64_t body_size = raw.body_size;
+      const unsigned version = raw.version;
       header->Unpack();
       m.type = header->GetDeviceType();
       m.device = header->GetDeviceName();
       igtl::TimeStamp::Pointer stamp = igtl::TimeStamp::New();
       header->GetTimeStamp(stamp);
       m.timestamp_s = stamp->GetTimeStamp();
-      m.bytes = IGTL_HEADER_SIZE + raw.body_size;
+      m.bytes = IGTL_HEADER_SIZE + body_size;
       m.crc = raw.crc;
       m.where = fmt::format("igtl {} stream byte {}: {} message of device \"{}\" stamped {:.6f} s",
                             peer(), m.offset, m.type, m.device, m.timestamp_s);
       // The library sizes its buffers in int.
       constexpr std::uint64_t kLargestBody = INT_MAX - IGTL_HEADER_SIZE;
-      if (raw.body_size > std::min<std::uint64_t>(options.max_message_bytes, kLargestBody)) {
+      if (body_size > std::min<std::uint64_t>(options.max_message_bytes, kLargestBody)) {
         const std::string what =
             fmt::format("body of {} bytes is beyond the limit of {} (not trusted: the "
                         "connection is dropped and made again)",
-                        raw.body_size, std::min<std::uint64_t>(options.max_message_bytes,
+                        body_size, std::min<std::uint64_t>(options.max_message_bytes,
                                                                kLargestBody));
         reject(m, FrameRejection::Unreadable, what);
         return fmt::format("dropped the connection: stream byte {}: {}", m.offset, what);
       }
-      if (raw.version != 1) {
+      if (version != 1) {
         reject(m, FrameRejection::Unreadable,
                fmt::format("header version {} (accepted: 1; a PlusServer built with "
                            "OpenIGTLink 3 must send version 1 headers to this client)",
-                           raw.version));
-        if (!skip(socket, raw.body_size)) return "the server closed the connection in a message";
+                           version));
+        if (!skip(socket, body_size)) return "the server closed the connection in a message";
         continue;
       }
       const bool image = m.type == "IMAGE" &&
@@ -247,7 +250,7 @@ struct IgtlScanClient::Impl {
       const bool transform = m.type == "TRANSFORM" && !options.transform_device.empty() &&
                              m.device == options.transform_device;
       if (!image && !transform) {
-        if (!skip(socket, raw.body_size)) return "the server closed the connection in a message";
+        if (!skip(socket, body_size)) return "the server closed the connection in a message";
         skipped.fetch_add(1);
         continue;
       }
@@ -261,7 +264,7 @@ struct IgtlScanClient::Impl {
       body->AllocatePack();
       if (!receive(socket, body->GetPackBodyPointer(), body->GetPackBodySize())) {
         reject(m, FrameRejection::Truncated,
-               fmt::format("the connection ended inside its {}-byte body", raw.body_size));
+               fmt::format("the connection ended inside its {}-byte body", body_size));
         return "the server closed the connection in a message";
       }
       if (image) {
