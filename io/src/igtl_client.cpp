@@ -7,6 +7,7 @@
 #include <bit>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 
 #include <igtlClientSocket.h>
@@ -414,6 +416,15 @@ struct IgtlScanClient::Impl {
       image_to_reference_mm = *pose;
     }
 
+    const double axis_x_mm = glm::length(glm::dvec3(image_to_reference_mm[0]));
+    const double axis_y_mm = glm::length(glm::dvec3(image_to_reference_mm[1]));
+    if (!(axis_x_mm > 0.0 && axis_y_mm > 0.0 && std::isfinite(axis_x_mm + axis_y_mm))) {
+      reject(m, FrameRejection::InvalidScan,
+             fmt::format("pixel spacing {} × {} mm from the {} (must be positive and finite)",
+                         axis_x_mm, axis_y_mm,
+                         options.transform_device.empty() ? "IMAGE matrix" : "TRANSFORM"));
+      return;
+    }
     // The same split as the PLUS sequence reader's: a rigid pose in metres and the lengths of
     // the image axes as the pixel spacing.
     const PlusFramePose frame = plus_frame_pose(glm::dmat4(1.0), image_to_reference_mm);

@@ -491,6 +491,31 @@ TEST_F(IgtlClient, AMessageBeyondTheSizeLimitDropsTheConnectionWhichIsMadeAgain)
   EXPECT_TRUE(eventually([&] { return client.counters().connections.load() == 2u; }));
 }
 
+TEST_F(IgtlClient, AnImageWithZeroSpacingIsAnInvalidScanNamingTheSpacing) {
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(4);
+  Reports reports;
+  IgtlScanClient client(options_for(server.port()), queue, reports.callback());
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  igtl::ImageMessage::Pointer m = igtl::ImageMessage::New();  // spacing left at 0
+  m->SetDeviceName("Image_Reference");
+  m->SetDimensions(8, 6, 1);
+  m->SetScalarType(igtl::ImageMessage::TYPE_UINT8);
+  m->AllocateScalars();
+  std::memset(m->GetScalarPointer(), 1, static_cast<std::size_t>(m->GetImageSize()));
+  m->Pack();
+  send(*connection, *m);
+  ASSERT_TRUE(eventually([&] { return client.counters().rejected_total() == 1u; }));
+  EXPECT_EQ(client.counters().rejected_for(FrameRejection::InvalidScan), 1u);
+  const auto rejected = reports.get();
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_NE(rejected[0].message.find("pixel spacing 0 × 0 mm from the IMAGE matrix"),
+            std::string::npos)
+      << rejected[0].message;
+}
+
 TEST_F(IgtlClient, SkipsOtherMessageTypesAndImagesOfOtherDevices) {
   REQUIRE_SPINE();
   const auto& frames = spine_frames();
@@ -591,6 +616,36 @@ TEST_F(IgtlClient, StopReturnsPromptlyWhileBlockedInAReceive) {
   const auto took = std::chrono::steady_clock::now() - start;
   EXPECT_LT(took, std::chrono::milliseconds(500));
   EXPECT_FALSE(client.connected());
+}
+
+TEST_F(IgtlClient, StopReturnsPromptlyWhileAFullQueueHoldsTheIoThread) {
+  TestServer server;
+  ASSERT_TRUE(server.ok());
+  ScanQueue queue(1);
+  IgtlScanClient client(options_for(server.port()), queue);
+  igtl::ClientSocket::Pointer connection = server.accept();
+  ASSERT_TRUE(connection.IsNotNull());
+  for (int i = 0; i < 3; ++i) {
+    igtl::ImageMessage::Pointer m = igtl::ImageMessage::New();
+    m->SetDeviceName("Image_Reference");
+    m->SetDimensions(8, 6, 1);
+    m->SetScalarType(igtl::ImageMessage::TYPE_UINT8);
+    m->SetSpacing(0.1f, 0.1f, 1.0f);  // the library's default spacing is 0
+    m->AllocateScalars();
+    std::memset(m->GetScalarPointer(), i, static_cast<std::size_t>(m->GetImageSize()));
+    igtl::TimeStamp::Pointer ts = stamp(1.0 + i);
+    m->SetTimeStamp(ts);
+    m->Pack();
+    send(*connection, *m);
+  }
+  // The first scan fills the queue; the second holds the IO thread in push().
+  ASSERT_TRUE(eventually([&] { return client.counters().accepted.load() == 2u; }))
+      << client.last_error();
+  const auto start = std::chrono::steady_clock::now();
+  client.stop();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+  EXPECT_EQ(client.counters().accepted.load(), 1u);  // the held scan was not handed over
+  EXPECT_EQ(queue.take_all().size(), 1u);
 }
 
 }  // namespace
