@@ -463,6 +463,8 @@ struct IgtlScanClient::Impl {
 IgtlScanClient::IgtlScanClient(IgtlClientOptions options, ScanQueue& queue,
                                std::function<void(const Rejected&)> on_rejected)
     : impl_(std::make_unique<Impl>(std::move(options), queue, std::move(on_rejected))) {
+  // A thread of its own, not a shared io_context: OpenIGTLink 1.11 has only blocking calls
+  // (connect, recv of whole messages), so the thread blocks in them and stop() wakes it.
   impl_->thread = std::thread([this] { impl_->run(); });
 }
 
