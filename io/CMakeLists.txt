@@ -25,6 +25,7 @@ add_library(echoslice_io
   src/tcp_scan_client.cpp
   src/stream_ingest.cpp
   src/synthetic_source.cpp
+  src/igtl_client.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp
   src/plus_calibration.cpp
@@ -41,5 +42,5 @@ target_include_directories(echoslice_io PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_io
   PUBLIC glm::glm
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO ZLIB::ZLIB pugixml::pugixml
-          Boost::headers Threads::Threads)
+          Boost::headers Threads::Threads OpenIGTLink::OpenIGTLink)
 echoslice_target_defaults(echoslice_io)
