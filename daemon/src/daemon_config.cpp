@@ -117,6 +117,9 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys(
       {"tcp", {"type", "listen", "connect", "reconnect_s"}},
       {"synthetic", {"type", "kind", "scans_per_lap", "seed", "rate_hz", "count"}},
       {"replay", {"type", "path", "speed", "loop", "calibration"}},
+      {"igtl",
+       {"type", "connect", "image_device", "transform_device", "max_transform_age_s",
+        "reconnect_s", "clip"}},
       {"watch", {"type", "directory", "existing"}},
   };
   return kKeys;
@@ -224,6 +227,49 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
       }
       source.settings = client;
     }
+  } else if (type == "igtl") {
+    IgtlSourceConfig igtl;
+    io::IgtlClientOptions& o = igtl.options;
+    if (const toml::node* n = table.get("connect")) {
+      const std::string value = text(*n, where("connect"), "HOST or HOST:PORT");
+      if (value.find(':') == std::string::npos) {
+        o.host = value;
+      } else {
+        const TcpListenSource to = endpoint(value, where("connect"));
+        o.host = to.address;
+        o.port = to.port;
+      }
+    }
+    if (const toml::node* n = table.get("image_device")) {
+      o.image_device = text(*n, where("image_device"), "a device name, \"\" for any");
+    }
+    if (const toml::node* n = table.get("transform_device")) {
+      o.transform_device = text(*n, where("transform_device"), "a device name, \"\" for none");
+    }
+    if (const toml::node* n = table.get("max_transform_age_s")) {
+      o.max_transform_age_s = positive_number(*n, where("max_transform_age_s"));
+    }
+    if (const toml::node* n = table.get("reconnect_s")) {
+      o.reconnect_interval = std::chrono::milliseconds(
+          static_cast<std::int64_t>(1e3 * positive_number(*n, where("reconnect_s"))));
+    }
+    if (const toml::node* n = table.get("clip")) {
+      const toml::array* clip = n->as_array();
+      if (clip == nullptr || clip->size() != 4) {
+        fail(where("clip"), "must be [x, y, width, height] in pixels");
+      }
+      std::array<std::uint32_t, 4> v{};
+      for (std::size_t i = 0; i < 4; ++i) {
+        const toml::node* e = clip->get(i);
+        const auto value = e ? e->value<std::int64_t>() : std::nullopt;
+        if (!value || *value < 0 || *value > 1 << 20) {
+          fail(where("clip"), "must be [x, y, width, height], integers ≥ 0");
+        }
+        v[i] = static_cast<std::uint32_t>(*value);
+      }
+      o.valid_extent = io::PixelRect{v[0], v[1], v[2], v[3]};
+    }
+    source.settings = igtl;
   } else if (type == "synthetic") {
     SyntheticSourceConfig synthetic;
     io::SyntheticSourceOptions& o = synthetic.options;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "echoslice/io/igtl_client.hpp"
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_client.hpp"
@@ -40,6 +41,13 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
               io::TcpClientOptions options = tcp.options;
               options.limits = config.decoder;
               return std::make_unique<io::TcpScanClient>(
+                  options, queue, [report, name](const io::Rejected& r) { report(name, r); });
+            },
+            [&](const IgtlSourceConfig& igtl) -> std::unique_ptr<io::ScanSource> {
+              io::IgtlClientOptions options = igtl.options;
+              options.limits = config.render.limits;
+              const std::string name = fmt::format("igtl {}:{}", options.host, options.port);
+              return std::make_unique<io::IgtlScanClient>(
                   options, queue, [report, name](const io::Rejected& r) { report(name, r); });
             },
             [&](const SyntheticSourceConfig& synthetic) -> std::unique_ptr<io::ScanSource> {

@@ -64,6 +64,11 @@ filter = {angle_step_deg = 10, length = 3}
 type = "tcp"
 connect = "sonar-pc.local:7000"
 reconnect_s = 0.5
+[[source]]
+type = "igtl"
+connect = "plus-pc"
+transform_device = "ImageToReference"
+clip = [10, 20, 300, 200]
 [scan]
 max_width = 512
 )");
@@ -71,7 +76,7 @@ max_width = 512
   apply_daemon_config_file(file, config);
   EXPECT_EQ(config.max_frame_rate_hz, 4.0);
   EXPECT_EQ(config.frame_file, "frames/latest.png");  // the working directory's
-  ASSERT_EQ(config.sources.size(), 5u);
+  ASSERT_EQ(config.sources.size(), 6u);
   const auto& tcp = std::get<TcpListenSource>(config.sources[0].settings);
   EXPECT_EQ(tcp.address, "0.0.0.0");
   EXPECT_EQ(tcp.port, 6000);
@@ -95,6 +100,12 @@ max_width = 512
   EXPECT_EQ(client.options.host, "sonar-pc.local");
   EXPECT_EQ(client.options.port, 7000);
   EXPECT_EQ(client.options.reconnect_interval, std::chrono::milliseconds(500));
+  const auto& igtl = std::get<IgtlSourceConfig>(config.sources[5].settings);
+  EXPECT_EQ(igtl.options.host, "plus-pc");
+  EXPECT_EQ(igtl.options.port, 18944);  // PlusServer's
+  EXPECT_EQ(igtl.options.image_device, "Image_Reference");
+  EXPECT_EQ(igtl.options.transform_device, "ImageToReference");
+  EXPECT_EQ(igtl.options.valid_extent, (io::PixelRect{10, 20, 300, 200}));
   EXPECT_EQ(config.render.limits.max_width, 512u);
   EXPECT_EQ(config.decoder.scan.max_width, 512u);  // the wire decoder validates with them
 }

@@ -15,6 +15,7 @@
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
 #include "echoslice/filter/streamline_filter.hpp"
+#include "echoslice/io/igtl_client.hpp"
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_client.hpp"
@@ -33,6 +34,11 @@ struct TcpListenSource {
 // reconnects every `reconnect_s`.
 struct TcpConnectSource {
   io::TcpClientOptions options;
+};
+
+// `type = "igtl"`: an OpenIGTLink client of a PlusServer (docs/protocol.md, "OpenIGTLink").
+struct IgtlSourceConfig {
+  io::IgtlClientOptions options;
 };
 
 // `type = "synthetic"`: the built-in live survey. By default 10 pings a second (about 8 ×
@@ -61,7 +67,7 @@ struct WatchSourceConfig {
 };
 
 using SourceSettings =
-    std::variant<TcpListenSource, TcpConnectSource, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
+    std::variant<TcpListenSource, TcpConnectSource, IgtlSourceConfig, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
 
 struct SourceConfig {
   std::string origin;  // "FILE:LINE" or "--source": where errors about this source point
