@@ -14,6 +14,7 @@ add_library(echoslice_daemon
   src/latest_frame.cpp
   src/daemon_status.cpp
   src/live_daemon.cpp
+  src/allocator_tuning.cpp
 )
 add_library(echoslice::daemon ALIAS echoslice_daemon)
 target_include_directories(echoslice_daemon PUBLIC include)

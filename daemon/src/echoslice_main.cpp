@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "echoslice/daemon/allocator_tuning.hpp"
 #include "echoslice/daemon/bench_command.hpp"
 #include "echoslice/daemon/bench_filter_command.hpp"
 #include "echoslice/daemon/convert_command.hpp"
@@ -81,6 +82,7 @@ constexpr const char* kInputHelp =
 }  // namespace
 
 int main(int argc, char** argv) {
+  daemon::keep_scan_buffers_mapped();
   CLI::App app{
       "echoslice — posed 2D acoustic scans (sonar pings, freehand ultrasound frames) to "
       "illuminated 3D volume renderings, without a voxel grid.\n"

@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "echoslice/daemon/allocator_tuning.hpp"
 #include "echoslice/daemon/daemon_config.hpp"
 #include "echoslice/daemon/live_daemon.hpp"
 
@@ -32,6 +33,7 @@ sigset_t stop_signals() {
 
 int main(int argc, char** argv) {
   using namespace echoslice;
+  daemon::keep_scan_buffers_mapped();
   CLI::App app{
       "echosliced — the echoslice live daemon: renders a stream of posed 2D acoustic scans as "
       "an illuminated volume, without a voxel grid, and writes the newest frame.\n"
