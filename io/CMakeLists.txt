@@ -22,6 +22,9 @@ add_library(echoslice_io
   src/wire_protocol.cpp
   src/scan_queue.cpp
   src/tcp_scan_server.cpp
+  src/udp_fragments.cpp
+  src/udp_scan_receiver.cpp
+  src/udp_scan_sender.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp
   src/plus_calibration.cpp

@@ -1,0 +1,59 @@
+#pragma once
+// A UDP source of scans (docs/protocol.md, UDP): receives fragments on one Boost.Asio IO
+// thread, reassembles each sender's frames, decodes them as the TCP source does, and hands
+// valid scans to a ScanQueue. A scan missing a fragment is dropped and counted as
+// `fragment_lost` (when a newer scan of that sender completes, when no fragment of it came
+// for the reassembly timeout, or when too many of the sender's scans are open); bad datagrams
+// are counted by reason. UDP has no backpressure: a full queue holds the IO thread, the
+// socket's receive buffer absorbs what arrives meanwhile, and what overflows it is lost
+// (and counted as fragment_lost). stop() closes the queue to release the IO thread.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "echoslice/io/scan_queue.hpp"
+#include "echoslice/io/scan_source.hpp"
+#include "echoslice/io/wire_protocol.hpp"
+
+namespace echoslice::io {
+
+struct UdpReceiverOptions {
+  // A scan none of whose fragments arrived for this long is lost (ingest.udp_reassembly_timeout_s).
+  double reassembly_timeout_s = 1.0;
+  // Scans of one sender in reassembly at once; a further one drops the oldest
+  // (ingest.udp_max_scans_in_reassembly).
+  std::size_t max_scans_in_reassembly = 4;
+  // SO_RCVBUF asked for, best effort: the kernel may grant less (net.core.rmem_max); see
+  // receive_buffer_bytes() (ingest.udp_receive_buffer_bytes).
+  std::size_t receive_buffer_bytes = 8u << 20;
+};
+
+class UdpScanReceiver final : public ScanSource {
+ public:
+  // Binds `address`:`port` (port 0: any free one; see port()). Throws std::runtime_error
+  // naming the address if it cannot bind there, std::invalid_argument for bad options.
+  UdpScanReceiver(const std::string& address, std::uint16_t port, ScanQueue& queue,
+                  DecoderLimits limits = {}, std::function<void(const Rejected&)> on_rejected = {},
+                  UdpReceiverOptions options = {});
+  ~UdpScanReceiver();  // stops and joins the IO thread
+  UdpScanReceiver(const UdpScanReceiver&) = delete;
+  UdpScanReceiver& operator=(const UdpScanReceiver&) = delete;
+
+  std::uint16_t port() const;
+  // The socket receive buffer the kernel granted (Linux reports twice what it accounts).
+  std::size_t receive_buffer_bytes() const;
+  std::string description() const override;
+  // `connections`: senders heard (one silent for a minute with nothing in reassembly is
+  // forgotten and counts again when it returns).
+  const SourceCounters& counters() const override;
+  void stop() override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace echoslice::io
