@@ -161,12 +161,22 @@ int main(int argc, char** argv) {
   std::string send_to;
   auto* send_cmd = app.add_subcommand(
       "send",
-      "Stream a recording into a running daemon over TCP (docs/protocol.md), at the recorded "
-      "pace times --speed.");
+      "Stream a recording into a running daemon over TCP or UDP (docs/protocol.md), at the "
+      "recorded pace times --speed.");
   send_cmd->add_option("INPUT", send.input, kInputHelp)->required();
   RecordingFlags send_recording;
   add_recording_flags(send_cmd, send_recording);
-  send_cmd->add_option("--to", send_to, "HOST:PORT of the daemon's TCP source")->required();
+  send_cmd
+      ->add_option("--to", send_to,
+                   "The daemon's source: HOST:PORT or tcp://HOST:PORT (TCP), udp://HOST:PORT")
+      ->required();
+  auto* send_datagram_bytes =
+      send_cmd
+          ->add_option("--datagram-bytes", send.datagram_bytes,
+                       "UDP: largest datagram, fragment header included (1400 on a LAN avoids "
+                       "IP fragmentation)")
+          ->check(CLI::Range(io::kFragmentHeaderBytes + 1, io::kMaxDatagramBytes))
+          ->capture_default_str();
   send_cmd
       ->add_option("--speed", send.speed,
                    "Pace: recorded timing × this (2 = twice as fast); 0: as fast as possible")
@@ -417,21 +427,15 @@ int main(int argc, char** argv) {
     }
     if (*send_cmd) {
       if (!apply_recording_flags(send_recording, send.recording, "send")) return 2;
-      const auto colon = send_to.rfind(':');
-      unsigned long port = 0;
-      try {
-        if (colon == std::string::npos) throw std::invalid_argument("no port");
-        port = std::stoul(send_to.substr(colon + 1));
-      } catch (const std::exception&) {
-        fmt::print(stderr, "echoslice send: --to {}: expected HOST:PORT\n", send_to);
+      if (io::Status to = daemon::parse_send_destination(send_to, send); !to) {
+        fmt::print(stderr, "echoslice send: {}\n", to.error().message);
         return 2;
       }
-      if (port == 0 || port > 65535) {
-        fmt::print(stderr, "echoslice send: --to {}: port must be 1–65535\n", send_to);
+      if (send_datagram_bytes->count() > 0 && send.transport != daemon::SendTransport::Udp) {
+        fmt::print(stderr, "echoslice send: --datagram-bytes applies to udp:// only (--to {})\n",
+                   send_to);
         return 2;
       }
-      send.host = send_to.substr(0, colon);
-      send.port = static_cast<std::uint16_t>(port);
       return daemon::run_send_command(send);
     }
     if (*convert_cmd) {

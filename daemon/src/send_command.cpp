@@ -1,13 +1,19 @@
 #include "echoslice/daemon/send_command.hpp"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string_view>
 #include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
 
 #include <fmt/format.h>
 #include <boost/asio.hpp>
 
+#include "echoslice/io/udp_scan_sender.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 
 namespace echoslice::daemon {
@@ -15,22 +21,84 @@ namespace echoslice::daemon {
 namespace asio = boost::asio;
 using asio::ip::tcp;
 
+io::Status parse_send_destination(const std::string& to, SendCommandOptions& options) {
+  const io::Error expected{
+      fmt::format("--to {}: expected HOST:PORT, tcp://HOST:PORT or udp://HOST:PORT", to)};
+  std::string_view rest = to;
+  SendTransport transport = SendTransport::Tcp;
+  if (rest.starts_with("udp://")) {
+    transport = SendTransport::Udp;
+    rest.remove_prefix(6);
+  } else if (rest.starts_with("tcp://")) {
+    rest.remove_prefix(6);
+  } else if (rest.find("://") != std::string_view::npos) {
+    return expected;
+  }
+  const auto colon = rest.rfind(':');
+  if (colon == std::string_view::npos || colon == 0) return expected;
+  std::string_view host = rest.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);  // [::1]:5600
+  }
+  const std::string_view port_text = rest.substr(colon + 1);
+  unsigned long port = 0;
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  if (port_text.empty() || ec != std::errc() || end != port_text.data() + port_text.size()) {
+    return expected;
+  }
+  if (port == 0 || port > 65535) {
+    return io::Error{fmt::format("--to {}: port must be 1–65535", to)};
+  }
+  options.transport = transport;
+  options.host = std::string(host);
+  options.port = static_cast<std::uint16_t>(port);
+  return io::Success{};
+}
+
 int run_send_command(const SendCommandOptions& options) {
   auto recording = io::open_recording(options.input, options.recording);
   if (!recording) {
     fmt::print(stderr, "echoslice send: {}\n", recording.error().message);
     return 2;
   }
+  // One way out for frames, TCP or UDP: nothing, or what went wrong.
+  std::function<std::optional<std::string>(const std::vector<std::uint8_t>&)> send_frame;
+  std::string destination;
   asio::io_context context;
   tcp::socket socket(context);
+  std::unique_ptr<io::UdpScanSender> udp;
   boost::system::error_code ec;
-  tcp::resolver resolver(context);
-  const auto endpoints = resolver.resolve(options.host, std::to_string(options.port), ec);
-  if (!ec) asio::connect(socket, endpoints, ec);
-  if (ec) {
-    fmt::print(stderr, "echoslice send: cannot connect to {}:{}: {}\n", options.host, options.port,
-               ec.message());
-    return 2;
+  if (options.transport == SendTransport::Udp) {
+    try {
+      udp = std::make_unique<io::UdpScanSender>(
+          options.host, options.port,
+          io::UdpSenderOptions{.datagram_bytes = options.datagram_bytes});
+    } catch (const std::exception& error) {
+      fmt::print(stderr, "echoslice send: {}\n", error.what());
+      return 2;
+    }
+    destination = udp->destination();
+    send_frame = [&](const std::vector<std::uint8_t>& frame) -> std::optional<std::string> {
+      io::Status sent = udp->send_frame(frame);
+      if (!sent) return sent.error().message;
+      return std::nullopt;
+    };
+  } else {
+    tcp::resolver resolver(context);
+    const auto endpoints = resolver.resolve(options.host, std::to_string(options.port), ec);
+    if (!ec) asio::connect(socket, endpoints, ec);
+    if (ec) {
+      fmt::print(stderr, "echoslice send: cannot connect to {}:{}: {}\n", options.host,
+                 options.port, ec.message());
+      return 2;
+    }
+    destination = fmt::format("{}:{}", options.host, options.port);
+    send_frame = [&](const std::vector<std::uint8_t>& frame) -> std::optional<std::string> {
+      asio::write(socket, asio::buffer(frame), ec);
+      if (ec) return fmt::format("the connection broke: {}", ec.message());
+      return std::nullopt;
+    };
   }
   std::uint64_t sent = 0, bytes = 0;
   bool broken = false;
@@ -49,10 +117,8 @@ int run_send_command(const SendCommandOptions& options) {
         std::this_thread::sleep_until(start + std::chrono::duration<double>(due));
       }
       const std::vector<std::uint8_t> frame = io::encode_scan(scan);
-      asio::write(socket, asio::buffer(frame), ec);
-      if (ec) {
-        fmt::print(stderr, "echoslice send: the connection broke after {} scans: {}\n", sent,
-                   ec.message());
+      if (auto error = send_frame(frame)) {
+        fmt::print(stderr, "echoslice send: {} (after {} scans)\n", *error, sent);
         broken = true;
         return;
       }
@@ -66,10 +132,11 @@ int run_send_command(const SendCommandOptions& options) {
   if (broken) return 2;
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  socket.shutdown(tcp::socket::shutdown_send, ec);
-  fmt::print("sent {} scans ({:.1f} MB) to {}:{} in {:.2f} s{}\n", sent,
-             static_cast<double>(bytes) / 1e6, options.host, options.port, seconds,
-             report.skipped ? fmt::format(", {} skipped as invalid", report.skipped) : "");
+  if (!udp) socket.shutdown(tcp::socket::shutdown_send, ec);
+  fmt::print("sent {} scans ({:.1f} MB{}) to {} in {:.2f} s{}\n", sent,
+             static_cast<double>(bytes) / 1e6,
+             udp ? fmt::format(" in {} datagrams", udp->datagrams_sent()) : "", destination,
+             seconds, report.skipped ? fmt::format(", {} skipped as invalid", report.skipped) : "");
   return report.skipped ? 1 : 0;
 }
 

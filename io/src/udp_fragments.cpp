@@ -76,9 +76,9 @@ std::variant<UdpFragment, FragmentProblem> parse_fragment(std::span<const std::u
   const std::uint8_t* p = datagram.data();
   const auto version = get<std::uint16_t>(p + 4);
   if (version != kFragmentVersion) {
-    return FragmentProblem{FrameRejection::BadVersion,
-                           fmt::format("fragment version {} (this reads version {})", version,
-                                       kFragmentVersion)};
+    return FragmentProblem{
+        FrameRejection::BadVersion,
+        fmt::format("fragment version {} (this reads version {})", version, kFragmentVersion)};
   }
   UdpFragment f;
   f.scan_id = get<std::uint32_t>(p + 8);
@@ -93,20 +93,20 @@ std::variant<UdpFragment, FragmentProblem> parse_fragment(std::span<const std::u
   };
   const std::uint64_t limit = std::uint64_t{kFrameHeaderBytes} + max_body_bytes;
   if (f.frame_bytes > limit) {
-    return FragmentProblem{FrameRejection::Oversized,
-                           fmt::format("scan {} fragment {}: frame of {} bytes exceeds the limit "
-                                       "of {} (ingest.max_frame_bytes plus the {}-byte frame "
-                                       "header)",
-                                       f.scan_id, f.index, f.frame_bytes, limit,
-                                       kFrameHeaderBytes)};
+    return FragmentProblem{
+        FrameRejection::Oversized,
+        fmt::format("scan {} fragment {}: frame of {} bytes exceeds the limit "
+                    "of {} (ingest.max_frame_bytes plus the {}-byte frame "
+                    "header)",
+                    f.scan_id, f.index, f.frame_bytes, limit, kFrameHeaderBytes)};
   }
   if (f.frame_bytes < kFrameHeaderBytes) {
     return malformed(fmt::format("frame of {} bytes, shorter than the {}-byte frame header",
                                  f.frame_bytes, kFrameHeaderBytes));
   }
   if (f.count == 0 || f.index >= f.count) {
-    return malformed(fmt::format("index {} of {} fragments (must be below the count)", f.index,
-                                 f.count));
+    return malformed(
+        fmt::format("index {} of {} fragments (must be below the count)", f.index, f.count));
   }
   if (f.count > f.frame_bytes) {
     return malformed(fmt::format("{} fragments for a frame of {} bytes (each carries at least one)",

@@ -170,8 +170,9 @@ struct UdpScanReceiver::Impl {
     s.last_heard = now;
     auto parsed = parse_fragment(bytes, limits.max_body_bytes);
     if (const auto* problem = std::get_if<FragmentProblem>(&parsed)) {
-      reject({problem->reason, fmt::format("udp {}: {}; datagram dropped", s.name, problem->message),
-              offset, bytes.size()});
+      reject({problem->reason,
+              fmt::format("udp {}: {}; datagram dropped", s.name, problem->message), offset,
+              bytes.size()});
       return;
     }
     const UdpFragment& f = std::get<UdpFragment>(parsed);
@@ -236,9 +237,10 @@ struct UdpScanReceiver::Impl {
     frame.reserve(done.frame_bytes);
     for (const auto& [index, fragment] : done.fragments) {
       if (fragment.offset != frame.size()) {
-        return malformed(fmt::format("fragment {} starts at frame byte {}, the fragments before "
-                                     "it end at {} (fragments must tile the frame)",
-                                     index, fragment.offset, frame.size()));
+        return malformed(
+            fmt::format("fragment {} starts at frame byte {}, the fragments before "
+                        "it end at {} (fragments must tile the frame)",
+                        index, fragment.offset, frame.size()));
       }
       frame.insert(frame.end(), fragment.bytes.begin(), fragment.bytes.end());
     }
@@ -274,9 +276,9 @@ UdpScanReceiver::UdpScanReceiver(const std::string& address, std::uint16_t port,
                                  UdpReceiverOptions options)
     : impl_(std::make_unique<Impl>(queue, limits, std::move(on_rejected), options)) {
   if (!std::isfinite(options.reassembly_timeout_s) || options.reassembly_timeout_s <= 0.0) {
-    throw std::invalid_argument(fmt::format(
-        "ingest.udp_reassembly_timeout_s = {}: must be a positive number of seconds",
-        options.reassembly_timeout_s));
+    throw std::invalid_argument(
+        fmt::format("ingest.udp_reassembly_timeout_s = {}: must be a positive number of seconds",
+                    options.reassembly_timeout_s));
   }
   if (options.max_scans_in_reassembly == 0) {
     throw std::invalid_argument("ingest.udp_max_scans_in_reassembly = 0: must be at least 1");

@@ -26,7 +26,8 @@ struct UdpScanSender::Impl {
 
 UdpScanSender::UdpScanSender(const std::string& host, std::uint16_t port, UdpSenderOptions options)
     : impl_(std::make_unique<Impl>()) {
-  if (options.datagram_bytes <= kFragmentHeaderBytes || options.datagram_bytes > kMaxDatagramBytes) {
+  if (options.datagram_bytes <= kFragmentHeaderBytes ||
+      options.datagram_bytes > kMaxDatagramBytes) {
     throw std::invalid_argument(fmt::format(
         "datagram size {} bytes: must be {}–{} (the {}-byte fragment header and at least one "
         "frame byte, within a UDP datagram)",
@@ -34,8 +35,8 @@ UdpScanSender::UdpScanSender(const std::string& host, std::uint16_t port, UdpSen
   }
   impl_->options = options;
   const bool v6 = host.find(':') != std::string::npos;
-  impl_->destination = v6 ? fmt::format("udp://[{}]:{}", host, port)
-                          : fmt::format("udp://{}:{}", host, port);
+  impl_->destination =
+      v6 ? fmt::format("udp://[{}]:{}", host, port) : fmt::format("udp://{}:{}", host, port);
   boost::system::error_code ec;
   udp::resolver resolver(impl_->context);
   const auto endpoints = resolver.resolve(host, std::to_string(port), ec);
@@ -62,8 +63,8 @@ Status UdpScanSender::send_frame(std::span<const std::uint8_t> frame) {
     boost::system::error_code ec;
     impl_->socket.send(asio::buffer(datagram), 0, ec);
     if (ec == asio::error::connection_refused) {
-      return Error{fmt::format("{}: datagrams refused (nobody receives there)",
-                               impl_->destination)};
+      return Error{
+          fmt::format("{}: datagrams refused (nobody receives there)", impl_->destination)};
     }
     if (ec) return Error{fmt::format("{}: send failed: {}", impl_->destination, ec.message())};
     ++impl_->datagrams;

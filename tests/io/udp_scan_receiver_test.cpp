@@ -35,9 +35,9 @@ Scan scan_number(std::uint64_t n) {
 }
 
 // A fragment written field by field from docs/protocol.md, independently of fragment_frame.
-std::vector<std::uint8_t> fragment(std::uint32_t scan_id, std::uint32_t index,
-                                   std::uint32_t count, std::uint32_t frame_bytes,
-                                   std::uint32_t offset, std::span<const std::uint8_t> payload,
+std::vector<std::uint8_t> fragment(std::uint32_t scan_id, std::uint32_t index, std::uint32_t count,
+                                   std::uint32_t frame_bytes, std::uint32_t offset,
+                                   std::span<const std::uint8_t> payload,
                                    std::uint16_t version = 1) {
   std::vector<std::uint8_t> d = {'E', 'S', 'L', 'U'};
   auto put = [&](auto value) {
@@ -182,7 +182,8 @@ TEST(UdpScanReceiver, AMissingFragmentDropsOnlyThatScan) {
   EXPECT_EQ(receiver.counters().rejected_total(), 1u);
   const auto rejected = reports.all();
   ASSERT_EQ(rejected.size(), 1u);
-  EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() + ": scan 102: 2 of 3 fragments"));
+  EXPECT_THAT(rejected[0].message,
+              HasSubstr("udp " + client.name() + ": scan 102: 2 of 3 fragments"));
   EXPECT_THAT(rejected[0].message, HasSubstr("scan 103 completed after it"));
 }
 
@@ -252,10 +253,10 @@ TEST(UdpScanReceiver, BadDatagramsAreCountedByReasonAndTheScansAroundThemKept) {
   const std::vector<std::uint8_t> bytes(100, 0x5a);
   for (const auto& d : fragment_frame(encode_scan(scan_number(1)), 1, 60000)) client.send(d);
   client.send({'n', 'o', 'i', 's', 'e'});
-  client.send({'E', 'S', 'L', 'U', 1, 0, 0});                      // header cut short
-  client.send(fragment(9, 3, 3, 100, 0, std::span(bytes).first(10)));  // index ≥ count
+  client.send({'E', 'S', 'L', 'U', 1, 0, 0});                           // header cut short
+  client.send(fragment(9, 3, 3, 100, 0, std::span(bytes).first(10)));   // index ≥ count
   client.send(fragment(9, 0, 1, 100, 95, std::span(bytes).first(10)));  // past the frame's end
-  client.send(fragment(9, 0, 1, 100, 0, std::span(bytes), 2));         // a later version
+  client.send(fragment(9, 0, 1, 100, 0, std::span(bytes), 2));          // a later version
   for (const auto& d : fragment_frame(encode_scan(scan_number(2)), 2, 60000)) client.send(d);
   expect_scans(take(queue, 2), {1, 2});
   ASSERT_TRUE(eventually([&] { return receiver.counters().rejected_total() == 5; }));
@@ -264,7 +265,8 @@ TEST(UdpScanReceiver, BadDatagramsAreCountedByReasonAndTheScansAroundThemKept) {
   EXPECT_EQ(receiver.counters().rejected_for(FrameRejection::BadVersion), 1u);
   const auto rejected = reports.all();
   ASSERT_EQ(rejected.size(), 5u);
-  EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() + ": datagram of 5 bytes "
+  EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() +
+                                             ": datagram of 5 bytes "
                                              "without the \"ESLU\" fragment magic"));
   EXPECT_THAT(rejected[1].message, HasSubstr("shorter than the 28-byte fragment header"));
   EXPECT_THAT(rejected[2].message, HasSubstr("scan 9 fragment 3: index 3 of 3 fragments"));
@@ -287,7 +289,8 @@ TEST(UdpScanReceiver, ABadChecksumInsideFragmentsIsCountedAndTheNextScanKept) {
   EXPECT_EQ(receiver.counters().rejected_total(), 1u);
   const auto rejected = reports.all();
   ASSERT_EQ(rejected.size(), 1u);
-  EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() + ": scan 5: frame byte 0: "
+  EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() +
+                                             ": scan 5: frame byte 0: "
                                              "body CRC-32"));
 }
 
@@ -302,8 +305,8 @@ TEST(UdpScanReceiver, AnOversizedFrameLengthIsRefusedBeforeAnythingIsKept) {
   const std::uint32_t limit = (1u << 20) + 16;
   client.send(fragment(3, 0, 2000, limit + 1, 0, bytes));
   client.send(fragment(4, 0, 2000, 0xffffffffu, 0, bytes));
-  ASSERT_TRUE(eventually(
-      [&] { return receiver.counters().rejected_for(FrameRejection::Oversized) == 2; }));
+  ASSERT_TRUE(
+      eventually([&] { return receiver.counters().rejected_for(FrameRejection::Oversized) == 2; }));
   const auto rejected = reports.all();
   ASSERT_EQ(rejected.size(), 2u);
   EXPECT_THAT(rejected[0].message,
