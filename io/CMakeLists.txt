@@ -25,6 +25,7 @@ add_library(echoslice_io
   src/udp_fragments.cpp
   src/udp_scan_receiver.cpp
   src/udp_scan_sender.cpp
+  src/usb_scan_source.cpp
   src/recording_support.cpp
   src/sonar_amplitude.cpp
   src/plus_calibration.cpp
@@ -38,4 +39,7 @@ target_link_libraries(echoslice_io
   PUBLIC glm::glm
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus PkgConfig::OpenImageIO ZLIB::ZLIB pugixml::pugixml
           Boost::headers Threads::Threads)
+# The USB scan source reads bulk endpoints through libusb.
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+target_link_libraries(echoslice_io PRIVATE PkgConfig::LIBUSB)
 echoslice_target_defaults(echoslice_io)

@@ -13,6 +13,7 @@ add_executable(echoslice_io_tests
   wire_protocol_test.cpp
   tcp_scan_server_test.cpp
   udp_scan_receiver_test.cpp
+  usb_scan_source_test.cpp
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_tests PRIVATE
