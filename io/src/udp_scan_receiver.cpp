@@ -9,6 +9,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
@@ -61,6 +62,7 @@ struct Sender {
   std::string name;                  // "127.0.0.1:40312", for messages
   std::vector<Assembly> assemblies;  // in the order their first fragments came
   std::deque<std::uint32_t> finished;
+  std::optional<std::uint32_t> newest_completed;
   std::uint64_t bytes = 0;
   Clock::time_point last_heard;
 };
@@ -181,6 +183,17 @@ struct UdpScanReceiver::Impl {
     }
     auto a = std::find_if(s.assemblies.begin(), s.assemblies.end(),
                           [&](const Assembly& x) { return x.scan_id == f.scan_id; });
+    if (a == s.assemblies.end() && s.newest_completed && older(f.scan_id, *s.newest_completed) &&
+        *s.newest_completed - f.scan_id <= kFinishedIdsKept) {
+      // Overtaken: handing it over now would put it after a newer scan.
+      reject({FrameRejection::FragmentLost,
+              fmt::format("udp {}: scan {}: its first fragment came after scan {} completed; "
+                          "scan dropped",
+                          s.name, f.scan_id, *s.newest_completed),
+              offset, bytes.size()});
+      mark_finished(s, f.scan_id);
+      return;
+    }
     if (a == s.assemblies.end()) {
       if (s.assemblies.size() >= options.max_scans_in_reassembly) {
         lose(s, s.assemblies.front(),
@@ -228,6 +241,9 @@ struct UdpScanReceiver::Impl {
       }
     }
     mark_finished(s, done.scan_id);
+    if (!s.newest_completed || older(*s.newest_completed, done.scan_id)) {
+      s.newest_completed = done.scan_id;
+    }
     const auto malformed = [&](const std::string& why) {
       reject({FrameRejection::Malformed,
               fmt::format("udp {}: scan {}: {}; scan dropped", s.name, done.scan_id, why),

@@ -187,6 +187,24 @@ TEST(UdpScanReceiver, AMissingFragmentDropsOnlyThatScan) {
   EXPECT_THAT(rejected[0].message, HasSubstr("scan 103 completed after it"));
 }
 
+TEST(UdpScanReceiver, AScanOvertakenByANewerOneIsDroppedNotHandedOverLate) {
+  ScanQueue queue(16);
+  Reports reports;
+  UdpScanReceiver receiver("127.0.0.1", 0, queue, {}, reports.callback());
+  Client client(receiver.port());
+  for (const auto& d : fragment_frame(encode_scan(scan_number(2)), 21, 60000)) client.send(d);
+  for (const auto& d : fragment_frame(encode_scan(scan_number(1)), 20, 60000)) client.send(d);
+  for (const auto& d : fragment_frame(encode_scan(scan_number(3)), 22, 60000)) client.send(d);
+  expect_scans(take(queue, 2), {2, 3});
+  ASSERT_TRUE(eventually(
+      [&] { return receiver.counters().rejected_for(FrameRejection::FragmentLost) == 1; }));
+  EXPECT_EQ(receiver.counters().rejected_total(), 1u);
+  const auto rejected = reports.all();
+  ASSERT_EQ(rejected.size(), 1u);
+  EXPECT_THAT(rejected[0].message,
+              HasSubstr("scan 20: its first fragment came after scan 21 completed"));
+}
+
 TEST(UdpScanReceiver, DuplicatedAndReorderedFragmentsReassemble) {
   ScanQueue queue(16);
   UdpScanReceiver receiver("127.0.0.1", 0, queue, {}, {}, {.reassembly_timeout_s = 0.1});
