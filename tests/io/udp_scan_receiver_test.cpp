@@ -131,12 +131,18 @@ TEST(UdpFragments, TheHeaderIsLaidOutAsDocumented) {
 }
 
 TEST(UdpScanReceiver, ScansArriveInOrderAndBitExact) {
-  ScanQueue queue(64);  // UDP cannot hold a sender back: room for the whole burst
+  ScanQueue queue(64);  // UDP cannot hold a sender back: room for every scan
   UdpScanReceiver receiver("127.0.0.1", 0, queue);
   EXPECT_GT(receiver.port(), 0);
   EXPECT_EQ(receiver.description(), fmt::format("udp listen 127.0.0.1:{}", receiver.port()));
   UdpScanSender sender("127.0.0.1", receiver.port());
-  for (std::uint64_t n = 1; n <= 50; ++n) ASSERT_TRUE(sender.send(scan_number(n)).ok());
+  for (std::uint64_t n = 1; n <= 50; ++n) {
+    // One scan ahead of the receiver at most: a receive buffer the kernel caps small
+    // (net.core.rmem_max 212992 by default, unprivileged) must not decide this test; bursts
+    // are the next test's.
+    ASSERT_TRUE(eventually([&] { return receiver.counters().accepted.load() + 1 >= n; }));
+    ASSERT_TRUE(sender.send(scan_number(n)).ok());
+  }
   const std::vector<Scan> scans = take(queue, 50);
   std::vector<std::uint64_t> numbers;
   for (std::uint64_t n = 1; n <= 50; ++n) numbers.push_back(n);
@@ -149,14 +155,32 @@ TEST(UdpScanReceiver, ScansArriveInOrderAndBitExact) {
   EXPECT_EQ(receiver.counters().bytes.load(), sender.bytes_sent());
 }
 
+TEST(UdpScanReceiver, ABurstOfFiftyScansIsAbsorbedByTheReceiveBuffer) {
+  ScanQueue queue(64);
+  UdpScanReceiver receiver("127.0.0.1", 0, queue);
+  // 50 × 149 KB sent without a pause outrun the receiver; what it has not read waits in the
+  // socket buffer. Linux reports twice what it grants: 8 MiB reported is 4 MiB of datagrams.
+  if (receiver.receive_buffer_bytes() < (8u << 20)) {
+    GTEST_SKIP() << "the kernel granted a receive buffer of " << receiver.receive_buffer_bytes()
+                 << " bytes (net.core.rmem_max); a burst of 50 scans needs 8 MiB";
+  }
+  UdpScanSender sender("127.0.0.1", receiver.port());
+  for (std::uint64_t n = 1; n <= 50; ++n) ASSERT_TRUE(sender.send(scan_number(n)).ok());
+  const std::vector<Scan> scans = take(queue, 50);
+  std::vector<std::uint64_t> numbers;
+  for (std::uint64_t n = 1; n <= 50; ++n) numbers.push_back(n);
+  expect_scans(scans, numbers);
+  EXPECT_EQ(receiver.counters().rejected_total(), 0u);
+}
+
 TEST(UdpScanReceiver, ScansCutIntoLanSizedDatagramsReassemble) {
   ScanQueue queue(16);
   UdpScanReceiver receiver("127.0.0.1", 0, queue);
   UdpScanSender sender("127.0.0.1", receiver.port(), {.datagram_bytes = 1400});
   for (std::uint64_t n = 1; n <= 5; ++n) {
+    // One scan ahead at most, as above: 108 datagrams a scan.
+    ASSERT_TRUE(eventually([&] { return receiver.counters().accepted.load() + 1 >= n; }));
     ASSERT_TRUE(sender.send(scan_number(n)).ok());
-    // 108 datagrams a scan: a pause between scans keeps a small receive buffer from overflowing.
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   expect_scans(take(queue, 5), {1, 2, 3, 4, 5});
   EXPECT_EQ(receiver.counters().rejected_total(), 0u);
