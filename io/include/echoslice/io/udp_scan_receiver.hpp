@@ -1,12 +1,13 @@
 #pragma once
 // A UDP source of scans (docs/protocol.md, UDP): receives fragments on one Boost.Asio IO
 // thread, reassembles each sender's frames, decodes them as the TCP source does, and hands
-// valid scans to a ScanQueue. A scan missing a fragment is dropped and counted as
-// `fragment_lost` (when a newer scan of that sender completes, when no fragment of it came
-// for the reassembly timeout, or when too many of the sender's scans are open); bad datagrams
-// are counted by reason. UDP has no backpressure: a full queue holds the IO thread, the
-// socket's receive buffer absorbs what arrives meanwhile, and what overflows it is lost
-// (and counted as fragment_lost). stop() closes the queue to release the IO thread.
+// valid scans to a ScanQueue, each sender's in order. A scan missing a fragment is dropped
+// and counted as `fragment_lost` (when a newer scan of that sender completes, when no fragment
+// of it came for the reassembly timeout, or when too many of the sender's scans are open), as
+// is one overtaken by a newer scan; bad datagrams are counted by reason. UDP has no
+// backpressure: a full queue holds the IO thread, the socket's receive buffer absorbs what
+// arrives meanwhile, and what overflows it is lost (and counted as fragment_lost). stop()
+// closes the queue to release the IO thread.
 
 #include <cstddef>
 #include <cstdint>
