@@ -16,6 +16,8 @@ add_executable(echoslice_io_tests
   replay_source_test.cpp
   watched_directory_source_test.cpp
   igtl_client_test.cpp
+  udp_scan_receiver_test.cpp
+  usb_scan_source_test.cpp
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_tests PRIVATE
