@@ -117,6 +117,10 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys(
       {"tcp", {"type", "listen", "connect", "reconnect_s"}},
       {"synthetic", {"type", "kind", "scans_per_lap", "seed", "rate_hz", "count"}},
       {"replay", {"type", "path", "speed", "loop", "calibration"}},
+      {"udp",
+       {"type", "listen", "reassembly_timeout_s", "max_scans_in_reassembly",
+        "receive_buffer_bytes"}},
+      {"usb", {"type", "device", "serial", "interface", "endpoint", "transfer_bytes", "poll_s"}},
       {"igtl",
        {"type", "connect", "image_device", "transform_device", "max_transform_age_s",
         "reconnect_s", "clip"}},
@@ -227,6 +231,49 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
       }
       source.settings = client;
     }
+  } else if (type == "udp") {
+    const toml::node* listen = table.get("listen");
+    if (listen == nullptr) fail(where("listen"), "a udp source needs listen = \"ADDRESS:PORT\"");
+    const TcpListenSource at = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+    UdpListenSource udp{at.address, at.port, {}};
+    if (const toml::node* n = table.get("reassembly_timeout_s")) {
+      udp.options.reassembly_timeout_s = positive_number(*n, where("reassembly_timeout_s"));
+    }
+    if (const toml::node* n = table.get("max_scans_in_reassembly")) {
+      udp.options.max_scans_in_reassembly =
+          positive_integer(*n, where("max_scans_in_reassembly"), 1024);
+    }
+    if (const toml::node* n = table.get("receive_buffer_bytes")) {
+      udp.options.receive_buffer_bytes = positive_integer(*n, where("receive_buffer_bytes"), 1u << 30);
+    }
+    source.settings = udp;
+  } else if (type == "usb") {
+    UsbSourceConfig usb;
+    io::UsbSourceOptions& o = usb.options;
+    const toml::node* device = table.get("device");
+    if (device == nullptr) fail(where("device"), "a usb source needs device = \"VID:PID\" (hex, as lsusb prints)");
+    auto id = io::parse_usb_device_id(text(*device, where("device"), "VID:PID"));
+    if (!id) fail(where("device"), id.error().message);
+    o.device = *id;
+    if (const toml::node* n = table.get("serial")) o.serial = text(*n, where("serial"), "a serial number");
+    if (const toml::node* n = table.get("interface")) {
+      const auto value = n->value<std::int64_t>();
+      if (!n->is_integer() || *value < 0 || *value > 255) fail(where("interface"), "must be an integer from 0 to 255");
+      o.interface_number = static_cast<std::uint8_t>(*value);
+    }
+    if (const toml::node* n = table.get("endpoint")) {
+      const auto value = n->value<std::int64_t>();
+      if (!n->is_integer() || *value < 0x81 || *value > 0x8f) {
+        fail(where("endpoint"), "must be a bulk IN endpoint address, 0x81 to 0x8f");
+      }
+      o.endpoint = static_cast<std::uint8_t>(*value);
+    }
+    if (const toml::node* n = table.get("transfer_bytes")) {
+      o.transfer_bytes = positive_integer(*n, where("transfer_bytes"), 16u << 20);
+      if (o.transfer_bytes % 512 != 0) fail(where("transfer_bytes"), "must be a multiple of 512 (the bulk packet size)");
+    }
+    if (const toml::node* n = table.get("poll_s")) o.poll_interval_s = positive_number(*n, where("poll_s"));
+    source.settings = usb;
   } else if (type == "igtl") {
     IgtlSourceConfig igtl;
     io::IgtlClientOptions& o = igtl.options;

@@ -9,6 +9,8 @@
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_client.hpp"
 #include "echoslice/io/tcp_scan_server.hpp"
+#include "echoslice/io/udp_scan_receiver.hpp"
+#include "echoslice/io/usb_scan_source.hpp"
 #include "echoslice/io/watched_directory_source.hpp"
 
 namespace echoslice::daemon {
@@ -43,6 +45,18 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
               return std::make_unique<io::TcpScanClient>(
                   options, queue, [report, name](const io::Rejected& r) { report(name, r); });
             },
+            [&](const UdpListenSource& udp) -> std::unique_ptr<io::ScanSource> {
+              const std::string name = fmt::format("udp {}:{}", udp.address, udp.port);
+              return std::make_unique<io::UdpScanReceiver>(
+                  udp.address, udp.port, queue, config.decoder,
+                  [report, name](const io::Rejected& r) { report(name, r); }, udp.options);
+            },
+            [&](const UsbSourceConfig& usb) -> std::unique_ptr<io::ScanSource> {
+              const std::string name = fmt::format("usb {}", io::to_string(usb.options.device));
+              return std::make_unique<io::UsbScanSource>(
+                  usb.options, queue, config.decoder,
+                  [report, name](const io::Rejected& r) { report(name, r); });
+            },
             [&](const IgtlSourceConfig& igtl) -> std::unique_ptr<io::ScanSource> {
               io::IgtlClientOptions options = igtl.options;
               options.limits = config.render.limits;
@@ -71,7 +85,7 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
             },
         },
         source.settings);
-  } catch (const std::runtime_error& error) {
+  } catch (const std::exception& error) {  // runtime_error, and invalid_argument for options
     throw std::runtime_error(fmt::format("source at {}: {}", source.origin, error.what()));
   }
 }

@@ -16,6 +16,8 @@
 
 #include <fmt/format.h>
 
+#include "stream_ingest.hpp"
+
 namespace echoslice::io {
 
 namespace {
@@ -92,28 +94,21 @@ UsbBulkStream::UsbBulkStream(std::string name, ScanQueue& queue, SourceCounters&
       decoder_(limits) {}
 
 void UsbBulkStream::feed(std::span<const std::uint8_t> bytes) {
-  counters_.bytes.fetch_add(bytes.size());
-  decoder_.feed(bytes);
-  while (auto event = decoder_.next()) {
-    if (auto* scan = std::get_if<DecodedScan>(&*event)) {
-      // Counted before the hand-over, so whoever takes the scan sees it counted.
-      counters_.accepted.fetch_add(1);
-      if (!queue_.push(std::move(scan->scan))) counters_.accepted.fetch_sub(1);  // shutting down
-    } else {
-      reject(std::get<Rejected>(std::move(*event)));
-    }
-  }
+  detail::ingest_bytes(decoder_, bytes, queue_, counters_,
+                       [this](const Rejected& r) { report(r); });
 }
 
 void UsbBulkStream::end() {
-  for (Rejected& r : decoder_.finish()) reject(std::move(r));
+  detail::end_stream(decoder_, counters_, [this](const Rejected& r) { report(r); });
   decoder_ = FrameDecoder(limits_);
 }
 
-void UsbBulkStream::reject(Rejected r) {
-  r.message = fmt::format("{}: {}", name_, r.message);
-  if (on_rejected_) on_rejected_(r);  // reported before counted: a counter seen, its report made
-  counters_.count_rejection(r.reason);
+// Names the device in the message; stream_ingest counts after this returns.
+void UsbBulkStream::report(const Rejected& r) const {
+  if (!on_rejected_) return;
+  Rejected named = r;
+  named.message = fmt::format("{}: {}", name_, r.message);
+  on_rejected_(named);
 }
 
 struct UsbScanSource::Impl {
@@ -394,8 +389,9 @@ UsbStatus UsbScanSource::status() const {
 }
 bool UsbScanSource::hotplug() const { return impl_->hotplug; }
 std::string UsbScanSource::description() const {
-  return fmt::format("{} interface {} endpoint {:#04x}", impl_->name,
-                     impl_->options.interface_number, impl_->options.endpoint);
+  // The state too: whoever reads the daemon's status wants to know whether the device is there.
+  return fmt::format("{} interface {} endpoint {:#04x} ({})", impl_->name,
+                     impl_->options.interface_number, impl_->options.endpoint, status().message);
 }
 const SourceCounters& UsbScanSource::counters() const { return impl_->counters; }
 

@@ -65,6 +65,15 @@ type = "tcp"
 connect = "sonar-pc.local:7000"
 reconnect_s = 0.5
 [[source]]
+type = "udp"
+listen = "0.0.0.0:5601"
+reassembly_timeout_s = 0.25
+[[source]]
+type = "usb"
+device = "04b4:00f1"
+serial = "A1"
+endpoint = 0x82
+[[source]]
 type = "igtl"
 connect = "plus-pc"
 transform_device = "ImageToReference"
@@ -76,7 +85,7 @@ max_width = 512
   apply_daemon_config_file(file, config);
   EXPECT_EQ(config.max_frame_rate_hz, 4.0);
   EXPECT_EQ(config.frame_file, "frames/latest.png");  // the working directory's
-  ASSERT_EQ(config.sources.size(), 6u);
+  ASSERT_EQ(config.sources.size(), 8u);
   const auto& tcp = std::get<TcpListenSource>(config.sources[0].settings);
   EXPECT_EQ(tcp.address, "0.0.0.0");
   EXPECT_EQ(tcp.port, 6000);
@@ -100,7 +109,14 @@ max_width = 512
   EXPECT_EQ(client.options.host, "sonar-pc.local");
   EXPECT_EQ(client.options.port, 7000);
   EXPECT_EQ(client.options.reconnect_interval, std::chrono::milliseconds(500));
-  const auto& igtl = std::get<IgtlSourceConfig>(config.sources[5].settings);
+  const auto& udp = std::get<UdpListenSource>(config.sources[5].settings);
+  EXPECT_EQ(udp.port, 5601);
+  EXPECT_EQ(udp.options.reassembly_timeout_s, 0.25);
+  const auto& usb = std::get<UsbSourceConfig>(config.sources[6].settings);
+  EXPECT_EQ(usb.options.device, (io::UsbDeviceId{0x04b4, 0x00f1}));
+  EXPECT_EQ(usb.options.serial, "A1");
+  EXPECT_EQ(usb.options.endpoint, 0x82);
+  const auto& igtl = std::get<IgtlSourceConfig>(config.sources[7].settings);
   EXPECT_EQ(igtl.options.host, "plus-pc");
   EXPECT_EQ(igtl.options.port, 18944);  // PlusServer's
   EXPECT_EQ(igtl.options.image_device, "Image_Reference");
@@ -139,6 +155,12 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(key, config); }),
               HasSubstr("c.toml:3: source.dir: unknown key for a watch source (known: type, "
                         "directory, existing, filter)"));
+  EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "usb", device = "04b4-00f1"})", config); }),
+              HasSubstr("--source: source.device: "));
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(R"({type = "usb", device = "04b4:00f1", endpoint = 2})", config);
+              }),
+              HasSubstr("must be a bulk IN endpoint address"));
   const auto both = dir / "e.toml";
   write_file(both, "[[source]]\ntype = \"tcp\"\nlisten = \"a:1\"\nconnect = \"b:2\"\n");
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(both, config); }),

@@ -302,6 +302,36 @@ TEST(Echosliced, FiltersASourcesScansOnTheirWayToTheStore) {
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
 
+TEST(Echosliced, TakesAStreamOverUdpAndWaitsForAnAbsentUsbDevice) {
+  testing::TempDir dir;
+  const std::string survey = (dir / "survey").string();
+  ASSERT_EQ(run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " synth " + testing::quoted(survey) +
+                        " --pings 25 --width 24 --height 48")
+                .exit_status,
+            0);
+  // A VID:PID no device has: the source waits for it without failing the daemon.
+  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "udp", listen = "127.0.0.1:0"})",
+                                        "--source", R"({type = "usb", device = "1234:abcd"})"}),
+                      dir / "log.txt");
+  const auto listening = status_when(dir, daemon, [](const json&) { return true; });
+  ASSERT_TRUE(listening) << daemon.output();
+  const std::uint16_t port = listening_port(*listening);
+  EXPECT_THAT(std::string((*listening)["sources"][1]["source"]),
+              HasSubstr("waiting for device 1234:abcd"));
+  // Recorded pace × 20: about 20 scans a second, well within a socket buffer.
+  const auto sent = run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " +
+                                testing::quoted(survey) + " --to udp://127.0.0.1:" +
+                                std::to_string(port) + " --speed 20");
+  ASSERT_EQ(sent.exit_status, 0) << sent.output;
+  const auto all_in = status_when(dir, daemon, [](const json& s) { return s["store"]["stored"] == 25; });
+  ASSERT_TRUE(all_in) << daemon.output() << (read_status(dir) ? read_status(dir)->dump(2) : "");
+  EXPECT_EQ((*all_in)["sources"][0]["accepted"], 25);
+  EXPECT_EQ((*all_in)["sources"][0]["rejected"], 0);
+  EXPECT_EQ((*all_in)["sources"][1]["accepted"], 0);
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
 TEST(Echosliced, ConfigurationErrorsNameTheKeyAndLineAndExitWithStatusTwo) {
   testing::TempDir dir;
   const auto file = dir / "bad.toml";

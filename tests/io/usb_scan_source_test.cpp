@@ -121,7 +121,8 @@ TEST(UsbScanSource, AnAbsentDeviceIsWaitedForAndNothingCountedAndItStopsPromptly
   options.device = parse_usb_device_id("1234:abcd").value();
   options.poll_interval_s = 0.05;  // several looks during the test where there is no hotplug
   UsbScanSource source(options, queue);
-  EXPECT_EQ(source.description(), "usb 1234:abcd interface 0 endpoint 0x81");
+  EXPECT_EQ(source.description(),
+            "usb 1234:abcd interface 0 endpoint 0x81 (waiting for device 1234:abcd)");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const UsbStatus status = source.status();
   EXPECT_EQ(status.state, UsbState::WaitingForDevice) << status.message;
@@ -148,7 +149,8 @@ TEST(UsbScanSource, ASerialNarrowsTheDeviceAndBadOptionsAreRefused) {
   {
     UsbScanSource source(options, queue);
     EXPECT_EQ(source.status().message, "waiting for device 1234:abcd serial SN042");
-    EXPECT_EQ(source.description(), "usb 1234:abcd serial SN042 interface 1 endpoint 0x82");
+    EXPECT_EQ(source.description(), "usb 1234:abcd serial SN042 interface 1 endpoint 0x82 "
+                                  "(waiting for device 1234:abcd serial SN042)");
   }
   UsbSourceOptions out = options;
   out.endpoint = 0x01;

@@ -19,6 +19,8 @@
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_client.hpp"
+#include "echoslice/io/udp_scan_receiver.hpp"
+#include "echoslice/io/usb_scan_source.hpp"
 #include "echoslice/io/watched_directory_source.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 
@@ -34,6 +36,18 @@ struct TcpListenSource {
 // reconnects every `reconnect_s`.
 struct TcpConnectSource {
   io::TcpClientOptions options;
+};
+
+// `type = "udp"`, `listen = "ADDRESS:PORT"`: fragmented frames (docs/protocol.md, "UDP").
+struct UdpListenSource {
+  std::string address;
+  std::uint16_t port = 0;
+  io::UdpReceiverOptions options;
+};
+
+// `type = "usb"`, `device = "VID:PID"`: bulk transfers from a device (docs/protocol.md, "USB").
+struct UsbSourceConfig {
+  io::UsbSourceOptions options;
 };
 
 // `type = "igtl"`: an OpenIGTLink client of a PlusServer (docs/protocol.md, "OpenIGTLink").
@@ -67,7 +81,7 @@ struct WatchSourceConfig {
 };
 
 using SourceSettings =
-    std::variant<TcpListenSource, TcpConnectSource, IgtlSourceConfig, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
+    std::variant<TcpListenSource, TcpConnectSource, UdpListenSource, UsbSourceConfig, IgtlSourceConfig, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
 
 struct SourceConfig {
   std::string origin;  // "FILE:LINE" or "--source": where errors about this source point

@@ -67,7 +67,7 @@ class UsbBulkStream {
   void end();
 
  private:
-  void reject(Rejected r);
+  void report(const Rejected& r) const;
 
   std::string name_;
   ScanQueue& queue_;
