@@ -7,6 +7,9 @@ add_library(echoslice_filter
   src/comparison_filters.cpp
   src/speckle_phantom.cpp
   src/filter_stage.cpp
+  src/streamline_filter_3d.cpp
+  src/reference_filter_3d.cpp
+  src/scan_stack.cpp
 )
 add_library(echoslice::filter ALIAS echoslice_filter)
 target_include_directories(echoslice_filter PUBLIC include PRIVATE src)
