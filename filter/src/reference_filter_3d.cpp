@@ -32,8 +32,8 @@ double sample_clamped(const FloatVolume& volume, const Vec3& p) {
     const std::uint32_t x = (c & 1) ? hi[0] : lo[0];
     const std::uint32_t y = (c & 2) ? hi[1] : lo[1];
     const std::uint32_t z = (c & 4) ? hi[2] : lo[2];
-    const double w = ((c & 1) ? a[0] : 1 - a[0]) * ((c & 2) ? a[1] : 1 - a[1]) *
-                     ((c & 4) ? a[2] : 1 - a[2]);
+    const double w =
+        ((c & 1) ? a[0] : 1 - a[0]) * ((c & 2) ? a[1] : 1 - a[1]) * ((c & 4) ? a[2] : 1 - a[2]);
     sum += w * volume.at(x, y, z);
   }
   return sum;

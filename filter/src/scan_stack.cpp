@@ -35,11 +35,13 @@ io::Result<ScanStackLayout> check_scan_stack(const std::vector<io::Scan>& scans,
   }
   ScanStackLayout layout;
   layout.rect = first.valid_rect();
-  const glm::dvec3 normal = glm::normalize(glm::cross(column(first.pose, 0), column(first.pose, 1)));
+  const glm::dvec3 normal =
+      glm::normalize(glm::cross(column(first.pose, 0), column(first.pose, 1)));
   if (!std::isfinite(normal.x) || !std::isfinite(normal.y) || !std::isfinite(normal.z)) {
-    return io::Error{fmt::format("{}: pose has no plane normal (its first two columns are "
-                                 "parallel or zero)",
-                                 scan_name(scans, 0))};
+    return io::Error{
+        fmt::format("{}: pose has no plane normal (its first two columns are "
+                    "parallel or zero)",
+                    scan_name(scans, 0))};
   }
   const double tolerance_m =
       options.position_tolerance_px * std::min(geometry->spacing_m[0], geometry->spacing_m[1]);
@@ -49,11 +51,10 @@ io::Result<ScanStackLayout> check_scan_stack(const std::vector<io::Scan>& scans,
     const io::Scan& scan = scans[i];
     if (scan.pixels.size() !=
         std::size_t{scan.width} * scan.height * io::bytes_per_pixel(scan.pixel_format)) {
-      return io::Error{fmt::format("{}: {} bytes of pixels for {} × {} {} (must be {})",
-                                   scan_name(scans, i), scan.pixels.size(), scan.width,
-                                   scan.height, io::to_string(scan.pixel_format),
-                                   std::size_t{scan.width} * scan.height *
-                                       io::bytes_per_pixel(scan.pixel_format))};
+      return io::Error{fmt::format(
+          "{}: {} bytes of pixels for {} × {} {} (must be {})", scan_name(scans, i),
+          scan.pixels.size(), scan.width, scan.height, io::to_string(scan.pixel_format),
+          std::size_t{scan.width} * scan.height * io::bytes_per_pixel(scan.pixel_format))};
     }
     if (i == 0) continue;
     if (scan.width != first.width || scan.height != first.height) {
@@ -62,9 +63,10 @@ io::Result<ScanStackLayout> check_scan_stack(const std::vector<io::Scan>& scans,
                                    first.height)};
     }
     if (scan.geometry != first.geometry) {
-      return io::Error{fmt::format("{}: geometry differs from scan 0's (a stack's scans share one "
-                                   "cartesian spacing and origin)",
-                                   scan_name(scans, i))};
+      return io::Error{
+          fmt::format("{}: geometry differs from scan 0's (a stack's scans share one "
+                      "cartesian spacing and origin)",
+                      scan_name(scans, i))};
     }
     if (scan.valid_rect() != layout.rect) {
       return io::Error{fmt::format("{}: valid extent differs from scan 0's", scan_name(scans, i))};

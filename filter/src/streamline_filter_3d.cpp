@@ -116,8 +116,8 @@ io::Status validate(const StreamlineFilter3DParams& params) {
       return io::Error{fmt::format("filter spacing[{}] = {} (must be finite and > 0)", axis, s)};
     }
   }
-  const double reach = std::max(params.base.samples, params.base.length) * params.base.step_px /
-                       min_spacing(params);
+  const double reach =
+      std::max(params.base.samples, params.base.length) * params.base.step_px / min_spacing(params);
   if (reach > kMaxReachVoxels) {
     return io::Error{fmt::format(
         "filter reach max(n, m)·step / min(spacing) = {:.3g} voxels (must be ≤ {}): the step is "
@@ -133,8 +133,8 @@ StreamlineFilter3D::StreamlineFilter3D(const StreamlineFilter3DParams& params)
   // Stage 1 reaches n·Δ, stage 2 at most m·h (every RK4 step averages unit vectors), both
   // measured in spacing units: at most that over the smallest spacing in voxels; trilinear
   // sampling one voxel more.
-  const double reach = std::max(params.base.samples, params.base.length) * params.base.step_px /
-                       min_spacing(params);
+  const double reach =
+      std::max(params.base.samples, params.base.length) * params.base.step_px / min_spacing(params);
   pad_ = static_cast<std::uint32_t>(std::ceil(reach)) + 2;
 }
 
@@ -262,8 +262,8 @@ FloatVolume StreamlineFilter3D::apply(const FloatVolume& volume) const {
     const auto iy = static_cast<std::size_t>(p.y + 0.5f);
     const auto iz = static_cast<std::size_t>(p.z + 0.5f);
     const Vec3f d = table[index[iz * plane + iy * pw + ix]];
-    const float sign = d.x * reference.x + d.y * reference.y + d.z * reference.z < 0.0f ? -1.0f
-                                                                                       : 1.0f;
+    const float sign =
+        d.x * reference.x + d.y * reference.y + d.z * reference.z < 0.0f ? -1.0f : 1.0f;
     return Vec3f{sign * d.x, sign * d.y, sign * d.z};
   };
   const Vec3f inverse{static_cast<float>(1.0 / params_.spacing[0]),

@@ -11,8 +11,8 @@
 #include <numbers>
 #include <random>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "echoslice/filter/float_image.hpp"
 #include "echoslice/filter/reference_filter_3d.hpp"
@@ -87,9 +87,9 @@ std::vector<double> edge_offsets(const FloatVolume& volume, const Vec3& n, doubl
       double dark = 0.0;
       for (long i = first; i <= first + 16; ++i) {
         q[along] = i;
-        const float value = volume.at(static_cast<std::uint32_t>(q[0]),
-                                      static_cast<std::uint32_t>(q[1]),
-                                      static_cast<std::uint32_t>(q[2]));
+        const float value =
+            volume.at(static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1]),
+                      static_cast<std::uint32_t>(q[2]));
         dark += (value - 0.8) / (0.2 - 0.8);
       }
       const double low = static_cast<double>(first) - 0.5 - c[along];
@@ -372,8 +372,9 @@ TEST(ScanStack, RefusesScansThatAreNotAParallelEquallySpacedStack) {
 
   std::vector<io::Scan> uneven = good;  // scan 2 half a step too far
   uneven[2].pose[3] += glm::dvec4(glm::dvec3(good[0].pose[2]) * 1e-3, 0.0);
-  expect_refused(uneven, "scan 2 (sequence 102): 0.005 m from scan 0 along the normal, "
-                         "expected 0.004 m for equal steps");
+  expect_refused(uneven,
+                 "scan 2 (sequence 102): 0.005 m from scan 0 along the normal, "
+                 "expected 0.004 m for equal steps");
 
   std::vector<io::Scan> shifted = good;  // scan 4 moved within its plane
   shifted[4].pose[3] += glm::dvec4(glm::dvec3(good[0].pose[0]) * 1e-4, 0.0);
@@ -406,7 +407,7 @@ TEST(ScanStack, RefusesScansThatAreNotAParallelEquallySpacedStack) {
 
 TEST(ScanStack, AcceptsSmallPoseErrorsWithinTolerance) {
   std::vector<io::Scan> scans = make_stack(4, 12, 10, io::PixelFormat::U8, -3e-3);
-  scans[2].pose[0][1] += 5e-7;                                            // rotation
+  scans[2].pose[0][1] += 5e-7;                                             // rotation
   scans[3].pose[3] += glm::dvec4(glm::dvec3(scans[0].pose[2]) * 5e-6, 0);  // 5 µm of 1 mm pixels
   const io::Result<ScanStackLayout> layout = check_scan_stack(scans);
   ASSERT_TRUE(layout.ok()) << layout.error().message;
@@ -479,8 +480,7 @@ TEST(ScanStack, FiltersTheStackAsAVolumeInEachScansPixelFormat) {
             const float tolerance = format == io::PixelFormat::U8    ? 0.5f / 255.0f
                                     : format == io::PixelFormat::U16 ? 0.5f / 65535.0f
                                                                      : 0.0f;
-            ASSERT_NEAR(scan.intensity(u, v), want,
-                        tolerance * 1.0001f)
+            ASSERT_NEAR(scan.intensity(u, v), want, tolerance * 1.0001f)
                 << io::to_string(format) << " scan " << z << " pixel " << u << "," << v;
             changed += scan.intensity(u, v) != original[z].intensity(u, v);
           }

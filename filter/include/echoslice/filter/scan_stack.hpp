@@ -26,9 +26,9 @@ struct ScanStackOptions {
 
 // What check_scan_stack found: the volume the stack forms.
 struct ScanStackLayout {
-  io::PixelRect rect;                    // the valid rectangle, common to all scans
-  std::array<double, 3> spacing_m{};     // pixel width, pixel height, slice step (≥ 0)
-  double signed_slice_step_m = 0.0;      // along the first scan's plane normal
+  io::PixelRect rect;                 // the valid rectangle, common to all scans
+  std::array<double, 3> spacing_m{};  // pixel width, pixel height, slice step (≥ 0)
+  double signed_slice_step_m = 0.0;   // along the first scan's plane normal
 };
 
 // Checks that the scans (at least 2) form a stack: the same size, valid rectangle and

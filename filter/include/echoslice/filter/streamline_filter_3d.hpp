@@ -45,7 +45,7 @@ struct StreamlineFilter3DParams {
 // Empty when usable; otherwise the message names the parameter and the accepted range.
 io::Status validate(const StreamlineFilter3DParams& params);
 
-// Unit directions per voxel (in spacing units) and the index of each in the filter's list.
+// The direction stage 1 chose per voxel, as an index into the filter's list.
 struct DirectionField3D {
   std::uint32_t width = 0;
   std::uint32_t height = 0;
