@@ -35,8 +35,10 @@ Vec3 centre_of(const FloatVolume& volume) {
 }
 
 // A planar edge through the centre with unit normal `n`: 0.8 where (p − c)·n > offset, else
-// 0.2, with 6 × 6 × 6 supersampled voxel coverage.
-FloatVolume edge_volume(std::uint32_t size, const Vec3& n, double offset) {
+// 0.2, with 6 × 6 × 6 supersampled voxel coverage. Voxel (x, y, z) is the box of sides
+// `spacing` around (x, y, z)·spacing; normal and offset are in those units.
+FloatVolume edge_volume(std::uint32_t size, const Vec3& n, double offset,
+                        const Vec3& spacing = {1, 1, 1}) {
   FloatVolume volume(size, size, size);
   const Vec3 c = centre_of(volume);
   for (std::uint32_t z = 0; z < size; ++z) {
@@ -46,9 +48,9 @@ FloatVolume edge_volume(std::uint32_t size, const Vec3& n, double offset) {
         for (int sz = 0; sz < 6; ++sz) {
           for (int sy = 0; sy < 6; ++sy) {
             for (int sx = 0; sx < 6; ++sx) {
-              const double px = x - 0.5 + (sx + 0.5) / 6 - c[0];
-              const double py = y - 0.5 + (sy + 0.5) / 6 - c[1];
-              const double pz = z - 0.5 + (sz + 0.5) / 6 - c[2];
+              const double px = (x - 0.5 + (sx + 0.5) / 6 - c[0]) * spacing[0];
+              const double py = (y - 0.5 + (sy + 0.5) / 6 - c[1]) * spacing[1];
+              const double pz = (z - 0.5 + (sz + 0.5) / 6 - c[2]) * spacing[2];
               bright += px * n[0] + py * n[1] + pz * n[2] > offset;
             }
           }
@@ -60,15 +62,17 @@ FloatVolume edge_volume(std::uint32_t size, const Vec3& n, double offset) {
   return volume;
 }
 
-// The edge's offset along its normal, one per voxel line crossing it along the axis closest
-// to the normal: the dark area Σ (p − 0.8)/(0.2 − 0.8) over 17 voxels around the true crossing
-// is exact for coverage-sampled planes, and blur symmetric about the edge leaves it unchanged.
-std::vector<double> edge_offsets(const FloatVolume& volume, const Vec3& n, double offset) {
+// The edge's offset along its normal, one per voxel line crossing it along the axis on which
+// it is sharpest (largest |n_a|·spacing_a): the dark area Σ (p − 0.8)/(0.2 − 0.8)·spacing
+// over 17 voxels around the true crossing is exact for coverage-sampled planes, and blur
+// symmetric about the edge leaves it unchanged.
+std::vector<double> edge_offsets(const FloatVolume& volume, const Vec3& n, double offset,
+                                 const Vec3& spacing = {1, 1, 1}) {
   const Vec3 c = centre_of(volume);
   const std::uint32_t size[3] = {volume.width, volume.height, volume.depth};
   std::size_t along = 0;
   for (std::size_t a = 1; a < 3; ++a) {
-    if (std::abs(n[a]) > std::abs(n[along])) along = a;
+    if (std::abs(n[a]) * spacing[a] > std::abs(n[along]) * spacing[along]) along = a;
   }
   const std::size_t b = (along + 1) % 3;
   const std::size_t e = (along + 2) % 3;
@@ -78,10 +82,10 @@ std::vector<double> edge_offsets(const FloatVolume& volume, const Vec3& n, doubl
       long q[3];
       q[b] = std::lround(c[b]) + line_b;
       q[e] = std::lround(c[e]) + line_e;
-      const double cb = static_cast<double>(q[b]) - c[b];
-      const double ce = static_cast<double>(q[e]) - c[e];
+      const double cb = (static_cast<double>(q[b]) - c[b]) * spacing[b];
+      const double ce = (static_cast<double>(q[e]) - c[e]) * spacing[e];
       const double crossing = (offset - cb * n[b] - ce * n[e]) / n[along];
-      const long first = std::lround(c[along] + crossing) - 8;
+      const long first = std::lround(c[along] + crossing / spacing[along]) - 8;
       EXPECT_GE(first, 0);
       EXPECT_LE(first + 16, static_cast<long>(size[along]) - 1);
       double dark = 0.0;
@@ -92,8 +96,9 @@ std::vector<double> edge_offsets(const FloatVolume& volume, const Vec3& n, doubl
                       static_cast<std::uint32_t>(q[2]));
         dark += (value - 0.8) / (0.2 - 0.8);
       }
-      const double low = static_cast<double>(first) - 0.5 - c[along];
-      const double estimate = n[along] > 0 ? low + dark : low + 17.0 - dark;
+      const double s = spacing[along];
+      const double low = (static_cast<double>(first) - 0.5 - c[along]) * s;
+      const double estimate = n[along] > 0 ? low + dark * s : low + (17.0 - dark) * s;
       offsets.push_back(estimate * n[along] + cb * n[b] + ce * n[e]);
     }
   }
@@ -202,6 +207,35 @@ TEST(StreamlineFilter3D, PlanarEdgeStaysWithinHalfAVoxel) {
       worst = std::max(worst, std::abs(after[i] - before[i]));
     }
     // The bound: half a voxel along the normal (measured values in docs/filtering.md).
+    EXPECT_LT(worst, 0.5) << "normal " << n[0] << "," << n[1] << "," << n[2];
+  }
+}
+
+TEST(StreamlineFilter3D, PlanarEdgeStaysWithinHalfAVoxelWithAnisotropicSpacing) {
+  // Slices 2.5 pixels apart, the edge placed and the filter stepping in physical units.
+  const Vec3 spacing{1.0, 1.0, 2.5};
+  StreamlineFilter3DParams params;
+  params.spacing = spacing;
+  const Vec3 normals[] = {{1, 0, 0},
+                          {0, 0, 1},
+                          normalised({1, 0, -1}),
+                          normalised({0.3, -0.8, 0.5}),
+                          normalised({-0.6, 0.45, 0.66})};
+  for (const Vec3& n : normals) {
+    const FloatVolume volume = edge_volume(40, n, 0.3, spacing);
+    const FloatVolume filtered = StreamlineFilter3D(params).apply(volume);
+    const std::vector<double> before = edge_offsets(volume, n, 0.3, spacing);
+    const std::vector<double> after = edge_offsets(filtered, n, 0.3, spacing);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      // 6 coverage samples per voxel side, 2.5/6 apart along z: the unfiltered edge lies
+      // within one sub-sample pitch of 0.3 (measured 0.42 for the z normal).
+      EXPECT_NEAR(before[i], 0.3, spacing[2] / 6)
+          << n[0] << "," << n[1] << "," << n[2] << " line " << i;
+      worst = std::max(worst, std::abs(after[i] - before[i]));
+    }
+    // Half the smallest voxel side (the pixel, 1); measured 0.000 for the axis and 45°
+    // normals, 0.043 and 0.072 for the tilted ones.
     EXPECT_LT(worst, 0.5) << "normal " << n[0] << "," << n[1] << "," << n[2];
   }
 }
