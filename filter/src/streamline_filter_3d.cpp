@@ -37,14 +37,7 @@ double min_spacing(const StreamlineFilter3DParams& params) {
   return std::min({params.spacing[0], params.spacing[1], params.spacing[2]});
 }
 
-// The volume padded by `pad` voxels of edge replication on every side.
-struct Padded {
-  std::uint32_t pw = 0, ph = 0, pd = 0;
-  std::vector<float> values;
-
-  std::size_t plane() const { return std::size_t{pw} * ph; }
-};
-
+// `values` (width × height × depth) with `pad` voxels of edge replication on every side.
 template <class T>
 std::vector<T> pad_volume(const std::vector<T>& values, std::uint32_t width, std::uint32_t height,
                           std::uint32_t depth, std::uint32_t pad) {
