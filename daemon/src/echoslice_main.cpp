@@ -371,6 +371,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"png", "tif", "exr"}));
   filter_cmd->add_flag("--force", filter_options.overwrite,
                        "Replace survey.toml and scans/ in a non-empty output directory");
+  filter_cmd->add_flag("--volume", filter_options.volume,
+                       "The 3D variant: the scans are a stack of parallel, equally spaced "
+                       "Cartesian scans (a sweep exported as a volume), filtered as one volume "
+                       "with directions from rotations in the XY and XZ planes");
+  filter_cmd->add_flag("--physical-spacing", filter_options.physical_spacing,
+                       "With --volume: steps and directions in metres (anisotropic voxels), "
+                       "not in voxels");
 
   daemon::BenchFilterOptions bench_filter_options;
   std::string bench_filter_json;

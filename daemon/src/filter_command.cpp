@@ -7,9 +7,59 @@
 #include <fmt/format.h>
 
 #include "echoslice/daemon/progress.hpp"
+#include "echoslice/filter/scan_stack.hpp"
 #include "echoslice/io/survey_writer.hpp"
 
 namespace echoslice::daemon {
+
+namespace {
+
+// The whole stack in memory (a sweep exported as a volume: tens of MB), checked, filtered as
+// one volume, written scan by scan.
+int filter_as_volume(const FilterCommandOptions& options, const io::Recording& recording,
+                     io::SurveyWriter& writer) {
+  std::vector<io::Scan> scans;
+  const io::SurveyReadReport report =
+      recording.read([&](io::Scan&& scan) { scans.push_back(std::move(scan)); });
+  for (const std::string& problem : report.problems) {
+    fmt::print(stderr, "echoslice filter: {}\n", problem);
+  }
+  if (report.skipped > 0) {
+    fmt::print(stderr,
+               "echoslice filter: --volume needs every scan of the stack; {} were unusable\n",
+               report.skipped);
+    return 1;
+  }
+  filter::StreamlineFilter3DParams params;
+  params.base = options.params;
+  filter::ScanStackOptions stack;
+  stack.spacing = options.physical_spacing ? filter::StackSpacing::kPhysical
+                                           : filter::StackSpacing::kVoxels;
+  const auto start = std::chrono::steady_clock::now();
+  if (io::Status filtered = filter::filter_scan_stack(scans, params, stack); !filtered) {
+    fmt::print(stderr, "echoslice filter: {}: --volume: {}\n", options.input.string(),
+               filtered.error().message);
+    return 1;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const io::Scan& scan : scans) {
+    if (io::Status written = writer.write(scan); !written) {
+      fmt::print(stderr, "echoslice filter: {}\n", written.error().message);
+      return 1;
+    }
+  }
+  const io::Scan& first = scans.front();
+  fmt::print("filtered {} as a {}×{}×{} volume in {:.2f} s ({:.2f} M voxels/s) → {}\n",
+             options.input.string(), first.valid_rect().width, first.valid_rect().height,
+             scans.size(), seconds,
+             static_cast<double>(first.valid_rect().width) * first.valid_rect().height *
+                 static_cast<double>(scans.size()) / seconds / 1e6,
+             options.output.string());
+  return 0;
+}
+
+}  // namespace
 
 int run_filter_command(const FilterCommandOptions& options) {
   if (io::Status usable = filter::validate(options.params); !usable) {
@@ -33,6 +83,7 @@ int run_filter_command(const FilterCommandOptions& options) {
     fmt::print(stderr, "echoslice filter: {}\n", writer.error().message);
     return 1;
   }
+  if (options.volume) return filter_as_volume(options, *recording, *writer);
   const filter::StreamlineFilter streamline(options.params);
   Progress progress(fmt::format("filter {}", options.input.string()), recording->scan_count());
   std::optional<std::string> write_failure;

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/survey_reader.hpp"
+#include "echoslice/io/survey_writer.hpp"
+#include "scan_factory.hpp"
 #include "run_command.hpp"
 #include "temp_dir.hpp"
 
@@ -75,3 +77,59 @@ TEST(FilterCli, UnusableParametersAreRefusedWithTheAcceptedRange) {
 }
 
 }  // namespace
+
+namespace {
+
+// A stack of parallel scans 0.5 mm apart, speckled: what a sweep exported as a volume is.
+void write_stack(const std::filesystem::path& dir, double uneven_step_m = 0.0) {
+  echoslice::io::SurveyManifest manifest;
+  manifest.name = "stack";
+  auto writer = echoslice::io::SurveyWriter::create(dir, manifest);
+  ASSERT_TRUE(writer.ok()) << writer.error().message;
+  std::uint32_t state = 99;
+  for (std::uint32_t k = 0; k < 12; ++k) {
+    echoslice::io::Scan scan = echoslice::testing::make_scan(32, 24);
+    scan.sequence = k;
+    scan.timestamp_s = 1.0 + 0.05 * k;
+    const double z = 0.5e-3 * k + (k == 7 ? uneven_step_m : 0.0);
+    scan.pose[3] = glm::dvec4(0.0, 0.0, z, 1.0);
+    for (std::uint8_t& p : scan.pixels) {
+      state = state * 1664525u + 1013904223u;
+      p = static_cast<std::uint8_t>(96 + (state >> 26));  // 96..159: speckle about a level
+    }
+    ASSERT_TRUE(writer->write(scan).ok());
+  }
+}
+
+}  // namespace
+
+TEST(FilterCli, VolumeModeFiltersAStackOfParallelScansAsOneVolume) {
+  TempDir dir;
+  write_stack(dir / "stack");
+  const auto filtered = run_command(echoslice_cli("filter " + quoted((dir / "stack").string()) +
+                                                  " -o " + quoted((dir / "out").string()) +
+                                                  " --volume --threads 2"));
+  ASSERT_EQ(filtered.exit_status, 0) << filtered.output;
+  EXPECT_THAT(filtered.output, HasSubstr("as a 32×24×12 volume"));
+  auto before = echoslice::io::load_survey(dir / "stack");
+  auto after = echoslice::io::load_survey(dir / "out");
+  ASSERT_TRUE(before.ok() && after.ok());
+  ASSERT_EQ(after->scans.size(), 12u);
+  double rough_before = 0.0, rough_after = 0.0;
+  for (std::size_t k = 0; k < 12; ++k) {
+    EXPECT_EQ(after->scans[k].pose, before->scans[k].pose);
+    rough_before += roughness(before->scans[k]);
+    rough_after += roughness(after->scans[k]);
+  }
+  EXPECT_LT(rough_after, 0.25 * rough_before);  // speckle smoothed along the volume's streamlines
+}
+
+TEST(FilterCli, VolumeModeRefusesAStackThatIsNotEquallySpaced) {
+  TempDir dir;
+  write_stack(dir / "stack", 0.2e-3);
+  const auto filtered = run_command(echoslice_cli("filter " + quoted((dir / "stack").string()) +
+                                                  " -o " + quoted((dir / "out").string()) +
+                                                  " --volume"));
+  EXPECT_EQ(filtered.exit_status, 1);
+  EXPECT_THAT(filtered.output, HasSubstr("--volume: scan 7"));
+}

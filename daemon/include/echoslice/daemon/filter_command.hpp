@@ -18,6 +18,10 @@ struct FilterCommandOptions {
   filter::StreamlineFilterParams params;
   std::optional<io::BitmapFormat> bitmap_format;
   bool overwrite = false;
+  // The 3D variant: the recording is a stack of parallel, equally spaced scans (a sweep
+  // exported as a volume), filtered as one volume; steps in voxels or in metres.
+  bool volume = false;
+  bool physical_spacing = false;
 };
 
 // Exit status: 0 every scan filtered and written; 1 some scans skipped (listed), parameters
