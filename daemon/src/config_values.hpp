@@ -8,8 +8,8 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <glm/vec3.hpp>
 #include <toml++/toml.h>
+#include <glm/vec3.hpp>
 
 #include "echoslice/daemon/render_config.hpp"
 
@@ -29,7 +29,8 @@ struct Where {
   throw ConfigError(where.prefix() + message);
 }
 
-inline std::uint32_t positive_integer(const toml::node& node, const Where& where, std::uint32_t max) {
+inline std::uint32_t positive_integer(const toml::node& node, const Where& where,
+                                      std::uint32_t max) {
   const auto value = node.value<std::int64_t>();
   if (!node.is_integer() || *value < 1 || *value > max) {
     fail(where, fmt::format("must be an integer from 1 to {}", max));

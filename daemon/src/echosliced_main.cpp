@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
   daemon::DaemonConfig config = daemon::default_daemon_config();
   try {
     if (!config_file.empty()) daemon::apply_daemon_config_file(config_file, config);
-    for (const std::string& assignment : overrides) daemon::apply_daemon_override(assignment, config);
+    for (const std::string& assignment : overrides)
+      daemon::apply_daemon_override(assignment, config);
     for (const std::string& source : sources) daemon::add_daemon_source(source, config);
     if (run_for_s) config.run_for_s = run_for_s;
   } catch (const std::exception& error) {

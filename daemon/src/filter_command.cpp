@@ -33,8 +33,8 @@ int filter_as_volume(const FilterCommandOptions& options, const io::Recording& r
   filter::StreamlineFilter3DParams params;
   params.base = options.params;
   filter::ScanStackOptions stack;
-  stack.spacing = options.physical_spacing ? filter::StackSpacing::kPhysical
-                                           : filter::StackSpacing::kVoxels;
+  stack.spacing =
+      options.physical_spacing ? filter::StackSpacing::kPhysical : filter::StackSpacing::kVoxels;
   const auto start = std::chrono::steady_clock::now();
   if (io::Status filtered = filter::filter_scan_stack(scans, params, stack); !filtered) {
     fmt::print(stderr, "echoslice filter: {}: --volume: {}\n", options.input.string(),

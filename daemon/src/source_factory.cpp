@@ -38,8 +38,7 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
                   [report, name](const io::Rejected& r) { report(name, r); });
             },
             [&](const TcpConnectSource& tcp) -> std::unique_ptr<io::ScanSource> {
-              const std::string name =
-                  fmt::format("tcp {}:{}", tcp.options.host, tcp.options.port);
+              const std::string name = fmt::format("tcp {}:{}", tcp.options.host, tcp.options.port);
               io::TcpClientOptions options = tcp.options;
               options.limits = config.decoder;
               return std::make_unique<io::TcpScanClient>(

@@ -19,7 +19,8 @@ void FilterStage::stop() {
 
 double FilterStage::mean_filter_ms() const {
   const std::uint64_t count = filtered_.load();
-  return count == 0 ? 0.0 : 1e-6 * static_cast<double>(filter_ns_.load()) / static_cast<double>(count);
+  return count == 0 ? 0.0
+                    : 1e-6 * static_cast<double>(filter_ns_.load()) / static_cast<double>(count);
 }
 
 void FilterStage::run() {
@@ -29,9 +30,10 @@ void FilterStage::run() {
     for (io::Scan& scan : scans) {
       const auto begin = std::chrono::steady_clock::now();
       io::Scan filtered = filter_.apply(scan);
-      filter_ns_.fetch_add(static_cast<std::uint64_t>(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - begin)
-              .count()));
+      filter_ns_.fetch_add(
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - begin)
+                                         .count()));
       filtered_.fetch_add(1);
       if (!output_.push(std::move(filtered))) return;  // the output closed: shutting down
     }

@@ -46,13 +46,12 @@ class InterruptibleSocket final : public igtl::ClientSocket {
  public:
   using Self = InterruptibleSocket;
   using Pointer = igtl::SmartPointer<Self>;
-  igtlTypeMacro(InterruptibleSocket, igtl::ClientSocket)
-  igtlNewMacro(InterruptibleSocket)
+  igtlTypeMacro(InterruptibleSocket, igtl::ClientSocket) igtlNewMacro(InterruptibleSocket)
 
-  // Creates the descriptor and hands it to `publish` before connecting; `publish` returns false
-  // to give up (stopping). Returns 0 once connected, else the errno of the failure.
-  template <class Publish>
-  int connect_to(const std::string& host, std::uint16_t port, Publish&& publish) {
+      // Creates the descriptor and hands it to `publish` before connecting; `publish` returns false
+      // to give up (stopping). Returns 0 once connected, else the errno of the failure.
+      template <class Publish>
+      int connect_to(const std::string& host, std::uint16_t port, Publish&& publish) {
     const int fd = CreateSocket();
     if (fd < 0) return errno != 0 ? errno : EBADF;
     m_SocketDescriptor = fd;
@@ -69,10 +68,14 @@ class InterruptibleSocket final : public igtl::ClientSocket {
 
 std::optional<PixelFormat> igtl_pixel_format(int scalar_type) {
   switch (scalar_type) {
-    case igtl::ImageMessage::TYPE_UINT8: return PixelFormat::U8;
-    case igtl::ImageMessage::TYPE_UINT16: return PixelFormat::U16;
-    case igtl::ImageMessage::TYPE_FLOAT32: return PixelFormat::F32;
-    default: return std::nullopt;
+    case igtl::ImageMessage::TYPE_UINT8:
+      return PixelFormat::U8;
+    case igtl::ImageMessage::TYPE_UINT16:
+      return PixelFormat::U16;
+    case igtl::ImageMessage::TYPE_FLOAT32:
+      return PixelFormat::F32;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -231,11 +234,10 @@ struct IgtlScanClient::Impl {
       // The library sizes its buffers in int.
       constexpr std::uint64_t kLargestBody = INT_MAX - IGTL_HEADER_SIZE;
       if (body_size > std::min<std::uint64_t>(options.max_message_bytes, kLargestBody)) {
-        const std::string what =
-            fmt::format("body of {} bytes is beyond the limit of {} (not trusted: the "
-                        "connection is dropped and made again)",
-                        body_size, std::min<std::uint64_t>(options.max_message_bytes,
-                                                               kLargestBody));
+        const std::string what = fmt::format(
+            "body of {} bytes is beyond the limit of {} (not trusted: the "
+            "connection is dropped and made again)",
+            body_size, std::min<std::uint64_t>(options.max_message_bytes, kLargestBody));
         reject(m, FrameRejection::Unreadable, what);
         return fmt::format("dropped the connection: stream byte {}: {}", m.offset, what);
       }
@@ -247,8 +249,8 @@ struct IgtlScanClient::Impl {
         if (!skip(socket, body_size)) return "the server closed the connection in a message";
         continue;
       }
-      const bool image = m.type == "IMAGE" &&
-                         (options.image_device.empty() || m.device == options.image_device);
+      const bool image =
+          m.type == "IMAGE" && (options.image_device.empty() || m.device == options.image_device);
       const bool transform = m.type == "TRANSFORM" && !options.transform_device.empty() &&
                              m.device == options.transform_device;
       if (!image && !transform) {
@@ -316,11 +318,11 @@ struct IgtlScanClient::Impl {
       return std::nullopt;
     }
     if (t - it->timestamp_s > options.max_transform_age_s) {
-      reject(m, FrameRejection::InvalidScan,
-             fmt::format("the newest TRANSFORM of device \"{}\" before it is {:.3f} s older "
-                         "(at most {} s)",
-                         options.transform_device, t - it->timestamp_s,
-                         options.max_transform_age_s));
+      reject(
+          m, FrameRejection::InvalidScan,
+          fmt::format("the newest TRANSFORM of device \"{}\" before it is {:.3f} s older "
+                      "(at most {} s)",
+                      options.transform_device, t - it->timestamp_s, options.max_transform_age_s));
       return std::nullopt;
     }
     const glm::dmat4 pose = it->image_to_reference_mm;
@@ -406,9 +408,9 @@ struct IgtlScanClient::Impl {
         image_to_reference_mm[col][3] = 0.0;
       }
       const glm::dvec4 centre = normals[3];
-      image_to_reference_mm[3] = centre -
-                                 0.5 * (static_cast<double>(width) - 1.0) * image_to_reference_mm[0] -
-                                 0.5 * (static_cast<double>(height) - 1.0) * image_to_reference_mm[1];
+      image_to_reference_mm[3] =
+          centre - 0.5 * (static_cast<double>(width) - 1.0) * image_to_reference_mm[0] -
+          0.5 * (static_cast<double>(height) - 1.0) * image_to_reference_mm[1];
       image_to_reference_mm[3][3] = 1.0;
     } else {
       auto pose = transform_at(m.timestamp_s, m);

@@ -145,7 +145,8 @@ struct ReplaySource::Impl {
 };
 
 ReplaySource::ReplaySource(const std::filesystem::path& input, ScanQueue& queue,
-                           ReplayOptions options, std::function<void(const Rejected&)> on_rejected) {
+                           ReplayOptions options,
+                           std::function<void(const Rejected&)> on_rejected) {
   if (!std::isfinite(options.speed) || options.speed < 0.0) {
     throw std::runtime_error(fmt::format(
         "replay of {}: speed {} (must be a finite number >= 0; 0 replays as fast as possible)",

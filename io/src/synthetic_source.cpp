@@ -13,8 +13,8 @@ SyntheticOptions survey_options(const SyntheticSourceOptions& options) {
   survey.kind = options.kind;
   survey.pings = options.scans_per_lap;
   survey.seed = options.seed;
-  survey.track = options.kind == SyntheticKind::Sonar ? SyntheticTrack::Loop
-                                                      : SyntheticTrack::Straight;
+  survey.track =
+      options.kind == SyntheticKind::Sonar ? SyntheticTrack::Loop : SyntheticTrack::Straight;
   // The ME70 keeps its fan vertical against roll and pitch; the circle then reads clearly.
   survey.stabilised = true;
   return survey;

@@ -43,14 +43,16 @@ struct TcpScanClient::Impl {
     resolver.async_resolve(
         options.host, std::to_string(options.port),
         [this](boost::system::error_code ec, const tcp::resolver::results_type& endpoints) {
-          if (ec) return again(ec, fmt::format("cannot resolve {}: {}", options.host, ec.message()));
-          asio::async_connect(socket, endpoints, [this](boost::system::error_code e, const tcp::endpoint&) {
-            if (e) return again(e, e.message());
-            counters.connections.fetch_add(1);
-            is_connected.store(true);
-            decoder = std::make_unique<FrameDecoder>(options.limits);  // a fresh stream
-            read();
-          });
+          if (ec)
+            return again(ec, fmt::format("cannot resolve {}: {}", options.host, ec.message()));
+          asio::async_connect(
+              socket, endpoints, [this](boost::system::error_code e, const tcp::endpoint&) {
+                if (e) return again(e, e.message());
+                counters.connections.fetch_add(1);
+                is_connected.store(true);
+                decoder = std::make_unique<FrameDecoder>(options.limits);  // a fresh stream
+                read();
+              });
         });
   }
 
@@ -67,7 +69,8 @@ struct TcpScanClient::Impl {
   }
 
   void read() {
-    socket.async_read_some(asio::buffer(buffer), [this](boost::system::error_code ec, std::size_t n) {
+    socket.async_read_some(asio::buffer(buffer), [this](boost::system::error_code ec,
+                                                        std::size_t n) {
       if (n > 0 && !detail::ingest_bytes(*decoder, std::span(buffer.data(), n), queue, counters,
                                          on_rejected)) {
         return;  // the queue closed: shutting down
@@ -100,9 +103,9 @@ void TcpScanClient::stop() {
 
 std::string TcpScanClient::description() const {
   std::lock_guard lock(impl_->state_mutex);
-  return fmt::format("tcp connect {}:{} ({})", impl_->options.host, impl_->options.port,
-                     impl_->is_connected.load() ? std::string("connected")
-                                                : "connecting: " + impl_->last_error);
+  return fmt::format(
+      "tcp connect {}:{} ({})", impl_->options.host, impl_->options.port,
+      impl_->is_connected.load() ? std::string("connected") : "connecting: " + impl_->last_error);
 }
 
 const SourceCounters& TcpScanClient::counters() const { return impl_->counters; }

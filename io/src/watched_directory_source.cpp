@@ -265,9 +265,8 @@ struct WatchedDirectorySource::Impl {
     while (!stopping.load()) {
       if (::poll(fds, 2, -1) < 0) {
         if (errno == EINTR) continue;
-        reject({FrameRejection::Unreadable,
-                fmt::format("{}: poll failed: {} (no longer watched)", scans_dir.string(),
-                            errno_text())});
+        reject({FrameRejection::Unreadable, fmt::format("{}: poll failed: {} (no longer watched)",
+                                                        scans_dir.string(), errno_text())});
         return;
       }
       if (fds[1].revents != 0) return;
@@ -327,8 +326,7 @@ WatchedDirectorySource::WatchedDirectorySource(const fs::path& survey_dir, ScanQ
     throw std::runtime_error(
         fmt::format("{}: cannot watch: {}", impl.scans_dir.string(), errno_text()));
   }
-  impl.directory_watch =
-      ::inotify_add_watch(impl.inotify.get(), impl.directory.c_str(), kComplete);
+  impl.directory_watch = ::inotify_add_watch(impl.inotify.get(), impl.directory.c_str(), kComplete);
   if (impl.directory_watch < 0) {
     throw std::runtime_error(
         fmt::format("{}: cannot watch: {}", impl.directory.string(), errno_text()));

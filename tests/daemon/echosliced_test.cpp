@@ -4,22 +4,22 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <regex>
 #include <sstream>
-#include <algorithm>
 #include <thread>
 #include <utility>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
 #include "echoslice/io/wire_protocol.hpp"
@@ -32,20 +32,27 @@ namespace {
 
 using nlohmann::json;
 using testing::ChildProcess;
-using testing::run_command;
 using ::testing::HasSubstr;
+using testing::run_command;
 using namespace std::chrono_literals;
 
 // Small frames and a quick status: the tests are about the pipeline, not the picture.
 std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<std::string> more) {
   std::vector<std::string> args = {ECHOSLICED_PATH,
-                                   "--set", "render.width=96",
-                                   "--set", "render.height=64",
-                                   "--set", "render.planes=32",
-                                   "--set", "daemon.status_interval_s=0.1",
-                                   "--set", "output.frame_file_interval_s=0",
-                                   "--set", "output.frame_file=" + (dir / "frame.png").string(),
-                                   "--set", "output.status_file=" + (dir / "status.json").string()};
+                                   "--set",
+                                   "render.width=96",
+                                   "--set",
+                                   "render.height=64",
+                                   "--set",
+                                   "render.planes=32",
+                                   "--set",
+                                   "daemon.status_interval_s=0.1",
+                                   "--set",
+                                   "output.frame_file_interval_s=0",
+                                   "--set",
+                                   "output.frame_file=" + (dir / "frame.png").string(),
+                                   "--set",
+                                   "output.status_file=" + (dir / "status.json").string()};
   args.insert(args.end(), more.begin(), more.end());
   return args;
 }
@@ -124,9 +131,9 @@ TEST(Echosliced, RendersAStreamFromEchosliceSendCountsEveryScanAndStopsOnSigterm
   const auto listening = status_when(dir, daemon, [](const json&) { return true; });
   ASSERT_TRUE(listening) << daemon.output();
   const std::uint16_t port = listening_port(*listening);
-  const auto sent = run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " +
-                                testing::quoted(survey) + " --to 127.0.0.1:" +
-                                std::to_string(port) + " --speed 0");
+  const auto sent =
+      run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " + testing::quoted(survey) +
+                  " --to 127.0.0.1:" + std::to_string(port) + " --speed 0");
   ASSERT_EQ(sent.exit_status, 0) << sent.output;
   const auto all_in = status_when(dir, daemon, [](const json& s) {
     return s["store"]["stored"] == 40 && s["frames"]["rendered"].get<int>() >= 1;
@@ -251,9 +258,9 @@ TEST(Echosliced, ReplaysARecordingAndIngestsAWatchedDirectoryAsTheAcquisitionWri
   std::filesystem::create_directories(live / "scans");
   std::filesystem::copy_file(recorded / "survey.toml", live / "survey.toml");
   ChildProcess daemon(
-      daemon_args(dir, {"--source",
-                        "{type = \"replay\", speed = 0, path = \"" + recorded.string() + "\"}",
-                        "--source", "{type = \"watch\", directory = \"" + live.string() + "\"}"}),
+      daemon_args(
+          dir, {"--source", "{type = \"replay\", speed = 0, path = \"" + recorded.string() + "\"}",
+                "--source", "{type = \"watch\", directory = \"" + live.string() + "\"}"}),
       dir / "log.txt");
   const auto replayed = status_when(dir, daemon, [](const json& s) {
     return s["sources"][0]["accepted"] == 30 && s["sources"][0]["running"] == false;
@@ -273,8 +280,8 @@ TEST(Echosliced, ReplaysARecordingAndIngestsAWatchedDirectoryAsTheAcquisitionWri
     std::ifstream in(headers[i]);
     std::stringstream text;
     text << in.rdbuf();
-    const std::string shifted = std::regex_replace(
-        text.str(), std::regex(R"(timestamp = (\d+)\.)"), "timestamp = 9$1.");
+    const std::string shifted =
+        std::regex_replace(text.str(), std::regex(R"(timestamp = (\d+)\.)"), "timestamp = 9$1.");
     std::ofstream(live / "scans" / headers[i].filename()) << shifted;
   }
   const auto watched = status_when(dir, daemon, [](const json& s) {
@@ -288,9 +295,11 @@ TEST(Echosliced, ReplaysARecordingAndIngestsAWatchedDirectoryAsTheAcquisitionWri
 
 TEST(Echosliced, FiltersASourcesScansOnTheirWayToTheStore) {
   testing::TempDir dir;
-  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "synthetic", kind = "ultrasound", rate_hz = 40, count = 20, )"
-                       R"(filter = {angle_step_deg = 20, threads = 2}})"}),
-                      dir / "log.txt");
+  ChildProcess daemon(
+      daemon_args(dir, {"--source",
+                        R"({type = "synthetic", kind = "ultrasound", rate_hz = 40, count = 20, )"
+                        R"(filter = {angle_step_deg = 20, threads = 2}})"}),
+      dir / "log.txt");
   const auto done = status_when(dir, daemon, [](const json& s) {
     return s["store"]["stored"] == 20 && s["sources"][0].contains("filter") &&
            s["sources"][0]["filter"]["filtered"] == 20;
@@ -319,11 +328,12 @@ TEST(Echosliced, TakesAStreamOverUdpAndWaitsForAnAbsentUsbDevice) {
   EXPECT_THAT(std::string((*listening)["sources"][1]["source"]),
               HasSubstr("waiting for device 1234:abcd"));
   // Recorded pace × 20: about 20 scans a second, well within a socket buffer.
-  const auto sent = run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " +
-                                testing::quoted(survey) + " --to udp://127.0.0.1:" +
-                                std::to_string(port) + " --speed 20");
+  const auto sent =
+      run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " + testing::quoted(survey) +
+                  " --to udp://127.0.0.1:" + std::to_string(port) + " --speed 20");
   ASSERT_EQ(sent.exit_status, 0) << sent.output;
-  const auto all_in = status_when(dir, daemon, [](const json& s) { return s["store"]["stored"] == 25; });
+  const auto all_in =
+      status_when(dir, daemon, [](const json& s) { return s["store"]["stored"] == 25; });
   ASSERT_TRUE(all_in) << daemon.output() << (read_status(dir) ? read_status(dir)->dump(2) : "");
   EXPECT_EQ((*all_in)["sources"][0]["accepted"], 25);
   EXPECT_EQ((*all_in)["sources"][0]["rejected"], 0);
@@ -336,8 +346,8 @@ TEST(Echosliced, ConfigurationErrorsNameTheKeyAndLineAndExitWithStatusTwo) {
   testing::TempDir dir;
   const auto file = dir / "bad.toml";
   std::ofstream(file) << "[output]\nframe_file = \"x.png\"\nframe_fiel_interval_s = 2\n";
-  auto result = run_command(testing::quoted(ECHOSLICED_PATH) + " --config " +
-                            testing::quoted(file.string()));
+  auto result =
+      run_command(testing::quoted(ECHOSLICED_PATH) + " --config " + testing::quoted(file.string()));
   EXPECT_EQ(result.exit_status, 2);
   EXPECT_THAT(result.output, HasSubstr("bad.toml:3: output.frame_fiel_interval_s: unknown key"));
   EXPECT_THAT(result.output, HasSubstr("output.frame_file_interval_s"));  // the known keys
@@ -352,7 +362,8 @@ TEST(Echosliced, ConfigurationErrorsNameTheKeyAndLineAndExitWithStatusTwo) {
   const std::string port = std::to_string(taken.local_endpoint().port());
   result = run_command(testing::quoted(ECHOSLICED_PATH) +
                        " --set output.frame_file= --source '{type = \"tcp\", listen = "
-                       "\"127.0.0.1:" + port + "\"}'");
+                       "\"127.0.0.1:" +
+                       port + "\"}'");
   EXPECT_EQ(result.exit_status, 2);
   EXPECT_THAT(result.output, HasSubstr("127.0.0.1:" + port));
   EXPECT_THAT(result.output, HasSubstr("--source"));

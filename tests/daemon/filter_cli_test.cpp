@@ -7,8 +7,8 @@
 
 #include "echoslice/io/survey_reader.hpp"
 #include "echoslice/io/survey_writer.hpp"
-#include "scan_factory.hpp"
 #include "run_command.hpp"
+#include "scan_factory.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -106,9 +106,9 @@ void write_stack(const std::filesystem::path& dir, double uneven_step_m = 0.0) {
 TEST(FilterCli, VolumeModeFiltersAStackOfParallelScansAsOneVolume) {
   TempDir dir;
   write_stack(dir / "stack");
-  const auto filtered = run_command(echoslice_cli("filter " + quoted((dir / "stack").string()) +
-                                                  " -o " + quoted((dir / "out").string()) +
-                                                  " --volume --threads 2"));
+  const auto filtered =
+      run_command(echoslice_cli("filter " + quoted((dir / "stack").string()) + " -o " +
+                                quoted((dir / "out").string()) + " --volume --threads 2"));
   ASSERT_EQ(filtered.exit_status, 0) << filtered.output;
   EXPECT_THAT(filtered.output, HasSubstr("as a 32×24×12 volume"));
   auto before = echoslice::io::load_survey(dir / "stack");
@@ -127,9 +127,9 @@ TEST(FilterCli, VolumeModeFiltersAStackOfParallelScansAsOneVolume) {
 TEST(FilterCli, VolumeModeRefusesAStackThatIsNotEquallySpaced) {
   TempDir dir;
   write_stack(dir / "stack", 0.2e-3);
-  const auto filtered = run_command(echoslice_cli("filter " + quoted((dir / "stack").string()) +
-                                                  " -o " + quoted((dir / "out").string()) +
-                                                  " --volume"));
+  const auto filtered =
+      run_command(echoslice_cli("filter " + quoted((dir / "stack").string()) + " -o " +
+                                quoted((dir / "out").string()) + " --volume"));
   EXPECT_EQ(filtered.exit_status, 1);
   EXPECT_THAT(filtered.output, HasSubstr("--volume: scan 7"));
 }

@@ -9,9 +9,9 @@
 #include <sys/socket.h>
 
 #include <bit>
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <functional>
 #include <memory>
@@ -68,11 +68,11 @@ const std::vector<Frame>& spine_frames() {
   return frames;
 }
 
-#define REQUIRE_SPINE()                                          \
-  do {                                                           \
-    ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);                       \
-    ECHOSLICE_REQUIRE_SHARED_DATA(kSpineXml);                    \
-    ASSERT_GE(spine_frames().size(), kFrames) << "frames read";  \
+#define REQUIRE_SPINE()                                         \
+  do {                                                          \
+    ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);                      \
+    ECHOSLICE_REQUIRE_SHARED_DATA(kSpineXml);                   \
+    ASSERT_GE(spine_frames().size(), kFrames) << "frames read"; \
   } while (0)
 
 igtl::TimeStamp::Pointer stamp(double t) {
@@ -99,8 +99,8 @@ igtl::ImageMessage::Pointer image_message(const Frame& frame, bool embed_pose = 
   igtl::IdentityMatrix(matrix);
   if (embed_pose) {
     const glm::dmat4& m = frame.image_to_reference_mm;
-    const glm::dvec4 centre = m[3] + 0.5 * (scan.width - 1.0) * m[0] +
-                              0.5 * (scan.height - 1.0) * m[1];
+    const glm::dvec4 centre =
+        m[3] + 0.5 * (scan.width - 1.0) * m[0] + 0.5 * (scan.height - 1.0) * m[1];
     for (int row = 0; row < 3; ++row) {
       for (int col = 0; col < 3; ++col) matrix[row][col] = static_cast<float>(m[col][row]);
       matrix[row][3] = static_cast<float>(centre[row]);
@@ -139,10 +139,9 @@ class ReusableServerSocket final : public igtl::ServerSocket {
  public:
   using Self = ReusableServerSocket;
   using Pointer = igtl::SmartPointer<Self>;
-  igtlTypeMacro(ReusableServerSocket, igtl::ServerSocket)
-  igtlNewMacro(ReusableServerSocket)
+  igtlTypeMacro(ReusableServerSocket, igtl::ServerSocket) igtlNewMacro(ReusableServerSocket)
 
-  bool listen_on(int port) {
+      bool listen_on(int port) {
     m_SocketDescriptor = CreateSocket();
     if (m_SocketDescriptor < 0) return false;
     const int on = 1;
@@ -294,7 +293,8 @@ TEST_F(IgtlClient, PosesImagesFromTheNewestTransformMessageAtOrBeforeThem) {
   send(*connection, *image_message(frames[0], false));
   for (const Frame& frame : frames) {
     // Transforms of another tool, and one stamped after the image, must not pose it.
-    send(*connection, *transform_message(glm::dmat4(1.0), frame.scan.timestamp_s, "StylusToReference"));
+    send(*connection,
+         *transform_message(glm::dmat4(1.0), frame.scan.timestamp_s, "StylusToReference"));
     send(*connection, *transform_message(frame.image_to_reference_mm, frame.scan.timestamp_s,
                                          "ImageToReference"));
     send(*connection,
@@ -465,8 +465,7 @@ TEST_F(IgtlClient, AVersion2HeaderIsUnreadableAndSkippedByItsLength) {
   const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_EQ(rejected[0].reason, FrameRejection::Unreadable);
-  EXPECT_NE(rejected[0].message.find("header version 2"), std::string::npos)
-      << rejected[0].message;
+  EXPECT_NE(rejected[0].message.find("header version 2"), std::string::npos) << rejected[0].message;
 }
 
 TEST_F(IgtlClient, AMessageBeyondTheSizeLimitDropsTheConnectionWhichIsMadeAgain) {
@@ -554,7 +553,8 @@ TEST_F(IgtlClient, ReadsBigEndianU16AndF32ImagesWithTheCentreAsOrigin) {
   igtl::ClientSocket::Pointer connection = server.accept();
   ASSERT_TRUE(connection.IsNotNull());
   const std::uint16_t u16[12] = {0, 1, 2, 3, 256, 257, 1000, 4095, 40000, 65535, 7, 8};
-  const float f32[12] = {0.0f, 0.5f, 1.0f, 0.25f, 0.125f, 1e-3f, 0.75f, 0.3f, 0.9f, 0.1f, 0.2f, 0.6f};
+  const float f32[12] = {0.0f,  0.5f, 1.0f, 0.25f, 0.125f, 1e-3f,
+                         0.75f, 0.3f, 0.9f, 0.1f,  0.2f,   0.6f};
   for (int type : {igtl::ImageMessage::TYPE_UINT16, igtl::ImageMessage::TYPE_FLOAT32}) {
     igtl::ImageMessage::Pointer m = igtl::ImageMessage::New();
     m->SetDeviceName(type == igtl::ImageMessage::TYPE_UINT16 ? "Probe_A" : "Probe_B");
@@ -571,7 +571,8 @@ TEST_F(IgtlClient, ReadsBigEndianU16AndF32ImagesWithTheCentreAsOrigin) {
         out[2 * i + 1] = static_cast<unsigned char>(u16[i] & 0xff);
       } else {
         const auto bits = std::bit_cast<std::uint32_t>(f32[i]);
-        for (int b = 0; b < 4; ++b) out[4 * i + b] = static_cast<unsigned char>(bits >> (24 - 8 * b));
+        for (int b = 0; b < 4; ++b)
+          out[4 * i + b] = static_cast<unsigned char>(bits >> (24 - 8 * b));
       }
     }
     igtl::TimeStamp::Pointer ts = stamp(static_cast<double>(type));

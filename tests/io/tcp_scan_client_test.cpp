@@ -66,7 +66,8 @@ TEST(TcpScanClient, WaitsForTheServerThenTakesItsScansInOrderAndBitExact) {
   boost::asio::io_context context;
   tcp::acceptor acceptor(context, {boost::asio::ip::make_address("127.0.0.1"), port});
   tcp::socket peer = acceptor.accept();
-  for (std::uint64_t n = 0; n < 10; ++n) boost::asio::write(peer, boost::asio::buffer(encode_scan(scan_number(n))));
+  for (std::uint64_t n = 0; n < 10; ++n)
+    boost::asio::write(peer, boost::asio::buffer(encode_scan(scan_number(n))));
   const std::vector<Scan> scans = take(queue, 10);
   ASSERT_EQ(scans.size(), 10u);
   for (std::uint64_t n = 0; n < 10; ++n) {
@@ -90,7 +91,8 @@ TEST(TcpScanClient, ABrokenConnectionCountsTheCutFrameAndTheNextConnectionIsTake
     const auto cut = encode_scan(scan_number(2));
     boost::asio::write(peer, boost::asio::buffer(cut.data(), cut.size() / 2));
   }  // the server dies mid-frame
-  ASSERT_TRUE(eventually([&] { return client.counters().rejected_for(FrameRejection::Truncated) == 1; }));
+  ASSERT_TRUE(
+      eventually([&] { return client.counters().rejected_for(FrameRejection::Truncated) == 1; }));
   {
     tcp::socket peer = acceptor.accept();  // the client comes back
     boost::asio::write(peer, boost::asio::buffer(encode_scan(scan_number(3))));
@@ -105,7 +107,8 @@ TEST(TcpScanClient, ABrokenConnectionCountsTheCutFrameAndTheNextConnectionIsTake
 
 TEST(TcpScanClient, StopsPromptlyWhileRetrying) {
   ScanQueue queue(1);
-  auto client = std::make_unique<TcpScanClient>(TcpClientOptions{"127.0.0.1", free_port(), 10s, {}}, queue);
+  auto client =
+      std::make_unique<TcpScanClient>(TcpClientOptions{"127.0.0.1", free_port(), 10s, {}}, queue);
   std::this_thread::sleep_for(50ms);
   const auto begin = std::chrono::steady_clock::now();
   client.reset();

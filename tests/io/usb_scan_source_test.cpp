@@ -149,8 +149,9 @@ TEST(UsbScanSource, ASerialNarrowsTheDeviceAndBadOptionsAreRefused) {
   {
     UsbScanSource source(options, queue);
     EXPECT_EQ(source.status().message, "waiting for device 1234:abcd serial SN042");
-    EXPECT_EQ(source.description(), "usb 1234:abcd serial SN042 interface 1 endpoint 0x82 "
-                                  "(waiting for device 1234:abcd serial SN042)");
+    EXPECT_EQ(source.description(),
+              "usb 1234:abcd serial SN042 interface 1 endpoint 0x82 "
+              "(waiting for device 1234:abcd serial SN042)");
   }
   UsbSourceOptions out = options;
   out.endpoint = 0x01;

@@ -179,8 +179,8 @@ TEST(WatchedDirectorySource, BadHeaderIsReportedNamingTheFileAndReadAgainWhenRew
 
   testing::write_file(watched / "000000.png", scans[0].bitmap);
   testing::write_file(watched / "000000.toml", "timestamp = [\n");  // not TOML
-  ASSERT_TRUE(eventually(
-      [&] { return source.counters().rejected_for(FrameRejection::Unreadable) == 1; }));
+  ASSERT_TRUE(
+      eventually([&] { return source.counters().rejected_for(FrameRejection::Unreadable) == 1; }));
   EXPECT_TRUE(queue.take_all(20ms).empty());
   std::vector<Rejected> seen = reports.get();
   ASSERT_EQ(seen.size(), 1u);
@@ -200,8 +200,8 @@ TEST(WatchedDirectorySource, BadHeaderIsReportedNamingTheFileAndReadAgainWhenRew
   skewed.replace(first, comma - first, "2.0");  // pose[0]: no longer a rotation
   testing::write_file(watched / "000001.png", scans[1].bitmap);
   testing::write_file(watched / "000001.toml", skewed);
-  ASSERT_TRUE(eventually(
-      [&] { return source.counters().rejected_for(FrameRejection::InvalidScan) == 1; }));
+  ASSERT_TRUE(
+      eventually([&] { return source.counters().rejected_for(FrameRejection::InvalidScan) == 1; }));
   seen = reports.get();
   ASSERT_EQ(seen.size(), 2u);
   EXPECT_NE(seen[1].message.find("000001.toml"), std::string::npos) << seen[1].message;
@@ -223,8 +223,8 @@ TEST(WatchedDirectorySource, SurveyTomlWrittenLaterGivesTheDefaultGeometryAndRet
   // SurveyWriter left [geometry] to survey.toml, which is not there yet.
   testing::write_file(watched / "scans" / "000000.png", scans[0].bitmap);
   testing::write_file(watched / "scans" / "000000.toml", scans[0].header);
-  ASSERT_TRUE(eventually(
-      [&] { return source.counters().rejected_for(FrameRejection::InvalidScan) == 1; }));
+  ASSERT_TRUE(
+      eventually([&] { return source.counters().rejected_for(FrameRejection::InvalidScan) == 1; }));
   const std::vector<Rejected> seen = reports.get();
   ASSERT_EQ(seen.size(), 1u);
   EXPECT_NE(seen[0].message.find("no geometry"), std::string::npos) << seen[0].message;

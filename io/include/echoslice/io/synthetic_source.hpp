@@ -22,8 +22,8 @@ struct SyntheticSourceOptions {
   SyntheticKind kind = SyntheticKind::Sonar;
   std::uint32_t scans_per_lap = 240;  // the survey's length: one circle, or one sweep
   std::uint64_t seed = 1;
-  std::optional<double> rate_hz;      // none: the survey's own ping or frame rate
-  std::optional<std::uint64_t> count; // stop after this many scans; none: forever
+  std::optional<double> rate_hz;       // none: the survey's own ping or frame rate
+  std::optional<std::uint64_t> count;  // stop after this many scans; none: forever
 };
 
 // The index into the survey of live scan k: cyclic for the closed sonar circle, there and

@@ -36,8 +36,10 @@ enum class FrameRejection {
   InvalidScan,  // the scan parses but fails validation (validate_scan's problem)
   Truncated,    // the stream ended inside a frame
   // Reasons of the transports and formats around the frames:
-  FragmentLost,  // UDP: a fragment of the scan never arrived (or came too late); the scan is dropped
-  Unreadable,    // a message or file of another format (OpenIGTLink, a watched file) that fails to read
+  FragmentLost,  // UDP: a fragment of the scan never arrived (or came too late); the scan is
+                 // dropped
+  Unreadable,    // a message or file of another format (OpenIGTLink, a watched file) that fails to
+                 // read
 };
 const char* to_string(FrameRejection reason);
 inline constexpr std::size_t kFrameRejectionCount = 10;
