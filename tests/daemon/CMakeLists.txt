@@ -25,10 +25,12 @@ gtest_discover_tests(echoslice_daemon_tests DISCOVERY_TIMEOUT 60)
 add_executable(echosliced_tests echosliced_test.cpp)
 target_include_directories(echosliced_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echosliced_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
-  PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+  PkgConfig::OpenImageIO Boost::headers Threads::Threads OpenIGTLink::OpenIGTLink GTest::gmock
+  GTest::gtest_main)
 target_compile_definitions(echosliced_tests PRIVATE
   ECHOSLICED_PATH="$<TARGET_FILE:echosliced>"
-  ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>")
+  ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>"
+  ECHOSLICE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(echosliced_tests echosliced echoslice)
 echoslice_target_defaults(echosliced_tests)
 gtest_discover_tests(echosliced_tests DISCOVERY_TIMEOUT 60

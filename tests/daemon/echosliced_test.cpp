@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "igtl_test_server.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 #include "run_command.hpp"
 #include "scan_factory.hpp"
@@ -338,6 +339,31 @@ TEST(Echosliced, TakesAStreamOverUdpAndWaitsForAnAbsentUsbDevice) {
   EXPECT_EQ((*all_in)["sources"][0]["accepted"], 25);
   EXPECT_EQ((*all_in)["sources"][0]["rejected"], 0);
   EXPECT_EQ((*all_in)["sources"][1]["accepted"], 0);
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
+TEST(Echosliced, TakesPlusServerFramesOverOpenIgtLinkIntoTheStore) {
+  using namespace testing::igtl_server;
+  ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);
+  ECHOSLICE_REQUIRE_SHARED_DATA(kSpineXml);
+  ASSERT_GE(spine_frames().size(), kFrames);
+  testing::TempDir dir;
+  TestServer server;  // a PlusServer stand-in on loopback
+  ASSERT_TRUE(server.ok());
+  const std::string source = "{type = \"igtl\", connect = \"127.0.0.1:" +
+                             std::to_string(server.port()) + "\"}";
+  ChildProcess daemon(daemon_args(dir, {"--source", source}), dir / "log.txt");
+  igtl::ClientSocket::Pointer client = server.accept();
+  ASSERT_TRUE(client) << daemon.output();
+  for (const Frame& frame : spine_frames()) send(*client, *image_message(frame));
+  const auto all_in = status_when(dir, daemon, [](const json& s) {
+    return s["store"]["stored"] == kFrames && s["frames"]["rendered"].get<int>() >= 1;
+  });
+  ASSERT_TRUE(all_in) << daemon.output() << (read_status(dir) ? read_status(dir)->dump(2) : "");
+  EXPECT_EQ((*all_in)["sources"][0]["accepted"], kFrames);
+  EXPECT_EQ((*all_in)["sources"][0]["rejected"], 0);
+  EXPECT_EQ((*all_in)["store"]["refused"], 0);
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
