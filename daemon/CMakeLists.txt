@@ -32,6 +32,13 @@ target_link_libraries(echoslice PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt)
 target_compile_definitions(echoslice PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")
 echoslice_target_defaults(echoslice)
 
+# The HTTP endpoints of the live daemon (issue 8): Boost.Beast (header-only), JPEG through
+# libjpeg-turbo, PNG through OpenImageIO.
+find_package(JPEG REQUIRED)
+target_sources(echoslice_daemon PRIVATE src/frame_encoder.cpp src/encoded_frames.cpp
+  src/http_server.cpp)
+target_link_libraries(echoslice_daemon PRIVATE JPEG::JPEG PkgConfig::OpenImageIO)
+
 # The live daemon (issue 7).
 add_executable(echosliced src/echosliced_main.cpp)
 target_link_libraries(echosliced PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt spdlog::spdlog)

@@ -34,6 +34,8 @@ std::filesystem::path path_or_none(const toml::node& node, const Where& where,
   return path.is_absolute() ? path : base / path;
 }
 
+TcpListenSource endpoint(const std::string& value, const Where& where);
+
 const std::map<std::string, Setter, std::less<>>& setters() {
   static const std::map<std::string, Setter, std::less<>> kSetters = {
       {"daemon.max_frame_rate_hz",
@@ -73,6 +75,23 @@ const std::map<std::string, Setter, std::less<>>& setters() {
       {"output.status_file",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.status_file = path_or_none(n, w, {});
+       }},
+      {"http.listen",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no HTTP server");
+         c.http.enabled = !value.empty();
+         if (!c.http.enabled) return;
+         const TcpListenSource at = endpoint(value, w);
+         c.http.address = at.address;
+         c.http.port = at.port;
+       }},
+      {"http.max_clients",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.http.max_clients = positive_integer(n, w, 4096);
+       }},
+      {"http.jpeg_quality",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.http.jpeg_quality = positive_integer(n, w, 100);
        }},
   };
   return kSetters;

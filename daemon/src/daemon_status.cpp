@@ -1,3 +1,5 @@
+#include <string_view>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -24,7 +26,7 @@ std::string status_json(const DaemonStatus& status) {
     if (s.filtered > 0) entry["filter"] = {{"filtered", s.filtered}, {"mean_ms", s.mean_filter_ms}};
     sources.push_back(entry);
   }
-  const nlohmann::json json = {
+  nlohmann::json json = {
       {"uptime_s", status.uptime_s},
       {"renderer", status.renderer},
       {"sources", sources},
@@ -40,7 +42,133 @@ std::string status_json(const DaemonStatus& status) {
         {"per_s", status.frames_per_s},
         {"last_render_ms", status.last_render_ms}}},
   };
+  if (status.http) {
+    const HttpStatus& h = *status.http;
+    json["http"] = {{"url", h.url},
+                    {"clients", h.clients},
+                    {"stream_clients", h.stream_clients},
+                    {"requests", h.requests},
+                    {"refused_clients", h.refused_clients},
+                    {"bad_requests", h.bad_requests},
+                    {"stream_parts", h.stream_parts},
+                    {"jpeg", {{"encoded", h.jpeg_encoded}, {"last_ms", h.last_jpeg_ms}}},
+                    {"png", {{"encoded", h.png_encoded}, {"last_ms", h.last_png_ms}}}};
+  }
   return json.dump(2) + "\n";
+}
+
+namespace {
+
+// A label value as the exposition format quotes it.
+std::string label(std::string_view value) {
+  std::string quoted;
+  for (const char c : value) {
+    if (c == '\\' || c == '"') {
+      quoted += '\\';
+      quoted += c;
+    } else if (c == '\n') {
+      quoted += "\\n";
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted;
+}
+
+// One metric family: its # HELP and # TYPE lines, then its samples.
+class Exposition {
+ public:
+  void family(std::string_view name, std::string_view type, std::string_view help) {
+    text_ += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
+    name_ = name;
+  }
+  template <class T>
+  void sample(T value, const std::string& labels = {}) {
+    text_ += labels.empty() ? fmt::format("{} {}\n", name_, value)
+                            : fmt::format("{}{{{}}} {}\n", name_, labels, value);
+  }
+  std::string text() && { return std::move(text_); }
+
+ private:
+  std::string text_;
+  std::string name_;
+};
+
+}  // namespace
+
+std::string metrics_text(const DaemonStatus& status) {
+  Exposition out;
+  // A source's description may repeat (two synthetic sources): the index keeps series apart.
+  auto source = [](std::size_t index, const SourceStatus& s) {
+    return fmt::format("index=\"{}\",source=\"{}\"", index, label(s.description));
+  };
+  out.family("echoslice_uptime_seconds", "gauge", "Seconds since the daemon started.");
+  out.sample(status.uptime_s);
+  out.family("echoslice_source_accepted_total", "counter", "Scans accepted from a source.");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    out.sample(status.sources[i].accepted, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_rejected_total", "counter",
+             "Frames a source rejected, by reason (docs/protocol.md).");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    for (std::size_t r = 0; r < status.sources[i].rejected.size(); ++r) {
+      out.sample(status.sources[i].rejected[r],
+                 fmt::format("{},reason=\"{}\"", source(i, status.sources[i]),
+                             io::to_string(static_cast<io::FrameRejection>(r))));
+    }
+  }
+  out.family("echoslice_source_bytes_total", "counter", "Bytes a source received.");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    out.sample(status.sources[i].bytes, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_connections_total", "counter", "Connections a source took.");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    out.sample(status.sources[i].connections, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_running", "gauge", "1 while a source runs, 0 once it finished.");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    out.sample(status.sources[i].running ? 1 : 0, source(i, status.sources[i]));
+  }
+  out.family("echoslice_queue_scans", "gauge", "Scans queued for the render thread.");
+  out.sample(status.queued);
+  out.family("echoslice_store_stored_total", "counter", "Scans that entered the store.");
+  out.sample(status.stored);
+  out.family("echoslice_store_refused_total", "counter",
+             "Scans the store refused (out of time order, too large).");
+  out.sample(status.refused);
+  out.family("echoslice_store_live_scans", "gauge", "Live scans in the store.");
+  out.sample(status.live_scans);
+  out.family("echoslice_frames_rendered_total", "counter", "Frames rendered.");
+  out.sample(status.frames);
+  out.family("echoslice_scans_without_own_frame_total", "counter",
+             "Scans shown only in a later frame (the renderer lagged).");
+  out.sample(status.scans_without_own_frame);
+  out.family("echoslice_last_render_ms", "gauge", "Milliseconds the last frame took to render.");
+  out.sample(status.last_render_ms);
+  if (status.http) {
+    const HttpStatus& h = *status.http;
+    out.family("echoslice_http_clients", "gauge", "HTTP connections open.");
+    out.sample(h.clients);
+    out.family("echoslice_http_stream_clients", "gauge", "HTTP clients on /stream.mjpg.");
+    out.sample(h.stream_clients);
+    out.family("echoslice_http_requests_total", "counter", "HTTP requests read.");
+    out.sample(h.requests);
+    out.family("echoslice_http_bad_requests_total", "counter", "HTTP requests answered 4xx.");
+    out.sample(h.bad_requests);
+    out.family("echoslice_http_refused_clients_total", "counter",
+               "Connections refused over http.max_clients.");
+    out.sample(h.refused_clients);
+    out.family("echoslice_http_stream_parts_total", "counter", "MJPEG parts sent, all clients.");
+    out.sample(h.stream_parts);
+    out.family("echoslice_http_frames_encoded_total", "counter", "Frames encoded, by format.");
+    out.sample(h.jpeg_encoded, "format=\"jpeg\"");
+    out.sample(h.png_encoded, "format=\"png\"");
+    out.family("echoslice_http_last_encode_ms", "gauge",
+               "Milliseconds the last frame took to encode, by format.");
+    out.sample(h.last_jpeg_ms, "format=\"jpeg\"");
+    out.sample(h.last_png_ms, "format=\"png\"");
+  }
+  return std::move(out).text();
 }
 
 std::string status_line(const DaemonStatus& status) {

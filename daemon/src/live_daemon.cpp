@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "echoslice/daemon/http_server.hpp"
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/scan_queue.hpp"
 #include "echoslice/render/headless_context.hpp"
@@ -107,6 +108,11 @@ struct LiveDaemon::Impl {
   Clock::time_point previous_at = started;
   std::vector<std::pair<std::uint64_t, std::uint64_t>> previous_counts;  // accepted, bytes
   std::uint64_t previous_frames = 0;
+  std::vector<std::pair<double, double>> last_rates;  // accepted/s, MB/s
+  double last_frames_per_s = 0.0;
+
+  // The last consumer: started after the sources, stopped first.
+  std::unique_ptr<HttpServer> http;
 
   explicit Impl(DaemonConfig c) : config(std::move(c)), queue(config.queue_capacity) {}
 
@@ -213,10 +219,10 @@ struct LiveDaemon::Impl {
     }
   }
 
-  DaemonStatus status() {
+  // Everything but the rates and the HTTP side.
+  DaemonStatus counts() {
     DaemonStatus s;
-    const auto now = Clock::now();
-    s.uptime_s = seconds_between(started, now);
+    s.uptime_s = seconds_between(started, Clock::now());
     s.queued = queue.size();
     {
       std::lock_guard lock(stats_mutex);
@@ -229,9 +235,6 @@ struct LiveDaemon::Impl {
       s.last_render_ms = last_render_ms;
       s.newest_scan_time_s = newest_scan_time_s;
     }
-    std::lock_guard lock(rates_mutex);
-    const double elapsed = std::max(1e-6, seconds_between(previous_at, now));
-    previous_counts.resize(sources.size());
     for (std::size_t i = 0; i < sources.size(); ++i) {
       const io::SourceCounters& c = sources[i]->counters();
       SourceStatus source;
@@ -246,16 +249,45 @@ struct LiveDaemon::Impl {
         source.filtered = stages[i]->filtered();
         source.mean_filter_ms = stages[i]->mean_filter_ms();
       }
+      s.sources.push_back(source);
+    }
+    return s;
+  }
+
+  // The rates since the previous call, which starts the next interval.
+  DaemonStatus status() {
+    DaemonStatus s = counts();
+    const auto now = Clock::now();
+    std::lock_guard lock(rates_mutex);
+    const double elapsed = std::max(1e-6, seconds_between(previous_at, now));
+    previous_counts.resize(sources.size());
+    last_rates.resize(sources.size());
+    for (std::size_t i = 0; i < s.sources.size(); ++i) {
+      SourceStatus& source = s.sources[i];
       source.accepted_per_s =
           static_cast<double>(source.accepted - previous_counts[i].first) / elapsed;
       source.megabytes_per_s =
           static_cast<double>(source.bytes - previous_counts[i].second) / elapsed / 1e6;
       previous_counts[i] = {source.accepted, source.bytes};
-      s.sources.push_back(source);
+      last_rates[i] = {source.accepted_per_s, source.megabytes_per_s};
     }
     s.frames_per_s = static_cast<double>(s.frames - previous_frames) / elapsed;
+    last_frames_per_s = s.frames_per_s;
     previous_frames = s.frames;
     previous_at = now;
+    if (http) s.http = http->status();
+    return s;
+  }
+
+  // The rates of the last interval; the interval is left alone.
+  DaemonStatus snapshot() {
+    DaemonStatus s = counts();
+    std::lock_guard lock(rates_mutex);
+    for (std::size_t i = 0; i < s.sources.size() && i < last_rates.size(); ++i) {
+      s.sources[i].accepted_per_s = last_rates[i].first;
+      s.sources[i].megabytes_per_s = last_rates[i].second;
+    }
+    s.frames_per_s = last_frames_per_s;
     return s;
   }
 
@@ -318,6 +350,15 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
     spdlog::info("frames to {} (at most every {} s)", d.config.frame_file.string(),
                  d.config.frame_file_interval_s);
   }
+  if (d.config.http.enabled) {
+    try {
+      d.http = std::make_unique<HttpServer>(d.config.http, d.frames, [&d] { return d.snapshot(); });
+    } catch (...) {
+      stop();
+      throw;
+    }
+    spdlog::info("serving {}", d.http->url());
+  }
 }
 
 LiveDaemon::~LiveDaemon() { stop(); }
@@ -344,6 +385,7 @@ int LiveDaemon::run(const std::function<bool()>& should_stop) {
 void LiveDaemon::stop() {
   Impl& d = *impl_;
   if (d.stopping.exchange(true)) return;
+  if (d.http) d.http->stop();
   // The queues first: a source or stage blocked handing over a scan must return to see its stop.
   d.queue.close();
   for (auto& stage : d.stages) {
@@ -359,6 +401,11 @@ void LiveDaemon::stop() {
 }
 
 DaemonStatus LiveDaemon::status() { return impl_->status(); }
+DaemonStatus LiveDaemon::snapshot() const {
+  DaemonStatus s = impl_->snapshot();
+  if (impl_->http) s.http = impl_->http->status();
+  return s;
+}
 LatestFrame& LiveDaemon::frames() { return impl_->frames; }
 const DaemonConfig& LiveDaemon::config() const { return impl_->config; }
 

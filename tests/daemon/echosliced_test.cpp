@@ -45,7 +45,8 @@ std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<st
                                    "--set", "daemon.status_interval_s=0.1",
                                    "--set", "output.frame_file_interval_s=0",
                                    "--set", "output.frame_file=" + (dir / "frame.png").string(),
-                                   "--set", "output.status_file=" + (dir / "status.json").string()};
+                                   "--set", "output.status_file=" + (dir / "status.json").string(),
+                                   "--set", "http.listen=127.0.0.1:0"};
   args.insert(args.end(), more.begin(), more.end());
   return args;
 }

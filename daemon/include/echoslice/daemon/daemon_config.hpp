@@ -1,6 +1,6 @@
 #pragma once
 // Configuration of `echosliced`: the render keys of `echoslice render` (render_config.hpp)
-// plus the daemon's own sections — [daemon], [ingest], [output] and the [[source]] tables.
+// plus the daemon's own sections — [daemon], [ingest], [output], [http] and the [[source]] tables.
 // config/echoslice.toml documents every key. Errors are ConfigError exceptions naming the
 // file (or --set / --source), the line, the key and what is accepted.
 
@@ -91,6 +91,15 @@ struct SourceConfig {
   std::optional<filter::StreamlineFilterParams> filter;
 };
 
+// [http]: the frame and status endpoints (docs/protocol.md, "HTTP").
+struct HttpConfig {
+  bool enabled = true;  // http.listen = "" disables
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 8080;  // 0: any free port (the log and the status say which)
+  std::uint32_t max_clients = 64;
+  std::uint32_t jpeg_quality = 85;
+};
+
 struct DaemonConfig {
   RenderCommandOptions render;  // settings, store capacity, validation limits
   std::vector<SourceConfig> sources;  // none: one synthetic source (`ingest.default_source`)
@@ -109,6 +118,8 @@ struct DaemonConfig {
   std::filesystem::path frame_file = "echosliced-latest.png";  // empty: none
   double frame_file_interval_s = 1.0;  // the file is rewritten at most this often
   std::filesystem::path status_file;   // JSON status, rewritten with each status line
+
+  HttpConfig http;  // [http]
 };
 
 // The defaults: the render defaults with a store of 256 scans.

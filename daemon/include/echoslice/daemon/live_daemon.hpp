@@ -1,6 +1,7 @@
 #pragma once
 // The live pipeline of `echosliced`: sources (IO threads) → validation → one bounded queue →
-// the render thread (store, frames) → the latest-frame slot → consumers (the frame file).
+// the render thread (store, frames) → the latest-frame slot → consumers (the frame file, the
+// HTTP server).
 // When the renderer lags it takes every queued scan at once into the store and renders one
 // frame for them: frames are skipped, scans never. Only the render thread touches GL.
 
@@ -10,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,21 @@ struct SourceStatus {
   double mean_filter_ms = 0.0;
 };
 
+// The HTTP server's side (http_server.hpp).
+struct HttpStatus {
+  std::string url;  // "http://ADDRESS:PORT/" with the port actually bound
+  std::uint32_t clients = 0;         // connections open now
+  std::uint32_t stream_clients = 0;  // of them, on /stream.mjpg
+  std::uint64_t requests = 0;
+  std::uint64_t refused_clients = 0;  // over http.max_clients
+  std::uint64_t bad_requests = 0;     // answered 4xx
+  std::uint64_t stream_parts = 0;     // MJPEG parts sent, all clients
+  std::uint64_t jpeg_encoded = 0;
+  double last_jpeg_ms = 0.0;
+  std::uint64_t png_encoded = 0;
+  double last_png_ms = 0.0;
+};
+
 struct DaemonStatus {
   double uptime_s = 0.0;
   std::string renderer;  // GL_RENDERER
@@ -45,10 +62,13 @@ struct DaemonStatus {
   double frames_per_s = 0.0;
   double last_render_ms = 0.0;
   double newest_scan_time_s = 0.0;
+  std::optional<HttpStatus> http;  // none: no HTTP server
 };
 
 std::string status_json(const DaemonStatus& status);
 std::string status_line(const DaemonStatus& status);
+// Prometheus text exposition format (version 0.0.4).
+std::string metrics_text(const DaemonStatus& status);
 
 class LiveDaemon {
  public:
@@ -65,6 +85,10 @@ class LiveDaemon {
   // Stops the sources, then the render thread, then the consumers; idempotent.
   void stop();
 
+  // The counters now, with the rates of the last status interval; unlike status(), it
+  // leaves the rates' interval alone (for the HTTP /status and /metrics).
+  DaemonStatus snapshot() const;
+  // The counters now; the rates cover the time since the previous call.
   DaemonStatus status();
   LatestFrame& frames();
   const DaemonConfig& config() const;

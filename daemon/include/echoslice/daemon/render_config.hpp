@@ -22,7 +22,7 @@ class ConfigError : public std::runtime_error {
 // The sections only the daemon reads (daemon_config.hpp): one file configures both, so
 // `echoslice render --config` passes over them.
 inline const std::vector<std::string> kDaemonOnlySections = {"daemon", "ingest", "output",
-                                                             "source"};
+                                                             "source", "http"};
 
 // Applies the keys of a configuration file; relative paths in it are relative to its folder.
 void apply_render_config_file(const std::filesystem::path& file, RenderCommandOptions& options);

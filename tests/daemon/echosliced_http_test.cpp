@@ -1,0 +1,329 @@
+// echosliced's HTTP endpoints as clients use them: the real executable in the background on
+// its synthetic default (10 scans a second), real Beast clients on loopback, the frames
+// decoded by OpenImageIO.
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <OpenImageIO/imagebuf.h>
+
+#include "child_process.hpp"
+#include "http_client.hpp"
+#include "temp_dir.hpp"
+
+namespace echoslice {
+namespace {
+
+using nlohmann::json;
+using testing::ChildProcess;
+using testing::HttpClient;
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+constexpr int kWidth = 96;
+constexpr int kHeight = 64;
+
+std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<std::string> more = {}) {
+  std::vector<std::string> args = {ECHOSLICED_PATH,
+                                   "--set", "render.width=96",
+                                   "--set", "render.height=64",
+                                   "--set", "render.planes=32",
+                                   "--set", "daemon.status_interval_s=0.1",
+                                   "--set", "output.frame_file=",
+                                   "--set", "output.status_file=" + (dir / "status.json").string(),
+                                   "--set", "http.listen=127.0.0.1:0"};
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// The port the daemon bound, from its status file (up to 30 s: 2 cores, llvmpipe).
+std::uint16_t http_port(const testing::TempDir& dir, ChildProcess& daemon) {
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < deadline && daemon.running()) {
+    std::ifstream in(dir / "status.json");
+    if (in) {
+      try {
+        const json status = json::parse(in);
+        std::smatch match;
+        const std::string url = status.at("http").at("url");
+        if (std::regex_match(url, match, std::regex(R"(http://127\.0\.0\.1:(\d+)/)"))) {
+          return static_cast<std::uint16_t>(std::stoi(match[1]));
+        }
+      } catch (const std::exception&) {
+      }
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return 0;
+}
+
+// Decoded by OpenImageIO from the bytes served: width, height, and the pixels as floats.
+struct Decoded {
+  int width = 0;
+  int height = 0;
+  std::vector<float> pixels;
+};
+
+std::optional<Decoded> decode(const testing::TempDir& dir, const std::string& bytes,
+                              const std::string& extension) {
+  static std::atomic<int> counter{0};
+  const auto file = dir / ("decoded-" + std::to_string(counter++) + extension);
+  std::ofstream(file, std::ios::binary) << bytes;
+  OIIO::ImageBuf image(file.string());
+  if (!image.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
+    ADD_FAILURE() << file << ": " << image.geterror();
+    return std::nullopt;
+  }
+  Decoded decoded{image.spec().width, image.spec().height, {}};
+  decoded.pixels.resize(static_cast<std::size_t>(decoded.width * decoded.height * image.spec().nchannels));
+  image.get_pixels(image.roi(), OIIO::TypeDesc::FLOAT, decoded.pixels.data());
+  return decoded;
+}
+
+// Prometheus text exposition: every line a comment (# HELP/# TYPE) or `name{labels} value`.
+std::map<std::string, double> parse_metrics(const std::string& text) {
+  const std::regex sample(
+      R"(([a-zA-Z_:][a-zA-Z0-9_:]*)(\{([a-zA-Z_][a-zA-Z0-9_]*="([^"\\]|\\.)*",?)*\})? ([-+0-9.eE]+|NaN|[+-]Inf))");
+  const std::regex comment(R"(# (HELP|TYPE) [a-zA-Z_:][a-zA-Z0-9_:]* .+)");
+  std::map<std::string, double> samples;
+  std::istringstream lines(text);
+  std::string line;
+  std::set<std::string> typed;
+  while (std::getline(lines, line)) {
+    std::smatch match;
+    if (std::regex_match(line, match, comment)) {
+      if (match[1] == "TYPE") {
+        EXPECT_THAT(line, ::testing::MatchesRegex(".* (counter|gauge)")) << line;
+        typed.insert(line.substr(7, line.rfind(' ') - 7));
+      }
+      continue;
+    }
+    EXPECT_TRUE(std::regex_match(line, match, sample)) << "not an exposition line: " << line;
+    if (match.empty()) continue;
+    EXPECT_TRUE(typed.count(match[1])) << "no # TYPE before " << line;
+    samples[match[1].str() + match[2].str()] = std::stod(match[5]);
+  }
+  return samples;
+}
+
+class EchoslicedHttp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    daemon_ = std::make_unique<ChildProcess>(daemon_args(dir_), dir_ / "log.txt");
+    port_ = http_port(dir_, *daemon_);
+    ASSERT_NE(port_, 0) << daemon_->output();
+  }
+  void TearDown() override {
+    daemon_->signal(SIGTERM);
+    EXPECT_EQ(daemon_->wait(30s), 0) << daemon_->output();
+  }
+  // The status once a frame was rendered.
+  json status_with_frames(int frames) {
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
+    json status;
+    while (std::chrono::steady_clock::now() < deadline) {
+      HttpClient client(port_);
+      const auto reply = client.get("/status");
+      if (reply.status == 200) {
+        status = json::parse(reply.body);
+        if (status["frames"]["rendered"].get<int>() >= frames) return status;
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    ADD_FAILURE() << "fewer than " << frames << " frames in 30 s: " << status.dump(2);
+    return status;
+  }
+
+  testing::TempDir dir_;
+  std::unique_ptr<ChildProcess> daemon_;
+  std::uint16_t port_ = 0;
+};
+
+TEST_F(EchoslicedHttp, ServesHealthStatusAndMetricsAndSaysItsUrl) {
+  HttpClient client(port_);
+  const auto health = client.get("/health");
+  EXPECT_EQ(health.status, 200u) << health.error;
+  EXPECT_EQ(health.body, "ok\n");
+  // Keep-alive: the same connection answers the next request.
+  const auto status_reply = client.get("/status");
+  ASSERT_EQ(status_reply.status, 200u) << status_reply.error;
+  EXPECT_EQ(status_reply.headers["content-type"], "application/json");
+  const json status = json::parse(status_reply.body);
+  ASSERT_EQ(status["sources"].size(), 1u) << status.dump(2);
+  EXPECT_THAT(std::string(status["sources"][0]["source"]), HasSubstr("synthetic sonar"));
+  EXPECT_EQ(status["http"]["url"], "http://127.0.0.1:" + std::to_string(port_) + "/");
+  EXPECT_GE(status["http"]["clients"].get<int>(), 1);
+  EXPECT_THAT(daemon_->output(), HasSubstr("serving http://127.0.0.1:" + std::to_string(port_) + "/"));
+
+  status_with_frames(2);
+  const auto metrics_reply = client.get("/metrics");
+  ASSERT_EQ(metrics_reply.status, 200u) << metrics_reply.error;
+  EXPECT_THAT(metrics_reply.headers["content-type"], HasSubstr("text/plain; version=0.0.4"));
+  const auto metrics = parse_metrics(metrics_reply.body);
+  const std::string source = R"({index="0",source=")" + std::string(status["sources"][0]["source"]) + "\"";
+  ASSERT_TRUE(metrics.count("echoslice_source_accepted_total" + source + "}")) << metrics_reply.body;
+  EXPECT_GE(metrics.at("echoslice_source_accepted_total" + source + "}"), 1.0);
+  EXPECT_TRUE(metrics.count("echoslice_source_rejected_total" + source + R"(,reason="garbage"})"));
+  EXPECT_TRUE(metrics.count("echoslice_source_bytes_total" + source + "}"));
+  EXPECT_GE(metrics.at("echoslice_frames_rendered_total"), 2.0);
+  EXPECT_GE(metrics.at("echoslice_store_stored_total"), 2.0);
+  EXPECT_TRUE(metrics.count("echoslice_store_refused_total"));
+  EXPECT_TRUE(metrics.count("echoslice_store_live_scans"));
+  EXPECT_TRUE(metrics.count("echoslice_scans_without_own_frame_total"));
+  EXPECT_GT(metrics.at("echoslice_last_render_ms"), 0.0);
+  EXPECT_GE(metrics.at("echoslice_http_clients"), 1.0);
+}
+
+TEST_F(EchoslicedHttp, ServesTheLatestFrameAsPngAndJpegOfTheRenderedSize) {
+  status_with_frames(1);
+  HttpClient client(port_);
+  const auto png = client.get("/frame.png");
+  ASSERT_EQ(png.status, 200u) << png.error << png.body;
+  EXPECT_EQ(png.headers["content-type"], "image/png");
+  const auto png_image = decode(dir_, png.body, ".png");
+  ASSERT_TRUE(png_image);
+  EXPECT_EQ(png_image->width, kWidth);
+  EXPECT_EQ(png_image->height, kHeight);
+  const auto jpeg = client.get("/frame.jpg");
+  ASSERT_EQ(jpeg.status, 200u) << jpeg.error << jpeg.body;
+  EXPECT_EQ(jpeg.headers["content-type"], "image/jpeg");
+  EXPECT_GE(std::stoull(jpeg.headers["x-frame-number"]), 1u);
+  const auto jpeg_image = decode(dir_, jpeg.body, ".jpg");
+  ASSERT_TRUE(jpeg_image);
+  EXPECT_EQ(jpeg_image->width, kWidth);
+  EXPECT_EQ(jpeg_image->height, kHeight);
+  // The survey is drawn: pixels lit above the black background.
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i + 2 < png_image->pixels.size(); i += 4) {
+    if (png_image->pixels[i] + png_image->pixels[i + 1] + png_image->pixels[i + 2] > 0.02f) ++lit;
+  }
+  EXPECT_GT(lit, 50u);
+}
+
+// Reads `parts` parts of /stream.mjpg; each decodes to the rendered size.
+std::vector<testing::MjpegPart> read_stream(const testing::TempDir& dir, std::uint16_t port, int parts) {
+  HttpClient client(port);
+  EXPECT_FALSE(client.send_get("/stream.mjpg"));
+  const auto head = client.read_stream_head();
+  EXPECT_EQ(head.status, 200u) << head.error;
+  std::smatch match;
+  const std::string type = head.headers["content-type"];
+  EXPECT_TRUE(std::regex_match(type, match, std::regex("multipart/x-mixed-replace; boundary=(.+)"))) << type;
+  std::vector<testing::MjpegPart> read;
+  for (int i = 0; i < parts && !match.empty(); ++i) {
+    auto part = client.read_part(match[1].str());
+    if (!part) {
+      ADD_FAILURE() << "part " << i << " did not come";
+      break;
+    }
+    EXPECT_EQ(part->headers["content-type"], "image/jpeg");
+    read.push_back(std::move(*part));
+  }
+  return read;
+}
+
+TEST_F(EchoslicedHttp, StreamsMjpegWhosePartsAreNewFramesAsScansArrive) {
+  const auto parts = read_stream(dir_, port_, 4);
+  ASSERT_EQ(parts.size(), 4u);
+  std::vector<Decoded> images;
+  for (const auto& part : parts) {
+    const auto image = decode(dir_, part.jpeg, ".jpg");
+    ASSERT_TRUE(image);
+    EXPECT_EQ(image->width, kWidth);
+    EXPECT_EQ(image->height, kHeight);
+    images.push_back(*image);
+  }
+  // Each part a newer frame than the one before, and the picture moves on with the scans.
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    EXPECT_GT(std::stoull(parts[i].headers.at("x-frame-number")),
+              std::stoull(parts[i - 1].headers.at("x-frame-number")));
+  }
+  EXPECT_NE(images.front().pixels, images.back().pixels);
+}
+
+TEST_F(EchoslicedHttp, SixteenStreamClientsKeepTheirRateBesideOneThatNeverReads) {
+  const json before = status_with_frames(1);
+  // A client with a small receive window that asks for the stream and never reads it.
+  HttpClient stalled(port_, 4096);
+  ASSERT_FALSE(stalled.send_get("/stream.mjpg"));
+  std::this_thread::sleep_for(1s);
+  constexpr int kClients = 16;
+  std::vector<int> received(kClients, 0);
+  std::vector<std::thread> readers;
+  const auto until = std::chrono::steady_clock::now() + 6s;
+  for (int c = 0; c < kClients; ++c) {
+    readers.emplace_back([&, c] {
+      HttpClient client(port_);
+      if (client.send_get("/stream.mjpg")) return;
+      const auto head = client.read_stream_head();
+      if (head.status != 200) return;
+      while (std::chrono::steady_clock::now() < until && client.read_part("echosliceframe")) {
+        ++received[static_cast<std::size_t>(c)];
+      }
+    });
+  }
+  for (auto& reader : readers) reader.join();
+  const json after = status_with_frames(0);
+  // 10 scans/s give up to 10 frames/s; 6 s on a loaded 2-core machine: at least 1/s each.
+  for (int c = 0; c < kClients; ++c) EXPECT_GE(received[static_cast<std::size_t>(c)], 6) << "client " << c;
+  EXPECT_GE(after["frames"]["rendered"].get<int>(), before["frames"]["rendered"].get<int>() + 20)
+      << after.dump(2);
+  // The readers' connections end (each noticed at its next frame); the stalled one stays.
+  json last = after;
+  for (int i = 0; i < 200 && last["http"]["stream_clients"].get<int>() != 1; ++i) {
+    std::this_thread::sleep_for(50ms);
+    last = status_with_frames(0);
+  }
+  EXPECT_EQ(last["http"]["stream_clients"].get<int>(), 1) << last.dump(2);
+}
+
+TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xxAndCarriesOn) {
+  {
+    HttpClient client(port_);
+    const auto reply = client.get("/nope");
+    EXPECT_EQ(reply.status, 404u) << reply.error;
+    EXPECT_THAT(reply.body, HasSubstr("/stream.mjpg"));  // what is served
+  }
+  {
+    HttpClient client(port_);
+    ASSERT_FALSE(client.send("POST /health HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n"));
+    const auto reply = client.read_reply();
+    EXPECT_EQ(reply.status, 405u) << reply.error;
+    EXPECT_EQ(reply.headers["allow"], "GET");
+  }
+  {
+    HttpClient client(port_);
+    ASSERT_FALSE(client.send("GET /health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(10000, 'a') +
+                             "\r\n\r\n"));
+    const auto reply = client.read_reply();
+    EXPECT_EQ(reply.status, 431u) << reply.error;
+  }
+  {
+    HttpClient client(port_);
+    ASSERT_FALSE(client.send("NOT HTTP AT ALL\r\n\r\n"));
+    const auto reply = client.read_reply();
+    EXPECT_EQ(reply.status, 400u) << reply.error;
+  }
+  HttpClient client(port_);
+  const auto health = client.get("/health");
+  EXPECT_EQ(health.status, 200u) << health.error;
+  const json status = json::parse(client.get("/status").body);
+  EXPECT_GE(status["http"]["bad_requests"].get<int>(), 4);
+}
+
+}  // namespace
+}  // namespace echoslice
