@@ -137,7 +137,7 @@ class EchoslicedHttp : public ::testing::Test {
     json status;
     while (std::chrono::steady_clock::now() < deadline) {
       HttpClient client(port_);
-      const auto reply = client.get("/status");
+      auto reply = client.get("/status");
       if (reply.status == 200) {
         status = json::parse(reply.body);
         if (status["frames"]["rendered"].get<int>() >= frames) return status;
@@ -155,11 +155,11 @@ class EchoslicedHttp : public ::testing::Test {
 
 TEST_F(EchoslicedHttp, ServesHealthStatusAndMetricsAndSaysItsUrl) {
   HttpClient client(port_);
-  const auto health = client.get("/health");
+  auto health = client.get("/health");
   EXPECT_EQ(health.status, 200u) << health.error;
   EXPECT_EQ(health.body, "ok\n");
   // Keep-alive: the same connection answers the next request.
-  const auto status_reply = client.get("/status");
+  auto status_reply = client.get("/status");
   ASSERT_EQ(status_reply.status, 200u) << status_reply.error;
   EXPECT_EQ(status_reply.headers["content-type"], "application/json");
   const json status = json::parse(status_reply.body);
@@ -170,7 +170,7 @@ TEST_F(EchoslicedHttp, ServesHealthStatusAndMetricsAndSaysItsUrl) {
   EXPECT_THAT(daemon_->output(), HasSubstr("serving http://127.0.0.1:" + std::to_string(port_) + "/"));
 
   status_with_frames(2);
-  const auto metrics_reply = client.get("/metrics");
+  auto metrics_reply = client.get("/metrics");
   ASSERT_EQ(metrics_reply.status, 200u) << metrics_reply.error;
   EXPECT_THAT(metrics_reply.headers["content-type"], HasSubstr("text/plain; version=0.0.4"));
   const auto metrics = parse_metrics(metrics_reply.body);
@@ -189,16 +189,16 @@ TEST_F(EchoslicedHttp, ServesHealthStatusAndMetricsAndSaysItsUrl) {
 }
 
 TEST_F(EchoslicedHttp, ServesTheLatestFrameAsPngAndJpegOfTheRenderedSize) {
-  status_with_frames(1);
+  status_with_frames(20);  // 2 s of the survey: enough scans in the store to draw
   HttpClient client(port_);
-  const auto png = client.get("/frame.png");
+  auto png = client.get("/frame.png");
   ASSERT_EQ(png.status, 200u) << png.error << png.body;
   EXPECT_EQ(png.headers["content-type"], "image/png");
   const auto png_image = decode(dir_, png.body, ".png");
   ASSERT_TRUE(png_image);
   EXPECT_EQ(png_image->width, kWidth);
   EXPECT_EQ(png_image->height, kHeight);
-  const auto jpeg = client.get("/frame.jpg");
+  auto jpeg = client.get("/frame.jpg");
   ASSERT_EQ(jpeg.status, 200u) << jpeg.error << jpeg.body;
   EXPECT_EQ(jpeg.headers["content-type"], "image/jpeg");
   EXPECT_GE(std::stoull(jpeg.headers["x-frame-number"]), 1u);
@@ -215,10 +215,10 @@ TEST_F(EchoslicedHttp, ServesTheLatestFrameAsPngAndJpegOfTheRenderedSize) {
 }
 
 // Reads `parts` parts of /stream.mjpg; each decodes to the rendered size.
-std::vector<testing::MjpegPart> read_stream(const testing::TempDir& dir, std::uint16_t port, int parts) {
+std::vector<testing::MjpegPart> read_stream(std::uint16_t port, int parts) {
   HttpClient client(port);
   EXPECT_FALSE(client.send_get("/stream.mjpg"));
-  const auto head = client.read_stream_head();
+  auto head = client.read_stream_head();
   EXPECT_EQ(head.status, 200u) << head.error;
   std::smatch match;
   const std::string type = head.headers["content-type"];
@@ -237,7 +237,7 @@ std::vector<testing::MjpegPart> read_stream(const testing::TempDir& dir, std::ui
 }
 
 TEST_F(EchoslicedHttp, StreamsMjpegWhosePartsAreNewFramesAsScansArrive) {
-  const auto parts = read_stream(dir_, port_, 4);
+  const auto parts = read_stream(port_, 4);
   ASSERT_EQ(parts.size(), 4u);
   std::vector<Decoded> images;
   for (const auto& part : parts) {
@@ -269,7 +269,7 @@ TEST_F(EchoslicedHttp, SixteenStreamClientsKeepTheirRateBesideOneThatNeverReads)
     readers.emplace_back([&, c] {
       HttpClient client(port_);
       if (client.send_get("/stream.mjpg")) return;
-      const auto head = client.read_stream_head();
+      auto head = client.read_stream_head();
       if (head.status != 200) return;
       while (std::chrono::steady_clock::now() < until && client.read_part("echosliceframe")) {
         ++received[static_cast<std::size_t>(c)];
@@ -294,14 +294,14 @@ TEST_F(EchoslicedHttp, SixteenStreamClientsKeepTheirRateBesideOneThatNeverReads)
 TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xxAndCarriesOn) {
   {
     HttpClient client(port_);
-    const auto reply = client.get("/nope");
+    auto reply = client.get("/nope");
     EXPECT_EQ(reply.status, 404u) << reply.error;
     EXPECT_THAT(reply.body, HasSubstr("/stream.mjpg"));  // what is served
   }
   {
     HttpClient client(port_);
     ASSERT_FALSE(client.send("POST /health HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n"));
-    const auto reply = client.read_reply();
+    auto reply = client.read_reply();
     EXPECT_EQ(reply.status, 405u) << reply.error;
     EXPECT_EQ(reply.headers["allow"], "GET");
   }
@@ -309,17 +309,17 @@ TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xx
     HttpClient client(port_);
     ASSERT_FALSE(client.send("GET /health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(10000, 'a') +
                              "\r\n\r\n"));
-    const auto reply = client.read_reply();
+    auto reply = client.read_reply();
     EXPECT_EQ(reply.status, 431u) << reply.error;
   }
   {
     HttpClient client(port_);
     ASSERT_FALSE(client.send("NOT HTTP AT ALL\r\n\r\n"));
-    const auto reply = client.read_reply();
+    auto reply = client.read_reply();
     EXPECT_EQ(reply.status, 400u) << reply.error;
   }
   HttpClient client(port_);
-  const auto health = client.get("/health");
+  auto health = client.get("/health");
   EXPECT_EQ(health.status, 200u) << health.error;
   const json status = json::parse(client.get("/status").body);
   EXPECT_GE(status["http"]["bad_requests"].get<int>(), 4);
