@@ -106,10 +106,7 @@ struct HttpServer::Impl {
       error_code ec;
       peer_ = stream_.socket().remote_endpoint(ec);
     }
-    ~Session() {
-      if (streaming_) server_.stream_clients.fetch_sub(1);
-      if (counted_) server_.clients.fetch_sub(1);
-    }
+    ~Session() { end_stream(); }
 
     void start() {
       asio::dispatch(stream_.get_executor(),
@@ -279,9 +276,40 @@ struct HttpServer::Impl {
       stream_.expires_after(kWriteTimeout);
       http::async_write_header(stream_, *head_writer_,
                                [self = shared_from_this()](error_code ec, std::size_t) {
-                                 if (ec) return;
+                                 if (ec) return self->end_stream();
+                                 self->watch_for_close();
                                  self->next_part();
                                });
+    }
+
+    // A client that goes while the stream waits for a frame is seen now, not at the next
+    // frame (which may be long in coming: a finished replay). What it sends is ignored. The
+    // bare socket: the stream's write timeouts are not this read's.
+    void watch_for_close() {
+      stream_.socket().async_read_some(asio::buffer(discard_),
+                                        [self = shared_from_this()](error_code ec, std::size_t) {
+                                          if (!ec) return self->watch_for_close();
+                                          if (self->streaming_) {
+                                            spdlog::info("http {}: stream client went after {} frames",
+                                                         self->peer(), self->parts_);
+                                          }
+                                          self->end_stream();
+                                        });
+    }
+
+    // The connection is done: it no longer counts, and the socket closes (a write in flight
+    // ends with operation_aborted). The session itself ends with the last handler holding it.
+    void end_stream() {
+      if (streaming_) {
+        streaming_ = false;
+        server_.stream_clients.fetch_sub(1);
+        error_code ignored;
+        stream_.socket().close(ignored);
+      }
+      if (counted_) {
+        counted_ = false;
+        server_.clients.fetch_sub(1);
+      }
     }
 
     void next_part() {
@@ -294,6 +322,7 @@ struct HttpServer::Impl {
     }
 
     void write_part(std::shared_ptr<const EncodedFrame> frame) {
+      if (!streaming_) return;  // the client went while the frame was encoded
       if (!frame) {  // this frame failed to encode (logged): wait for the next
         sent_ = server_.frames.latest() ? server_.frames.latest()->number : sent_;
         return next_part();
@@ -309,9 +338,11 @@ struct HttpServer::Impl {
       stream_.expires_after(kWriteTimeout);
       asio::async_write(stream_, buffers, [self = shared_from_this()](error_code ec, std::size_t) {
         if (ec) {
-          spdlog::info("http {}: stream ended after {} frames ({})", self->peer(), self->parts_,
-                       ec == beast::error::timeout ? "the client stopped reading" : ec.message());
-          return;
+          if (self->streaming_) {
+            spdlog::info("http {}: stream ended after {} frames ({})", self->peer(), self->parts_,
+                         ec == beast::error::timeout ? "the client stopped reading" : ec.message());
+          }
+          return self->end_stream();
         }
         ++self->parts_;
         self->server_.stream_parts.fetch_add(1);
@@ -332,7 +363,7 @@ struct HttpServer::Impl {
     Impl& server_;
     beast::tcp_stream stream_;
     tcp::endpoint peer_;
-    const bool counted_;
+    bool counted_;
     beast::flat_buffer buffer_;
     std::optional<http::request_parser<http::empty_body>> parser_;
     std::shared_ptr<http::response<http::string_body>> response_;  // alive while written
@@ -343,6 +374,7 @@ struct HttpServer::Impl {
     std::uint64_t parts_ = 0;
     std::shared_ptr<const EncodedFrame> part_;  // alive while written
     std::string part_head_;
+    std::array<char, 512> discard_{};
   };
 
   void accept() {
