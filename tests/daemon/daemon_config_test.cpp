@@ -181,5 +181,43 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
               HasSubstr("must be \"sonar\" or \"ultrasound\""));
 }
 
+TEST(DaemonConfig, HttpServesOnLoopbackByDefaultAndItsKeysAreCheckedWithTheirLine) {
+  DaemonConfig config = default_daemon_config();
+  apply_daemon_config_file(ECHOSLICE_CONFIG_DIR "/echoslice.toml", config);
+  EXPECT_TRUE(config.http.enabled);
+  EXPECT_EQ(config.http.address, "127.0.0.1");
+  EXPECT_EQ(config.http.port, 8080);
+  EXPECT_EQ(config.http.max_clients, 64u);
+  EXPECT_EQ(config.http.jpeg_quality, 85u);
+
+  TempDir dir;
+  const auto file = dir / "h.toml";
+  write_file(file, "[http]\nlisten = \"0.0.0.0:0\"\nmax_clients = 3\njpeg_quality = 60\n");
+  apply_daemon_config_file(file, config);
+  EXPECT_EQ(config.http.address, "0.0.0.0");
+  EXPECT_EQ(config.http.port, 0);
+  EXPECT_EQ(config.http.max_clients, 3u);
+  EXPECT_EQ(config.http.jpeg_quality, 60u);
+  apply_daemon_override("http.listen=", config);
+  EXPECT_FALSE(config.http.enabled);
+  apply_daemon_override("http.listen=[::1]:9000", config);
+  EXPECT_TRUE(config.http.enabled);
+  EXPECT_EQ(config.http.address, "::1");
+  EXPECT_EQ(config.http.port, 9000);
+
+  const auto bad = dir / "bad.toml";
+  write_file(bad, "[http]\nmax_clients = 2\nlisten = \"localhost\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(bad, config); }),
+              HasSubstr("bad.toml:3: http.listen: \"localhost\" must be ADDRESS:PORT"));
+  write_file(bad, "[http]\njpeg_quality = 101\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(bad, config); }),
+              HasSubstr("bad.toml:2: http.jpeg_quality: must be an integer from 1 to 100"));
+  write_file(bad, "[http]\nport = 80\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(bad, config); }),
+              HasSubstr("bad.toml:2: http.port: unknown key (known: "));
+  EXPECT_THAT(error_of([&] { apply_daemon_override("http.max_clients=0", config); }),
+              HasSubstr("--set: http.max_clients: must be an integer from 1 to 4096"));
+}
+
 }  // namespace
 }  // namespace echoslice::daemon

@@ -1,0 +1,250 @@
+// HttpServer in process, without a renderer: frames of known pixels published into the
+// latest-frame slot by the test, fetched by real clients on loopback and decoded by
+// OpenImageIO.
+
+#include "echoslice/daemon/http_server.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <algorithm>
+#include <fstream>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <OpenImageIO/imagebuf.h>
+
+#include "http_client.hpp"
+#include "temp_dir.hpp"
+
+namespace echoslice::daemon {
+namespace {
+
+using echoslice::testing::HttpClient;
+using echoslice::testing::TempDir;
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+constexpr std::uint32_t kWidth = 40;
+constexpr std::uint32_t kHeight = 24;
+
+// A smooth pattern that differs from frame to frame: red across, green down, blue by number.
+std::shared_ptr<const Frame> pattern_frame(std::uint64_t number) {
+  auto frame = std::make_shared<Frame>();
+  frame->number = number;
+  frame->image.width = kWidth;
+  frame->image.height = kHeight;
+  frame->image.pixels.resize(std::size_t{4} * kWidth * kHeight);
+  for (std::uint32_t y = 0; y < kHeight; ++y) {
+    for (std::uint32_t x = 0; x < kWidth; ++x) {
+      std::uint8_t* p = frame->image.at(x, y);
+      p[0] = static_cast<std::uint8_t>(x * 255 / (kWidth - 1));
+      p[1] = static_cast<std::uint8_t>(y * 255 / (kHeight - 1));
+      p[2] = static_cast<std::uint8_t>((number * 40) % 256);
+      p[3] = 255;
+    }
+  }
+  frame->oldest_scan_time_s = 10.0;
+  frame->newest_scan_time_s = 10.0 + static_cast<double>(number);
+  return frame;
+}
+
+// The 8-bit channels OpenImageIO decodes from `bytes` (written to a file as a client would).
+std::optional<std::vector<std::uint8_t>> decode(const TempDir& dir, const std::string& bytes,
+                                                const std::string& name, int& channels) {
+  const auto file = dir / name;
+  std::ofstream(file, std::ios::binary) << bytes;
+  OIIO::ImageBuf image(file.string());
+  if (!image.read(0, 0, true, OIIO::TypeDesc::UINT8)) {
+    ADD_FAILURE() << file << ": " << image.geterror();
+    return std::nullopt;
+  }
+  EXPECT_EQ(image.spec().width, static_cast<int>(kWidth));
+  EXPECT_EQ(image.spec().height, static_cast<int>(kHeight));
+  channels = image.spec().nchannels;
+  std::vector<std::uint8_t> pixels(std::size_t{kWidth} * kHeight * static_cast<std::size_t>(channels));
+  image.get_pixels(image.roi(), OIIO::TypeDesc::UINT8, pixels.data());
+  return pixels;
+}
+
+DaemonStatus one_source() {
+  DaemonStatus status;
+  SourceStatus source;
+  source.description = R"(tcp listen 127.0.0.1:5600 "quoted")";
+  source.accepted = 7;
+  status.sources.push_back(source);
+  status.frames = 3;
+  return status;
+}
+
+HttpConfig loopback_any_port(std::uint32_t max_clients = 64) {
+  HttpConfig config;
+  config.port = 0;
+  config.max_clients = max_clients;
+  return config;
+}
+
+TEST(HttpServer, AnswersBeforeTheFirstFrameThenServesItLosslessAsPngAndCloseAsJpeg) {
+  TempDir dir;
+  LatestFrame frames;
+  HttpServer server(loopback_any_port(), frames, one_source);
+  EXPECT_EQ(server.url(), "http://127.0.0.1:" + std::to_string(server.port()) + "/");
+  HttpClient client(server.port());
+  auto early = client.get("/frame.jpg");
+  EXPECT_EQ(early.status, 503u) << early.error;
+  EXPECT_THAT(early.body, HasSubstr("no frame rendered yet"));
+
+  frames.publish(pattern_frame(1));
+  auto png = client.get("/frame.png");
+  ASSERT_EQ(png.status, 200u) << png.error << png.body;
+  EXPECT_EQ(png.headers["x-frame-number"], "1");
+  EXPECT_EQ(png.headers["x-scan-time-range"], "10.000000 11.000000");
+  int channels = 0;
+  const auto lossless = decode(dir, png.body, "frame.png", channels);
+  ASSERT_TRUE(lossless);
+  ASSERT_EQ(channels, 4);
+  EXPECT_EQ(*lossless, pattern_frame(1)->image.pixels);  // PNG: bit-exact
+
+  auto jpeg = client.get("/frame.jpg");
+  ASSERT_EQ(jpeg.status, 200u) << jpeg.error << jpeg.body;
+  const auto lossy = decode(dir, jpeg.body, "frame.jpg", channels);
+  ASSERT_TRUE(lossy);
+  ASSERT_EQ(channels, 3);
+  // JPEG at quality 85 on a smooth gradient (4:2:0 chroma): mean error ≤ 3, max ≤ 24 per channel.
+  const auto reference = pattern_frame(1);
+  const auto& expected = reference->image.pixels;
+  double total = 0.0;
+  int worst = 0;
+  for (std::size_t i = 0; i < std::size_t{kWidth} * kHeight; ++i) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      const int error = std::abs(int{(*lossy)[3 * i + c]} - int{expected[4 * i + c]});
+      total += error;
+      worst = std::max(worst, error);
+    }
+  }
+  EXPECT_LE(total / (3.0 * kWidth * kHeight), 3.0);
+  EXPECT_LE(worst, 24);
+}
+
+TEST(HttpServer, EncodesEachFrameOnceForEveryStreamClientAndSendsEachTheNewest) {
+  LatestFrame frames;
+  HttpServer server(loopback_any_port(), frames, one_source);
+  frames.publish(pattern_frame(1));
+  constexpr int kClients = 4;
+  std::vector<std::unique_ptr<HttpClient>> clients;
+  for (int c = 0; c < kClients; ++c) {
+    clients.push_back(std::make_unique<HttpClient>(server.port()));
+    ASSERT_FALSE(clients.back()->send_get("/stream.mjpg"));
+    ASSERT_EQ(clients.back()->read_stream_head().status, 200u);
+    const auto part = clients.back()->read_part("echosliceframe");
+    ASSERT_TRUE(part);
+    EXPECT_EQ(part->headers.at("x-frame-number"), "1");
+  }
+  EXPECT_EQ(server.status().jpeg_encoded, 1u);
+  for (std::uint64_t number = 2; number <= 4; ++number) {
+    frames.publish(pattern_frame(number));
+    for (auto& client : clients) {
+      const auto part = client->read_part("echosliceframe");
+      ASSERT_TRUE(part);
+      EXPECT_EQ(part->headers.at("x-frame-number"), std::to_string(number));
+    }
+    EXPECT_EQ(server.status().jpeg_encoded, number);  // once, for all four
+  }
+  EXPECT_EQ(server.status().stream_clients, 4u);
+  clients.clear();
+  for (int i = 0; i < 200 && server.status().stream_clients > 0; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(server.status().stream_clients, 0u);
+  EXPECT_EQ(server.status().clients, 0u);
+}
+
+// Noise, so that its JPEG (about 4 MB) is more than the socket buffers on the way hold.
+std::shared_ptr<const Frame> noise_frame(std::uint64_t number) {
+  auto frame = std::make_shared<Frame>();
+  frame->number = number;
+  frame->image.width = 2048;
+  frame->image.height = 1536;
+  frame->image.pixels.resize(std::size_t{4} * 2048 * 1536);
+  std::uint32_t state = static_cast<std::uint32_t>(number) * 2654435761u + 1u;
+  for (std::uint8_t& byte : frame->image.pixels) {
+    state = state * 1664525u + 1013904223u;
+    byte = static_cast<std::uint8_t>(state >> 24);
+  }
+  return frame;
+}
+
+TEST(HttpServer, ASlowStreamClientSkipsFramesAndDoesNotHoldAFastOne) {
+  LatestFrame frames;
+  HttpServer server(loopback_any_port(), frames, one_source);
+  HttpClient slow(server.port(), 4096);  // a small receive window: the server's writes wait
+  HttpClient fast(server.port());
+  for (HttpClient* client : {&slow, &fast}) {
+    ASSERT_FALSE(client->send_get("/stream.mjpg"));
+    ASSERT_EQ(client->read_stream_head().status, 200u);
+  }
+  for (std::uint64_t number = 1; number <= 6; ++number) {
+    frames.publish(noise_frame(number));
+    const auto part = fast.read_part("echosliceframe");  // every one, while `slow` reads none
+    ASSERT_TRUE(part) << "frame " << number;
+    EXPECT_EQ(part->headers.at("x-frame-number"), std::to_string(number));
+  }
+  // The slow client was sent frames while the socket buffers took them; once a write waited,
+  // it was sent the newest after that: frames in between were skipped, not queued.
+  std::vector<std::uint64_t> numbers;
+  while (numbers.size() < 6 && (numbers.empty() || numbers.back() < 6)) {
+    const auto part = slow.read_part("echosliceframe");
+    ASSERT_TRUE(part);
+    numbers.push_back(std::stoull(part->headers.at("x-frame-number")));
+  }
+  EXPECT_EQ(numbers.back(), 6u);
+  EXPECT_LT(numbers.size(), 6u) << "no frame skipped: " << ::testing::PrintToString(numbers);
+  EXPECT_TRUE(std::is_sorted(numbers.begin(), numbers.end()));
+  EXPECT_EQ(server.status().jpeg_encoded, 6u);
+}
+
+TEST(HttpServer, RefusesClientsOverTheLimitAndServesStatusAndMetrics) {
+  LatestFrame frames;
+  HttpServer server(loopback_any_port(2), frames, one_source);
+  HttpClient first(server.port());
+  HttpClient second(server.port());
+  EXPECT_EQ(first.get("/health").status, 200u);
+  EXPECT_EQ(second.get("/health").status, 200u);
+  {
+    HttpClient third(server.port());
+    const auto refused = third.get("/health");
+    EXPECT_EQ(refused.status, 503u) << refused.error;
+    EXPECT_THAT(refused.body, HasSubstr("http.max_clients = 2"));
+  }
+  EXPECT_EQ(server.status().refused_clients, 1u);
+  auto status = first.get("/status");
+  ASSERT_EQ(status.status, 200u);
+  const auto json = nlohmann::json::parse(status.body);
+  EXPECT_EQ(json["sources"][0]["accepted"], 7);
+  EXPECT_EQ(json["http"]["clients"], 2);
+  auto metrics = second.get("/metrics");
+  ASSERT_EQ(metrics.status, 200u);
+  // The label value quoted as the exposition format says: \" for a double quote.
+  EXPECT_THAT(metrics.body,
+              HasSubstr(R"(echoslice_source_accepted_total{index="0",source="tcp listen 127.0.0.1:5600 \"quoted\""} 7)"));
+  EXPECT_THAT(metrics.body, HasSubstr("# TYPE echoslice_http_clients gauge\necho"
+                                      "slice_http_clients 2\n"));
+}
+
+TEST(HttpServer, APortInUseIsAStartUpErrorNamingTheKeyAndAddress) {
+  LatestFrame frames;
+  HttpServer first(loopback_any_port(), frames, one_source);
+  HttpConfig same = loopback_any_port();
+  same.port = first.port();
+  try {
+    HttpServer second(same, frames, one_source);
+    ADD_FAILURE() << "a second server on port " << same.port;
+  } catch (const std::runtime_error& error) {
+    EXPECT_THAT(error.what(), HasSubstr("http.listen: cannot listen on 127.0.0.1:" +
+                                        std::to_string(same.port)));
+  }
+}
+
+}  // namespace
+}  // namespace echoslice::daemon
