@@ -31,6 +31,7 @@ using boost::system::error_code;
 constexpr std::uint32_t kMaxHeaderBytes = 8 * 1024;
 constexpr auto kRequestTimeout = std::chrono::seconds(30);  // a request's whole header
 constexpr auto kWriteTimeout = std::chrono::seconds(30);    // one response, or one MJPEG part
+constexpr auto kDrainTimeout = std::chrono::seconds(5);    // closing: the client's last bytes
 constexpr int kThreads = 2;
 constexpr std::string_view kBoundary = "echosliceframe";
 constexpr const char* kServer = "echosliced";
@@ -352,9 +353,22 @@ struct HttpServer::Impl {
       });
     }
 
+    // Ends the connection after the last response: no more sending, then what the client
+    // still sends (the rest of an oversized header) is read and dropped until it closes, so
+    // that unread bytes do not make the kernel reset the connection before the client has
+    // read the answer.
     void close() {
       error_code ignored;
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+      drain();
+    }
+
+    void drain() {
+      stream_.expires_after(kDrainTimeout);
+      stream_.async_read_some(asio::buffer(discard_),
+                              [self = shared_from_this()](error_code ec, std::size_t) {
+                                if (!ec) self->drain();
+                              });
     }
 
     std::string peer() const { return fmt::format("{}:{}", peer_.address().to_string(), peer_.port()); }
