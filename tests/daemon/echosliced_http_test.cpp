@@ -23,6 +23,7 @@
 
 #include "child_process.hpp"
 #include "http_client.hpp"
+#include "run_command.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice {
@@ -323,6 +324,17 @@ TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xx
   EXPECT_EQ(health.status, 200u) << health.error;
   const json status = json::parse(client.get("/status").body);
   EXPECT_GE(status["http"]["bad_requests"].get<int>(), 4);
+}
+
+TEST(EchoslicedHttpStartUp, AnHttpPortInUseIsAStartUpErrorNamingTheKeyAndAddress) {
+  boost::asio::io_context context;
+  boost::asio::ip::tcp::acceptor taken(context, {boost::asio::ip::make_address("127.0.0.1"), 0});
+  const std::string port = std::to_string(taken.local_endpoint().port());
+  const auto result = testing::run_command(
+      testing::quoted(ECHOSLICED_PATH) + " --set output.frame_file= --set render.width=96 --set "
+      "render.height=64 --set http.listen=127.0.0.1:" + port);
+  EXPECT_EQ(result.exit_status, 2) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("http.listen: cannot listen on 127.0.0.1:" + port));
 }
 
 }  // namespace
