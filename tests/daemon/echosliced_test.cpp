@@ -39,21 +39,18 @@ using namespace std::chrono_literals;
 
 // Small frames and a quick status: the tests are about the pipeline, not the picture.
 std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<std::string> more) {
+  // clang-format off
   std::vector<std::string> args = {ECHOSLICED_PATH,
-                                   "--set",
-                                   "render.width=96",
-                                   "--set",
-                                   "render.height=64",
-                                   "--set",
-                                   "render.planes=32",
-                                   "--set",
-                                   "daemon.status_interval_s=0.1",
-                                   "--set",
-                                   "output.frame_file_interval_s=0",
-                                   "--set",
-                                   "output.frame_file=" + (dir / "frame.png").string(),
-                                   "--set",
-                                   "output.status_file=" + (dir / "status.json").string()};
+                                   "--set", "render.width=96",
+                                   "--set", "render.height=64",
+                                   "--set", "render.planes=32",
+                                   "--set", "daemon.status_interval_s=0.1",
+                                   "--set", "output.frame_file_interval_s=0",
+                                   "--set", "output.frame_file=" + (dir / "frame.png").string(),
+                                   "--set", "output.status_file=" + (dir / "status.json").string(),
+                                   // Any free port: tests run side by side.
+                                   "--set", "http.listen=127.0.0.1:0"};
+  // clang-format on
   args.insert(args.end(), more.begin(), more.end());
   return args;
 }
