@@ -34,6 +34,7 @@
 #include "echoslice/io/plus_sequence.hpp"
 #include "igtl_test_server.hpp"
 #include "shared_data.hpp"
+#include "source_waits.hpp"
 
 namespace echoslice::io {
 namespace {
@@ -42,25 +43,8 @@ using testing::shared_data_dir;
 
 using namespace testing::igtl_server;
 
-// Takes scans until `count` have arrived or 10 s pass.
-std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
-  std::vector<Scan> scans;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (scans.size() < count && std::chrono::steady_clock::now() < deadline) {
-    for (Scan& s : queue.take_all(std::chrono::milliseconds(50))) scans.push_back(std::move(s));
-  }
-  return scans;
-}
-
-template <class F>
-bool eventually(F&& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using testing::eventually;
+using testing::take;
 
 IgtlClientOptions options_for(std::uint16_t port) {
   IgtlClientOptions options;

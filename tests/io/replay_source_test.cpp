@@ -19,6 +19,7 @@
 #include "echoslice/io/survey_writer.hpp"
 #include "echoslice/io/synthetic_survey.hpp"
 #include "shared_data.hpp"
+#include "source_waits.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::io {
@@ -55,25 +56,8 @@ std::vector<Scan> write_survey(const std::filesystem::path& dir, std::uint32_t c
   return scans;
 }
 
-// Takes scans until `count` have arrived or 5 s pass.
-std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
-  std::vector<Scan> scans;
-  const auto deadline = Clock::now() + 5s;
-  while (scans.size() < count && Clock::now() < deadline) {
-    for (Scan& s : queue.take_all(20ms)) scans.push_back(std::move(s));
-  }
-  return scans;
-}
-
-template <class F>
-bool eventually(F&& condition) {
-  const auto deadline = Clock::now() + 5s;
-  while (!condition()) {
-    if (Clock::now() > deadline) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
+using testing::eventually;
+using testing::take;
 
 // Designated initializers would warn of the fields left out (-Wmissing-field-initializers).
 ReplayOptions at_speed(double speed, bool loop = false) {

@@ -13,6 +13,7 @@
 #include <boost/asio.hpp>
 
 #include "scan_factory.hpp"
+#include "source_waits.hpp"
 
 namespace echoslice::io {
 namespace {
@@ -29,24 +30,8 @@ Scan scan_number(std::uint64_t n) {
   return scan;
 }
 
-std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
-  std::vector<Scan> scans;
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while (scans.size() < count && std::chrono::steady_clock::now() < deadline) {
-    for (Scan& s : queue.take_all(50ms)) scans.push_back(std::move(s));
-  }
-  return scans;
-}
-
-template <class F>
-bool eventually(F&& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using testing::eventually;
+using testing::take;
 
 std::uint16_t free_port() {
   boost::asio::io_context context;

@@ -14,6 +14,7 @@
 #include <boost/asio.hpp>
 
 #include "scan_factory.hpp"
+#include "source_waits.hpp"
 
 namespace echoslice::io {
 namespace {
@@ -38,26 +39,8 @@ tcp::socket connect(boost::asio::io_context& context, std::uint16_t port) {
   return socket;
 }
 
-// Takes scans until `count` have arrived or 10 s pass.
-std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
-  std::vector<Scan> scans;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (scans.size() < count && std::chrono::steady_clock::now() < deadline) {
-    for (Scan& s : queue.take_all(std::chrono::milliseconds(50))) scans.push_back(std::move(s));
-  }
-  return scans;
-}
-
-// Waits (up to 10 s) until `condition` holds: counters move on the server's IO thread.
-template <class F>
-bool eventually(F&& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using testing::eventually;
+using testing::take;
 
 TEST(TcpScanServer, ScansArriveInOrderAndBitExactThroughABoundedQueue) {
   // A queue of 4 for 60 scans: the sender is held back, nothing is dropped.

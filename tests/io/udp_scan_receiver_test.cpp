@@ -19,6 +19,7 @@
 #include "echoslice/io/udp_fragments.hpp"
 #include "echoslice/io/udp_scan_sender.hpp"
 #include "scan_factory.hpp"
+#include "source_waits.hpp"
 
 namespace echoslice::io {
 namespace {
@@ -84,26 +85,8 @@ struct Reports {
   }
 };
 
-// Takes scans until `count` have arrived or 10 s pass.
-std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
-  std::vector<Scan> scans;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (scans.size() < count && std::chrono::steady_clock::now() < deadline) {
-    for (Scan& s : queue.take_all(std::chrono::milliseconds(50))) scans.push_back(std::move(s));
-  }
-  return scans;
-}
-
-// Waits (up to 10 s) until `condition` holds: counters move on the receiver's IO thread.
-template <class F>
-bool eventually(F&& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using testing::eventually;
+using testing::take;
 
 void expect_scans(const std::vector<Scan>& scans, const std::vector<std::uint64_t>& numbers) {
   ASSERT_EQ(scans.size(), numbers.size());

@@ -17,6 +17,7 @@
 #include "echoslice/io/scan_files.hpp"
 #include "echoslice/io/survey_writer.hpp"
 #include "echoslice/io/synthetic_survey.hpp"
+#include "source_waits.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::io {
@@ -67,24 +68,8 @@ void write_slowly(const fs::path& file, const std::string& bytes) {
   out.write(bytes.data() + half, static_cast<std::streamsize>(bytes.size() - half));
 }
 
-std::vector<Scan> take(ScanQueue& queue, std::size_t count) {
-  std::vector<Scan> scans;
-  const auto deadline = Clock::now() + 5s;
-  while (scans.size() < count && Clock::now() < deadline) {
-    for (Scan& s : queue.take_all(20ms)) scans.push_back(std::move(s));
-  }
-  return scans;
-}
-
-template <class F>
-bool eventually(F&& condition) {
-  const auto deadline = Clock::now() + 5s;
-  while (!condition()) {
-    if (Clock::now() > deadline) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
+using testing::eventually;
+using testing::take;
 
 void expect_same_scan(const Scan& actual, const Scan& expected) {
   EXPECT_EQ(actual.sequence, expected.sequence);
