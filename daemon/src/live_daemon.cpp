@@ -159,7 +159,7 @@ struct LiveDaemon::Impl {
           std::lock_guard lock(stats_mutex);
           stored += ok;
           refused += inserted.size() - ok;
-          live_scans = renderer->store().size();
+          live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
           if (ok > 0) newest_scan_time_s = batch.back().timestamp_s;
         }
         if (scans_since_frame == 0 || Clock::now() < next_frame) continue;
