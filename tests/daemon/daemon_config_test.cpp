@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "config_error.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::daemon {
@@ -14,15 +15,6 @@ namespace {
 using echoslice::testing::TempDir;
 using echoslice::testing::write_file;
 using ::testing::HasSubstr;
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "no error";
-}
 
 TEST(DaemonConfig, ShippedConfigurationRunsTheSyntheticDefaultWithAStoreOf256) {
   DaemonConfig config = default_daemon_config();
@@ -155,8 +147,9 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   EXPECT_THAT(error_of([&] { apply_daemon_config_file(key, config); }),
               HasSubstr("c.toml:3: source.dir: unknown key for a watch source (known: type, "
                         "directory, existing, filter)"));
-  EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "usb", device = "04b4-00f1"})", config); }),
-              HasSubstr("--source: source.device: "));
+  EXPECT_THAT(
+      error_of([&] { add_daemon_source(R"({type = "usb", device = "04b4-00f1"})", config); }),
+      HasSubstr("--source: source.device: "));
   EXPECT_THAT(error_of([&] {
                 add_daemon_source(R"({type = "usb", device = "04b4:00f1", endpoint = 2})", config);
               }),
@@ -177,8 +170,9 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
               HasSubstr("--source tcp: not a TOML inline table"));
   EXPECT_THAT(error_of([&] { apply_daemon_override("daemon.max_frame_rate_hz=-1", config); }),
               HasSubstr("--set: daemon.max_frame_rate_hz: must be a positive number"));
-  EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "synthetic", kind = "radar"})", config); }),
-              HasSubstr("must be \"sonar\" or \"ultrasound\""));
+  EXPECT_THAT(
+      error_of([&] { add_daemon_source(R"({type = "synthetic", kind = "radar"})", config); }),
+      HasSubstr("must be \"sonar\" or \"ultrasound\""));
 }
 
 TEST(DaemonConfig, HttpServesOnLoopbackByDefaultAndItsKeysAreCheckedWithTheirLine) {

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "config_error.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::daemon {
@@ -13,15 +14,6 @@ namespace {
 using echoslice::testing::TempDir;
 using echoslice::testing::write_file;
 using ::testing::HasSubstr;
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "no error";
-}
 
 TEST(RenderConfig, ShippedConfigurationAppliesItsDocumentedDefaults) {
   RenderCommandOptions options;

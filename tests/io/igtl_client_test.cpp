@@ -53,20 +53,7 @@ IgtlClientOptions options_for(std::uint16_t port) {
   return options;
 }
 
-struct Reports {
-  std::mutex mutex;
-  std::vector<Rejected> list;
-  std::function<void(const Rejected&)> callback() {
-    return [this](const Rejected& r) {
-      std::lock_guard lock(mutex);
-      list.push_back(r);
-    };
-  }
-  std::vector<Rejected> get() {
-    std::lock_guard lock(mutex);
-    return list;
-  }
-};
+using testing::Reports;
 
 // The IGTL matrix and spacing are float32 (24-bit mantissa, ~6e-8 relative) while the PLUS
 // reader computes in double from the file's text: after the client's double arithmetic each

@@ -69,21 +69,7 @@ struct Client {
   std::string name() const { return fmt::format("127.0.0.1:{}", socket.local_endpoint().port()); }
 };
 
-// Rejections as reported, from the receiver's IO thread.
-struct Reports {
-  std::mutex mutex;
-  std::vector<Rejected> rejected;
-  std::function<void(const Rejected&)> callback() {
-    return [this](const Rejected& r) {
-      std::lock_guard lock(mutex);
-      rejected.push_back(r);
-    };
-  }
-  std::vector<Rejected> all() {
-    std::lock_guard lock(mutex);
-    return rejected;
-  }
-};
+using testing::Reports;
 
 using testing::eventually;
 using testing::take;
@@ -187,7 +173,7 @@ TEST(UdpScanReceiver, AMissingFragmentDropsOnlyThatScan) {
   ASSERT_TRUE(eventually(
       [&] { return receiver.counters().rejected_for(FrameRejection::FragmentLost) == 1; }));
   EXPECT_EQ(receiver.counters().rejected_total(), 1u);
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_THAT(rejected[0].message,
               HasSubstr("udp " + client.name() + ": scan 102: 2 of 3 fragments"));
@@ -206,7 +192,7 @@ TEST(UdpScanReceiver, AScanOvertakenByANewerOneIsDroppedNotHandedOverLate) {
   ASSERT_TRUE(eventually(
       [&] { return receiver.counters().rejected_for(FrameRejection::FragmentLost) == 1; }));
   EXPECT_EQ(receiver.counters().rejected_total(), 1u);
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_THAT(rejected[0].message,
               HasSubstr("scan 20: its first fragment came after scan 21 completed"));
@@ -242,7 +228,7 @@ TEST(UdpScanReceiver, AScanWhoseFragmentsStopIsLostAfterTheTimeout) {
   client.send(datagrams[1]);
   ASSERT_TRUE(eventually(
       [&] { return receiver.counters().rejected_for(FrameRejection::FragmentLost) == 1; }));
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_THAT(rejected[0].message, HasSubstr("scan 41: 2 of 3 fragments"));
   EXPECT_THAT(rejected[0].message, HasSubstr("no fragment for 0.2 s"));
@@ -264,7 +250,7 @@ TEST(UdpScanReceiver, TooManyScansInReassemblyDropTheOldest) {
   }
   ASSERT_TRUE(eventually(
       [&] { return receiver.counters().rejected_for(FrameRejection::FragmentLost) == 1; }));
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_THAT(rejected[0].message, HasSubstr("scan 1: 1 of 3 fragments"));
   EXPECT_THAT(rejected[0].message, HasSubstr("more than 2 of the sender's scans in reassembly"));
@@ -288,7 +274,7 @@ TEST(UdpScanReceiver, BadDatagramsAreCountedByReasonAndTheScansAroundThemKept) {
   EXPECT_EQ(receiver.counters().rejected_for(FrameRejection::Garbage), 1u);
   EXPECT_EQ(receiver.counters().rejected_for(FrameRejection::Malformed), 3u);
   EXPECT_EQ(receiver.counters().rejected_for(FrameRejection::BadVersion), 1u);
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 5u);
   EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() +
                                              ": datagram of 5 bytes "
@@ -312,7 +298,7 @@ TEST(UdpScanReceiver, ABadChecksumInsideFragmentsIsCountedAndTheNextScanKept) {
   ASSERT_TRUE(eventually(
       [&] { return receiver.counters().rejected_for(FrameRejection::BadChecksum) == 1; }));
   EXPECT_EQ(receiver.counters().rejected_total(), 1u);
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_THAT(rejected[0].message, HasSubstr("udp " + client.name() +
                                              ": scan 5: frame byte 0: "
@@ -332,7 +318,7 @@ TEST(UdpScanReceiver, AnOversizedFrameLengthIsRefusedBeforeAnythingIsKept) {
   client.send(fragment(4, 0, 2000, 0xffffffffu, 0, bytes));
   ASSERT_TRUE(
       eventually([&] { return receiver.counters().rejected_for(FrameRejection::Oversized) == 2; }));
-  const auto rejected = reports.all();
+  const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 2u);
   EXPECT_THAT(rejected[0].message,
               HasSubstr(fmt::format("scan 3 fragment 0: frame of {} bytes exceeds the limit of {}",

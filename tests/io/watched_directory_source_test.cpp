@@ -78,20 +78,7 @@ void expect_same_scan(const Scan& actual, const Scan& expected) {
   EXPECT_EQ(actual.pixels, expected.pixels) << "pixels not bit-exact";
 }
 
-struct Reports {
-  std::mutex mutex;
-  std::vector<Rejected> list;
-  std::function<void(const Rejected&)> callback() {
-    return [this](const Rejected& r) {
-      std::lock_guard lock(mutex);
-      list.push_back(r);
-    };
-  }
-  std::vector<Rejected> get() {
-    std::lock_guard lock(mutex);
-    return list;
-  }
-};
+using testing::Reports;
 
 TEST(WatchedDirectorySource, SlowWritesGiveOneScanOnlyOnceBothFilesAreComplete) {
   testing::TempDir dir;

@@ -1,13 +1,16 @@
 #pragma once
-// Waiting on a live source in a test: its scans and counters move on its own thread, so a
-// test takes what arrives, or polls a condition, up to a deadline (generous: 2 loaded cores,
-// sanitizers) instead of sleeping a fixed time.
+// Waiting on a live source in a test, and collecting its reports: its scans and counters move on
+// its own thread, so a test takes what arrives, or polls a condition, up to a deadline (generous: 2
+// loaded cores, sanitizers) instead of sleeping a fixed time.
 
 #include <chrono>
+#include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
 #include "echoslice/io/scan_queue.hpp"
+#include "echoslice/io/wire_protocol.hpp"
 
 namespace echoslice::testing {
 
@@ -32,5 +35,22 @@ bool eventually(F&& condition, std::chrono::milliseconds timeout = std::chrono::
   }
   return true;
 }
+
+// A source's rejection reports as they arrive from its thread: pass callback() to the source,
+// read get() in the test.
+struct Reports {
+  std::mutex mutex;
+  std::vector<io::Rejected> list;
+  std::function<void(const io::Rejected&)> callback() {
+    return [this](const io::Rejected& r) {
+      std::lock_guard lock(mutex);
+      list.push_back(r);
+    };
+  }
+  std::vector<io::Rejected> get() {
+    std::lock_guard lock(mutex);
+    return list;
+  }
+};
 
 }  // namespace echoslice::testing
