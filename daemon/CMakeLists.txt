@@ -39,6 +39,20 @@ target_sources(echoslice_daemon PRIVATE src/frame_encoder.cpp src/encoded_frames
   src/http_server.cpp)
 target_link_libraries(echoslice_daemon PRIVATE JPEG::JPEG PkgConfig::OpenImageIO)
 
+# The control API; its transfer-function presets are config/transfer/*.toml, embedded so that
+# a remote command names a preset and never a file.
+file(GLOB transfer_presets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/transfer/*.toml)
+set(embedded_presets ${CMAKE_CURRENT_BINARY_DIR}/embedded_transfer_presets.cpp)
+string(REPLACE ";" "|" preset_list "${transfer_presets}")
+add_custom_command(OUTPUT ${embedded_presets}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${preset_list}" -DOUTPUT=${embedded_presets}
+          -DNAMESPACE=echoslice::daemon::detail -DFUNCTION=transfer_preset_text
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
+  DEPENDS ${transfer_presets} ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
+  COMMENT "Embedding transfer-function presets"
+  VERBATIM)
+target_sources(echoslice_daemon PRIVATE src/controls.cpp ${embedded_presets})
+
 # The live daemon (issue 7).
 add_executable(echosliced src/echosliced_main.cpp)
 target_link_libraries(echosliced PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt spdlog::spdlog)

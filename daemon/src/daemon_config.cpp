@@ -93,6 +93,18 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.http.jpeg_quality = positive_integer(n, w, 100);
        }},
+      {"http.control_token",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         const std::string token = text(n, w, "a token string");
+         if (token.size() < 16 || token.find_first_of(" \t\r\n") != std::string::npos) {
+           fail(w, "must be at least 16 characters without spaces (e.g. from `openssl rand -hex 16`)");
+         }
+         c.http.control_token = token;
+       }},
+      {"http.max_requests_per_s",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.http.max_requests_per_s = positive_integer(n, w, 100000);
+       }},
   };
   return kSetters;
 }

@@ -40,7 +40,13 @@ std::string status_json(const DaemonStatus& status) {
        {{"rendered", status.frames},
         {"scans_without_own_frame", status.scans_without_own_frame},
         {"per_s", status.frames_per_s},
-        {"last_render_ms", status.last_render_ms}}},
+        {"last_render_ms", status.last_render_ms},
+        {"settings_version", status.rendered_settings_version}}},
+      {"control",
+       {{"accepted", status.control_accepted},
+        {"refused", status.control_refused},
+        {"version", nlohmann::json::parse(status.controls_json, nullptr, false).value("version", 0)}}},
+      {"controls", nlohmann::json::parse(status.controls_json, nullptr, false)},
   };
   if (status.http) {
     const HttpStatus& h = *status.http;
@@ -51,6 +57,9 @@ std::string status_json(const DaemonStatus& status) {
                     {"refused_clients", h.refused_clients},
                     {"bad_requests", h.bad_requests},
                     {"stream_parts", h.stream_parts},
+                    {"websocket_clients", h.websocket_clients},
+                    {"websocket_frames", h.websocket_frames},
+                    {"rate_limited", h.rate_limited},
                     {"jpeg", {{"encoded", h.jpeg_encoded}, {"last_ms", h.last_jpeg_ms}}},
                     {"png", {{"encoded", h.png_encoded}, {"last_ms", h.last_png_ms}}}};
   }
@@ -145,6 +154,10 @@ std::string metrics_text(const DaemonStatus& status) {
   out.sample(status.scans_without_own_frame);
   out.family("echoslice_last_render_ms", "gauge", "Milliseconds the last frame took to render.");
   out.sample(status.last_render_ms);
+  out.family("echoslice_control_commands_total", "counter",
+             "Control commands, by outcome (refused: invalid, unauthorised or over the rate).");
+  out.sample(status.control_accepted, "outcome=\"accepted\"");
+  out.sample(status.control_refused, "outcome=\"refused\"");
   if (status.http) {
     const HttpStatus& h = *status.http;
     out.family("echoslice_http_clients", "gauge", "HTTP connections open.");
@@ -160,6 +173,14 @@ std::string metrics_text(const DaemonStatus& status) {
     out.sample(h.refused_clients);
     out.family("echoslice_http_stream_parts_total", "counter", "MJPEG parts sent, all clients.");
     out.sample(h.stream_parts);
+    out.family("echoslice_http_websocket_clients", "gauge", "Clients on /ws.");
+    out.sample(h.websocket_clients);
+    out.family("echoslice_http_websocket_frames_total", "counter",
+               "Frames sent over /ws, all clients.");
+    out.sample(h.websocket_frames);
+    out.family("echoslice_http_rate_limited_total", "counter",
+               "Requests and commands answered 429 (over http.max_requests_per_s).");
+    out.sample(h.rate_limited);
     out.family("echoslice_http_frames_encoded_total", "counter", "Frames encoded, by format.");
     out.sample(h.jpeg_encoded, "format=\"jpeg\"");
     out.sample(h.png_encoded, "format=\"png\"");

@@ -76,6 +76,7 @@ void EncodedFrames::work() {
       encoded->height = frame->image.height;
       encoded->oldest_scan_time_s = frame->oldest_scan_time_s;
       encoded->newest_scan_time_s = frame->newest_scan_time_s;
+      encoded->settings_version = frame->settings_version;
       encoded->bytes = std::move(bytes).value();
       encoded->encode_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();

@@ -85,6 +85,7 @@ struct LiveDaemon::Impl {
   // sources[i]'s filter stage, or null: the source hands over to `queue` directly.
   std::vector<std::unique_ptr<filter::FilterStage>> stages;
   LatestFrame frames;
+  Controls controls;
   const Clock::time_point started = Clock::now();
 
   std::atomic<bool> stopping{false};
@@ -102,6 +103,7 @@ struct LiveDaemon::Impl {
   std::uint64_t scans_without_own_frame = 0;
   double last_render_ms = 0.0;
   double newest_scan_time_s = 0.0;
+  std::uint64_t rendered_settings_version = 0;
 
   // The status interval's previous counters, for rates.
   std::mutex rates_mutex;
@@ -114,14 +116,32 @@ struct LiveDaemon::Impl {
   // The last consumer: started after the sources, stopped first.
   std::unique_ptr<HttpServer> http;
 
-  explicit Impl(DaemonConfig c) : config(std::move(c)), queue(config.queue_capacity) {}
+  explicit Impl(DaemonConfig c)
+      : config(std::move(c)), queue(config.queue_capacity), controls(config.render) {}
+
+  // A control command's new settings, taken between frames. A capacity the context cannot
+  // hold is refused here (the GL limit is known only on this thread) and the old one kept.
+  void take_controls(ControlledSettings& current, render::VolumeRenderer& renderer) {
+    std::optional<ControlledSettings> newer = controls.newer_than(current.version);
+    if (!newer) return;
+    if (newer->capacity != current.capacity) {
+      try {
+        renderer.set_capacity(newer->capacity);
+        spdlog::info("control: store capacity {} → {} scans", current.capacity, newer->capacity);
+      } catch (const std::exception& error) {
+        spdlog::error("control: store.capacity {} refused: {}", newer->capacity, error.what());
+        newer->capacity = current.capacity;
+      }
+    }
+    current = std::move(*newer);
+  }
 
   void render_loop(std::promise<void>& ready) {
     std::unique_ptr<render::HeadlessContext> context;
     std::unique_ptr<render::VolumeRenderer> renderer;
+    const std::uint32_t capacity = config.render.capacity.value_or(256);
     try {
       context = render::HeadlessContext::create();
-      const std::uint32_t capacity = config.render.capacity.value_or(256);
       renderer = std::make_unique<render::VolumeRenderer>(capacity, config.render.time_to_live_s,
                                                           config.render.tile_grid);
       std::lock_guard lock(stats_mutex);
@@ -136,10 +156,14 @@ struct LiveDaemon::Impl {
     Clock::time_point next_frame = Clock::now();
     std::uint64_t scans_since_frame = 0;
     std::uint64_t refusals_logged = 0;
+    ControlledSettings current{config.render.settings, capacity, 0};
     try {
       while (!stopping.load()) {
-        // Wait for scans, but not past the next frame when scans are already waiting for it.
-        const auto wait = scans_since_frame > 0
+        take_controls(current, *renderer);
+        // A frame is due when scans arrived or a command changed the settings since the last.
+        const bool settings_changed = current.version != rendered_settings_version;
+        // Wait for scans, but not past the next frame when one is already due.
+        const auto wait = scans_since_frame > 0 || settings_changed
                               ? std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::max(Clock::duration::zero(), next_frame - Clock::now()))
                               : std::chrono::milliseconds(100);
@@ -162,10 +186,14 @@ struct LiveDaemon::Impl {
           live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
           if (ok > 0) newest_scan_time_s = batch.back().timestamp_s;
         }
-        if (scans_since_frame == 0 || Clock::now() < next_frame) continue;
+        if ((scans_since_frame == 0 && !settings_changed) || Clock::now() < next_frame) continue;
         const auto begin = Clock::now();
         auto frame = std::make_shared<Frame>();
-        frame->image = renderer->render(config.render.settings);
+        frame->image = renderer->render(current.settings);
+        frame->camera = current.settings.camera.value_or(render::default_camera(
+            renderer->live_bounds(),
+            static_cast<double>(current.settings.width) / current.settings.height));
+        frame->settings_version = current.version;
         frame->rendered_at = Clock::now();
         frame->render_ms = 1e3 * seconds_between(begin, frame->rendered_at);
         const reconstruction::ScanStore& store = renderer->store();
@@ -178,8 +206,9 @@ struct LiveDaemon::Impl {
         {
           std::lock_guard lock(stats_mutex);
           frame->number = ++frame_count;
-          scans_without_own_frame += scans_since_frame - 1;
+          if (scans_since_frame > 0) scans_without_own_frame += scans_since_frame - 1;
           last_render_ms = frame->render_ms;
+          rendered_settings_version = current.version;
         }
         frames.publish(std::move(frame));
         scans_since_frame = 0;
@@ -234,7 +263,11 @@ struct LiveDaemon::Impl {
       s.scans_without_own_frame = scans_without_own_frame;
       s.last_render_ms = last_render_ms;
       s.newest_scan_time_s = newest_scan_time_s;
+      s.rendered_settings_version = rendered_settings_version;
     }
+    s.controls_json = controls.state_json();
+    s.control_accepted = controls.accepted();
+    s.control_refused = controls.refused();
     for (std::size_t i = 0; i < sources.size(); ++i) {
       const io::SourceCounters& c = sources[i]->counters();
       SourceStatus source;
@@ -352,7 +385,13 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
   }
   if (d.config.http.enabled) {
     try {
-      d.http = std::make_unique<HttpServer>(d.config.http, d.frames, [&d] { return d.snapshot(); });
+      d.http = std::make_unique<HttpServer>(
+          d.config.http, d.frames, [&d] { return d.snapshot(); },
+          [&d](std::string_view command) {
+            const auto latest = d.frames.latest();
+            return d.controls.apply(command, latest ? std::optional(latest->camera) : std::nullopt);
+          },
+          [&d](unsigned status, const std::string& why) { return d.controls.refuse(status, why); });
     } catch (...) {
       stop();
       throw;
@@ -407,6 +446,7 @@ DaemonStatus LiveDaemon::snapshot() const {
   return s;
 }
 LatestFrame& LiveDaemon::frames() { return impl_->frames; }
+Controls& LiveDaemon::controls() { return impl_->controls; }
 const DaemonConfig& LiveDaemon::config() const { return impl_->config; }
 
 }  // namespace echoslice::daemon

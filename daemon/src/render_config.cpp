@@ -289,9 +289,14 @@ void apply_render_override(std::string_view assignment, RenderCommandOptions& op
   if (equals == std::string_view::npos || equals == 0) {
     throw ConfigError(fmt::format("--set {}: expected section.key=value", assignment));
   }
-  const std::string key(assignment.substr(0, equals));
-  const std::string value(assignment.substr(equals + 1));
-  const Where where{"--set", std::nullopt, key};
+  apply_render_value("--set", assignment.substr(0, equals), assignment.substr(equals + 1), options);
+}
+
+void apply_render_value(std::string_view source, std::string_view key, std::string_view toml_value,
+                        RenderCommandOptions& options) {
+  const std::string name(key);
+  const std::string value(toml_value);
+  const Where where{std::string(source), std::nullopt, name};
   toml::table parsed;
   try {
     parsed = toml::parse("value = " + value);
@@ -299,7 +304,7 @@ void apply_render_override(std::string_view assignment, RenderCommandOptions& op
     // A bare word such as `overwrite` is a string.
     parsed = toml::table{{"value", value}};
   }
-  apply(key, *parsed.get("value"), where, options, std::filesystem::current_path());
+  apply(name, *parsed.get("value"), where, options, std::filesystem::current_path());
 }
 
 }  // namespace echoslice::daemon

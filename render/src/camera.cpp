@@ -57,4 +57,58 @@ Camera default_camera(const io::Aabb& bounds, double aspect) {
   return camera;
 }
 
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+// Rodrigues' rotation of v by `angle` radians about the unit axis.
+glm::dvec3 rotated(const glm::dvec3& v, const glm::dvec3& axis, double angle) {
+  return v * std::cos(angle) + glm::cross(axis, v) * std::sin(angle) +
+         axis * glm::dot(axis, v) * (1.0 - std::cos(angle));
+}
+
+}  // namespace
+
+Camera orbited(const Camera& camera, double azimuth_deg, double elevation_deg) {
+  const glm::dvec3 up = glm::normalize(camera.up);
+  glm::dvec3 offset = rotated(camera.eye - camera.target, up, azimuth_deg * kDegree);
+  const double distance = glm::length(offset);
+  const double elevation = std::asin(std::clamp(glm::dot(offset, up) / distance, -1.0, 1.0));
+  const double limit = 89.0 * kDegree;
+  const double turned = std::clamp(elevation + elevation_deg * kDegree, -limit, limit);
+  // Towards the up axis is about forward × up (the view's right), negated.
+  const glm::dvec3 right = glm::normalize(glm::cross(-offset, up));
+  offset = rotated(offset, right, -(turned - elevation));
+  Camera result = camera;
+  result.eye = camera.target + offset;
+  return result;
+}
+
+Camera zoomed(const Camera& camera, double factor) {
+  ECHOSLICE_ASSERT(factor > 0.0 && std::isfinite(factor), "a zoom factor is positive");
+  Camera result = camera;
+  if (camera.ortho_height_m) {
+    result.ortho_height_m = *camera.ortho_height_m / factor;
+  } else {
+    result.eye = camera.target + (camera.eye - camera.target) / factor;
+  }
+  return result;
+}
+
+Camera panned(const Camera& camera, double right, double up) {
+  const glm::dvec3 forward = glm::normalize(camera.target - camera.eye);
+  const glm::dvec3 right_axis = glm::normalize(glm::cross(forward, camera.up));
+  const glm::dvec3 up_axis = glm::cross(right_axis, forward);
+  const double view_height =
+      camera.ortho_height_m
+          ? *camera.ortho_height_m
+          : 2.0 * glm::length(camera.target - camera.eye) *
+                std::tan(camera.vertical_fov_deg * kDegree / 2.0);
+  const glm::dvec3 shift = (right * right_axis + up * up_axis) * view_height;
+  Camera result = camera;
+  result.eye += shift;
+  result.target += shift;
+  return result;
+}
+
 }  // namespace echoslice::render

@@ -108,6 +108,29 @@ bool TransferFunction::transparent_over(double lo, double hi) const {
   return true;
 }
 
+TransferFunction TransferFunction::thresholded(double threshold) const {
+  ECHOSLICE_ASSERT(threshold >= 0.0 && threshold <= 1.0, "a threshold is an intensity in [0, 1]");
+  if (threshold <= 0.0) return *this;
+  const auto clear = [this](double intensity) {
+    glm::dvec4 rgba = evaluate(intensity);
+    rgba.a = 0.0;
+    return TransferPoint{intensity, rgba};
+  };
+  std::vector<TransferPoint> points = {clear(0.0)};
+  if (threshold >= 1.0) {
+    points.push_back(clear(1.0));
+    return TransferFunction(reference_spacing_m_, points);
+  }
+  points.push_back(clear(threshold));
+  const double above = threshold + 1.0 / (kTransferTableSize - 1);
+  if (above < 1.0) points.push_back({above, evaluate(above)});
+  for (const TransferPoint& p : points_) {
+    if (p.intensity > above) points.push_back(p);
+  }
+  if (points.back().intensity < 1.0) points.push_back({1.0, evaluate(1.0)});
+  return TransferFunction(reference_spacing_m_, points);
+}
+
 TransferFunction default_transfer_function() {
   return TransferFunction(0.5, {{0.0, {0.0, 0.0, 0.0, 0.0}},
                                 {0.35, {0.05, 0.15, 0.6, 0.0}},

@@ -2,7 +2,10 @@
 
 #include "echoslice/render/camera.hpp"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 #include <glm/vec4.hpp>
 
 namespace echoslice::render {
@@ -85,6 +88,60 @@ TEST(Camera, DefaultCameraSeesAThinSheetOfFansFromTheSide) {
       default_camera(survey, 2.0).target - default_camera(survey, 2.0).eye;
   EXPECT_GT(survey_view.x, 0.0);  // looking towards the north-east
   EXPECT_GT(survey_view.y, 0.0);
+}
+
+
+// The relative moves against hand-worked positions: a camera on +x at 10 m, up +z.
+Camera on_x_axis() {
+  Camera camera;
+  camera.eye = {10.0, 0.0, 0.0};
+  camera.target = {0.0, 0.0, 0.0};
+  camera.up = {0.0, 0.0, 1.0};
+  return camera;
+}
+
+TEST(Camera, OrbitTurnsTheEyeAboutUpAndTowardsIt) {
+  // 90° counter-clockwise seen from above: +x → +y.
+  const Camera turned = orbited(on_x_axis(), 90.0, 0.0);
+  EXPECT_NEAR(turned.eye.x, 0.0, 1e-9);
+  EXPECT_NEAR(turned.eye.y, 10.0, 1e-9);
+  EXPECT_NEAR(turned.eye.z, 0.0, 1e-9);
+  // 30° up: (10 cos 30°, 0, 10 sin 30°); the target stays.
+  const Camera raised = orbited(on_x_axis(), 0.0, 30.0);
+  EXPECT_NEAR(raised.eye.x, 10.0 * std::cos(M_PI / 6.0), 1e-9);
+  EXPECT_NEAR(raised.eye.y, 0.0, 1e-9);
+  EXPECT_NEAR(raised.eye.z, 5.0, 1e-9);
+  EXPECT_EQ(raised.target, on_x_axis().target);
+}
+
+TEST(Camera, OrbitStopsShortOfThePole) {
+  const Camera over = orbited(on_x_axis(), 0.0, 120.0);
+  const double elevation = std::asin(over.eye.z / glm::length(over.eye)) * 180.0 / M_PI;
+  EXPECT_NEAR(elevation, 89.0, 1e-9);
+  EXPECT_GT(over.eye.x, 0.0);  // still on the near side, not flipped over
+  EXPECT_NEAR(glm::length(over.eye), 10.0, 1e-9);
+}
+
+TEST(Camera, ZoomDividesTheDistanceOrTheOrthographicHeight) {
+  EXPECT_NEAR(zoomed(on_x_axis(), 2.0).eye.x, 5.0, 1e-12);
+  EXPECT_NEAR(zoomed(on_x_axis(), 0.5).eye.x, 20.0, 1e-12);
+  Camera ortho = on_x_axis();
+  ortho.ortho_height_m = 8.0;
+  const Camera closer = zoomed(ortho, 4.0);
+  EXPECT_EQ(*closer.ortho_height_m, 2.0);
+  EXPECT_EQ(closer.eye, ortho.eye);
+}
+
+TEST(Camera, PanMovesEyeAndTargetByFractionsOfTheViewHeight) {
+  Camera camera = on_x_axis();
+  camera.vertical_fov_deg = 90.0;  // view height at the target: 2 · 10 · tan 45° = 20 m
+  // forward −x, up +z: right = (−x) × z = +y.
+  const Camera moved = panned(camera, 0.5, -0.25);
+  EXPECT_NEAR(moved.target.y, 10.0, 1e-9);
+  EXPECT_NEAR(moved.target.z, -5.0, 1e-9);
+  EXPECT_NEAR(moved.eye.x, 10.0, 1e-9);
+  EXPECT_NEAR(moved.eye.y, 10.0, 1e-9);
+  EXPECT_NEAR(moved.eye.z, -5.0, 1e-9);
 }
 
 }  // namespace

@@ -84,5 +84,27 @@ TEST(TransferFunction, ShippedPresetsEqualTheBuiltIns) {
   }
 }
 
+
+TEST(TransferFunction, ThresholdClearsEverythingAtAndBelowItAndKeepsTheRest) {
+  const TransferFunction base = default_transfer_function();
+  const TransferFunction cut = base.thresholded(0.6);
+  const double step = 1.0 / (kTransferTableSize - 1);
+  for (double i : {0.0, 0.3, 0.55, 0.6}) EXPECT_EQ(cut.evaluate(i).a, 0.0) << i;
+  for (double i : {0.6 + step, 0.7, 0.75, 0.9, 1.0}) {
+    EXPECT_NEAR(cut.evaluate(i).a, base.evaluate(i).a, 1e-12) << i;
+    EXPECT_NEAR(cut.evaluate(i).r, base.evaluate(i).r, 1e-12) << i;
+  }
+  EXPECT_TRUE(cut.transparent_over(0.0, 0.6));
+  EXPECT_FALSE(cut.transparent_over(0.0, 0.61));
+  EXPECT_EQ(cut.reference_spacing_m(), base.reference_spacing_m());
+  // Below the function's own transparent range a threshold changes nothing visible.
+  const TransferFunction low = base.thresholded(0.2);
+  for (double i = 0.0; i <= 1.0; i += 0.01) {
+    EXPECT_NEAR(low.evaluate(i).a, base.evaluate(i).a, 1e-12) << i;
+  }
+  EXPECT_EQ(base.thresholded(0.0).points().size(), base.points().size());
+  EXPECT_TRUE(base.thresholded(1.0).transparent_over(0.0, 1.0));
+}
+
 }  // namespace
 }  // namespace echoslice::render

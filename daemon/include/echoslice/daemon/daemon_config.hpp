@@ -98,6 +98,11 @@ struct HttpConfig {
   std::uint16_t port = 8080;  // 0: any free port (the log and the status say which)
   std::uint32_t max_clients = 64;
   std::uint32_t jpeg_quality = 85;
+  // Needed by POST /control and WebSocket commands when set; control beyond loopback is
+  // refused without one (a ship's LAN is not a trusted network).
+  std::string control_token;
+  // Per connection: requests (and WebSocket commands) over this rate are answered 429.
+  std::uint32_t max_requests_per_s = 50;
 };
 
 struct DaemonConfig {

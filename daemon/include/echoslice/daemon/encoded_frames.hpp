@@ -26,6 +26,7 @@ struct EncodedFrame {
   std::uint32_t height = 0;
   double oldest_scan_time_s = 0.0;
   double newest_scan_time_s = 0.0;
+  std::uint64_t settings_version = 0;
   std::string bytes;
   double encode_ms = 0.0;
 };

@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "echoslice/io/rgba_image.hpp"
+#include "echoslice/render/camera.hpp"
 
 namespace echoslice::daemon {
 
@@ -22,6 +23,8 @@ struct Frame {
   std::uint32_t scans = 0;  // live scans in the store
   std::chrono::steady_clock::time_point rendered_at;
   double render_ms = 0.0;
+  render::Camera camera;  // the one it was rendered with (the default framing, or the set one)
+  std::uint64_t settings_version = 0;  // the control commands applied (controls.hpp)
 };
 
 class LatestFrame {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "echoslice/daemon/controls.hpp"
 #include "echoslice/daemon/daemon_config.hpp"
 #include "echoslice/daemon/latest_frame.hpp"
 
@@ -43,6 +44,9 @@ struct HttpStatus {
   std::uint64_t refused_clients = 0;  // over http.max_clients
   std::uint64_t bad_requests = 0;     // answered 4xx
   std::uint64_t stream_parts = 0;     // MJPEG parts sent, all clients
+  std::uint32_t websocket_clients = 0;
+  std::uint64_t websocket_frames = 0;  // frames sent, all WebSocket clients
+  std::uint64_t rate_limited = 0;      // requests and commands answered 429
   std::uint64_t jpeg_encoded = 0;
   double last_jpeg_ms = 0.0;
   std::uint64_t png_encoded = 0;
@@ -62,6 +66,12 @@ struct DaemonStatus {
   double frames_per_s = 0.0;
   double last_render_ms = 0.0;
   double newest_scan_time_s = 0.0;
+  // The control API (controls.hpp): the settings in force as a JSON object, commands taken
+  // and refused, and the version the newest frame was rendered with.
+  std::string controls_json = "{}";
+  std::uint64_t control_accepted = 0;
+  std::uint64_t control_refused = 0;
+  std::uint64_t rendered_settings_version = 0;
   std::optional<HttpStatus> http;  // none: no HTTP server
 };
 
@@ -91,6 +101,7 @@ class LiveDaemon {
   // The counters now; the rates cover the time since the previous call.
   DaemonStatus status();
   LatestFrame& frames();
+  Controls& controls();
   const DaemonConfig& config() const;
 
  private:

@@ -29,5 +29,9 @@ void apply_render_config_file(const std::filesystem::path& file, RenderCommandOp
 // Applies one `section.key=value` override; the value is TOML (`8`, `0.5`, `"alpha"`,
 // `[0, 0, 1]`; a bare word is taken as a string).
 void apply_render_override(std::string_view assignment, RenderCommandOptions& options);
+// Applies one key's TOML value (`40`, `"overwrite"`, `[0, 0, 1]`); errors start with
+// `source` (the control API: "control"). Relative paths are relative to the working folder.
+void apply_render_value(std::string_view source, std::string_view key, std::string_view toml_value,
+                        RenderCommandOptions& options);
 
 }  // namespace echoslice::daemon

@@ -28,4 +28,16 @@ glm::dmat4 projection_matrix(const Camera& camera, double aspect, double near_m,
 // (azimuth 210°, elevation 30°), far enough that the box fits the view.
 Camera default_camera(const io::Aabb& bounds, double aspect);
 
+// Relative moves for interactive viewers (the control API's "camera" command):
+// Orbit about the target: the eye turns by `azimuth_deg` about the up axis (positive:
+// counter-clockwise seen from above) and by `elevation_deg` towards the up axis (positive:
+// higher), the elevation kept within ±89° so that the view never flips over the pole.
+Camera orbited(const Camera& camera, double azimuth_deg, double elevation_deg);
+// Closer by `factor` (> 1 closer, < 1 farther): the eye's distance to the target, or the
+// orthographic view height, divided by it.
+Camera zoomed(const Camera& camera, double factor);
+// Eye and target move together along the view's right and up axes by `right` and `up`
+// times the view's height at the target (a pan of 0.5 moves half a view).
+Camera panned(const Camera& camera, double right, double up);
+
 }  // namespace echoslice::render

@@ -35,6 +35,10 @@ class TransferFunction {
   std::vector<float> tabulate(int count) const;
   // Whether every intensity in [lo, hi] is fully transparent.
   bool transparent_over(double lo, double hi) const;
+  // The same function, fully transparent at and below `threshold` (in [0, 1]; 0 leaves it
+  // as it is): an interactive cut that keeps the colours above it. The step is one table
+  // entry wide (1 / (kTransferTableSize − 1)), the narrowest the renderer can show.
+  TransferFunction thresholded(double threshold) const;
 
  private:
   double reference_spacing_m_;
