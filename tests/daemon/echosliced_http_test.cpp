@@ -25,6 +25,7 @@
 #include "http_client.hpp"
 #include "run_command.hpp"
 #include "temp_dir.hpp"
+#include "websocket_client.hpp"
 
 namespace echoslice {
 namespace {
@@ -324,6 +325,107 @@ TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xx
   EXPECT_EQ(health.status, 200u) << health.error;
   const json status = json::parse(client.get("/status").body);
   EXPECT_GE(status["http"]["bad_requests"].get<int>(), 4);
+}
+
+// Mean absolute difference of two decoded images of one size, in [0, 1] per channel.
+double mean_difference(const Decoded& a, const Decoded& b) {
+  EXPECT_EQ(a.pixels.size(), b.pixels.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < std::min(a.pixels.size(), b.pixels.size()); ++i) {
+    sum += std::abs(a.pixels[i] - b.pixels[i]);
+  }
+  return sum / static_cast<double>(std::max<std::size_t>(1, a.pixels.size()));
+}
+
+// The next frame over the WebSocket rendered with at least `version` of the settings.
+std::optional<Decoded> ws_frame(testing::WebSocketClient& ws, const testing::TempDir& dir,
+                                std::uint64_t version, json* header_out = nullptr) {
+  for (int i = 0; i < 200; ++i) {
+    const auto message = ws.read();
+    if (!message.error.empty()) {
+      ADD_FAILURE() << "websocket: " << message.error;
+      return std::nullopt;
+    }
+    const json header = json::parse(message.data, nullptr, false);
+    if (!message.text || !header.is_object() || header.value("type", "") != "frame") continue;
+    const auto jpeg = ws.read();
+    if (header["settings_version"].get<std::uint64_t>() < version) continue;
+    if (header_out) *header_out = header;
+    return decode(dir, jpeg.data, ".jpg");
+  }
+  ADD_FAILURE() << "no frame of settings version " << version << " in 200 messages";
+  return std::nullopt;
+}
+
+// A survey that stops growing (40 pings, then none), so that a frame changes only because a
+// command changed the settings: a command alone must bring a new frame, rendered with it.
+TEST(EchoslicedControl, CommandsOverTheWebSocketAndPostChangeTheNextFramesAndTheStatus) {
+  testing::TempDir dir;
+  ChildProcess daemon(
+      daemon_args(dir, {"--source", R"({type = "synthetic", kind = "sonar", rate_hz = 40, count = 40})"}),
+      dir / "log.txt");
+  const std::uint16_t port = http_port(dir, daemon);
+  ASSERT_NE(port, 0) << daemon.output();
+  json status;
+  for (auto deadline = std::chrono::steady_clock::now() + 60s;
+       std::chrono::steady_clock::now() < deadline;) {
+    status = json::parse(HttpClient(port).get("/status").body);
+    if (status["store"]["stored"] == 40 && status["queue"]["queued"] == 0) break;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_EQ(status["store"]["stored"], 40) << status.dump(2);
+  EXPECT_EQ(status["controls"]["camera"], "default");
+
+  testing::WebSocketClient ws(port, "/ws");
+  ASSERT_FALSE(ws.error()) << ws.error().message();
+  json before_header;
+  const auto before = ws_frame(ws, dir, 0, &before_header);
+  ASSERT_TRUE(before);
+  // Once every scan is in, frames wait for a reason: none comes for half a second.
+  std::this_thread::sleep_for(500ms);
+  const std::uint64_t frames_before = json::parse(HttpClient(port).get("/status").body)["frames"]["rendered"];
+
+  ASSERT_FALSE(ws.send_text(R"({"camera": {"orbit_deg": [90, 0]}})"));
+  std::optional<Decoded> orbited;
+  json orbited_header;
+  for (int i = 0; i < 10 && !orbited; ++i) {
+    const auto message = ws.read();
+    ASSERT_TRUE(message.error.empty()) << message.error;
+    if (!message.text) continue;  // the image after a frame header
+    const json header = json::parse(message.data, nullptr, false);
+    if (header.is_object() && header.value("type", "") == "reply") {
+      ASSERT_EQ(header["ok"], true) << header.dump();
+      EXPECT_EQ(header["version"], 1);
+      orbited = ws_frame(ws, dir, 1, &orbited_header);
+    }
+  }
+  ASSERT_TRUE(orbited) << daemon.output();
+  EXPECT_EQ(orbited_header["settings_version"], 1);
+  EXPECT_GT(orbited_header["number"].get<std::uint64_t>(), before_header["number"].get<std::uint64_t>());
+  // Seen from 90° round, the school and the fans lie elsewhere. Encoding is deterministic,
+  // so an unchanged frame would differ by 0; the orbit measured 0.033 (96 × 64, 32 planes).
+  EXPECT_GT(mean_difference(*before, *orbited), 0.01);
+  ::testing::Test::RecordProperty("orbit_mean_difference", std::to_string(mean_difference(*before, *orbited)));
+
+  // POST: a threshold above every echo leaves only the background (black).
+  HttpClient client(port);
+  const auto reply = client.post("/control", R"({"set": {"render.threshold": 1.0, "measures.legend": false}})");
+  ASSERT_EQ(reply.status, 200u) << reply.body;
+  const auto empty = ws_frame(ws, dir, 2);
+  ASSERT_TRUE(empty);
+  const float brightest = *std::max_element(empty->pixels.begin(), empty->pixels.end());
+  EXPECT_LT(brightest, 0.05f) << "a threshold of 1 leaves nothing but the black background";
+
+  status = json::parse(HttpClient(port).get("/status").body);
+  EXPECT_EQ(status["controls"]["version"], 2);
+  EXPECT_EQ(status["controls"]["camera"], "explicit");
+  EXPECT_EQ(status["controls"]["render.threshold"], 1.0);
+  EXPECT_EQ(status["control"]["accepted"], 2);
+  EXPECT_EQ(status["frames"]["settings_version"], 2);
+  EXPECT_GE(status["frames"]["rendered"].get<std::uint64_t>(), frames_before + 2);
+  EXPECT_EQ(status["store"]["stored"], 40);  // no scan came: the commands alone made frames
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
 
 TEST(EchoslicedHttpStartUp, AnHttpPortInUseIsAStartUpErrorNamingTheKeyAndAddress) {

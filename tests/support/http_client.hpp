@@ -75,6 +75,17 @@ class HttpClient {
     return read_reply();
   }
 
+  // POST with a JSON body; `extra_headers` are whole lines ("Authorization: Bearer …").
+  HttpReply post(std::string_view target, std::string_view body, std::string_view extra_headers = {}) {
+    std::string request = "POST " + std::string(target) + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" +
+                          "Content-Type: application/json\r\nContent-Length: " +
+                          std::to_string(body.size()) + "\r\n";
+    if (!extra_headers.empty()) request += std::string(extra_headers) + "\r\n";
+    request += "\r\n" + std::string(body);
+    if (const auto ec = send(std::move(request))) return HttpReply{0, {}, {}, ec.message()};
+    return read_reply();
+  }
+
   // After send_get("/stream.mjpg"): the response's header (status, content type).
   HttpReply read_stream_head() {
     namespace http = boost::beast::http;
