@@ -23,18 +23,22 @@ using nlohmann::json;
 // Keys a command may set, passed on to the configuration's own checks (render_config.cpp).
 // Not here: paths (render.transfer_function takes preset names only, below), and what
 // needs a new store (render.tiles, store.time_to_live_s) or new validation (scan.*).
-constexpr std::array kConfigurationKeys = {
-    "light.enabled",         "light.tilt",          "light.azimuth",
-    "light.aperture",        "light.falloff",       "render.skip",
-    "render.skip_tolerance", "render.compositing",  "render.planes",
-    "render.sample_spacing", "render.background",   "render.width",
-    "render.height",         "shadow.buffer_divisor", "shadow.planes_per_step",
-    "outline.enabled",       "outline.threshold",   "outline.bands",
-    "outline.band_duration_s", "outline.scale_px",  "outline.colours",
-    "measures.legend",       "measures.depth_axis", "measures.grid",
-    "measures.grid_depth_m", "camera.eye",          "camera.target",
-    "camera.up",             "camera.fov_deg",      "camera.ortho_height_m",
-    "store.capacity"};
+constexpr std::array kConfigurationKeys = {"light.enabled",           "light.tilt",
+                                           "light.azimuth",           "light.aperture",
+                                           "light.falloff",           "render.skip",
+                                           "render.skip_tolerance",   "render.compositing",
+                                           "render.planes",           "render.sample_spacing",
+                                           "render.background",       "render.width",
+                                           "render.height",           "shadow.buffer_divisor",
+                                           "shadow.planes_per_step",  "outline.enabled",
+                                           "outline.threshold",       "outline.bands",
+                                           "outline.band_duration_s", "outline.scale_px",
+                                           "outline.colours",         "measures.legend",
+                                           "measures.depth_axis",     "measures.grid",
+                                           "measures.grid_depth_m",   "camera.eye",
+                                           "camera.target",           "camera.up",
+                                           "camera.fov_deg",          "camera.ortho_height_m",
+                                           "store.capacity"};
 constexpr std::array kTransferPresets = {"default", "schools", "ultrasound"};
 constexpr std::array kShadowPresets = {"default", "black", "blue"};
 // A frame far larger than a viewer's window costs every client; the configuration may
@@ -63,7 +67,8 @@ std::string joined(const std::array<const char*, N>& names) {
 double finite(const json& value, const std::string& where, double lo, double hi) {
   if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < lo ||
       value.get<double>() > hi) {
-    refuse_with(fmt::format("{}: must be a number from {} to {} (is {})", where, lo, hi, value.dump()));
+    refuse_with(
+        fmt::format("{}: must be a number from {} to {} (is {})", where, lo, hi, value.dump()));
   }
   return value.get<double>();
 }
@@ -143,9 +148,10 @@ ControlReply Controls::apply(std::string_view json_text,
           shadow_name = name;
         } else if (listed(kConfigurationKeys, key)) {
           if (!(value.is_number() || value.is_boolean() || value.is_string() || value.is_array())) {
-            refuse_with(fmt::format("{}: {} is not a value (a number, true/false, a string or "
-                                    "an array)",
-                                    key, value.dump()));
+            refuse_with(
+                fmt::format("{}: {} is not a value (a number, true/false, a string or "
+                            "an array)",
+                            key, value.dump()));
           }
           if (key.starts_with("camera.")) explicit_camera();
           try {
@@ -248,7 +254,8 @@ std::string Controls::state_json() const {
       {"render.transfer_function", transfer_name_},
       {"shadow.transfer_function", shadow_name_},
       {"render.skip", s.skip},
-      {"render.compositing", s.compositing == render::Compositing::AlphaBlend ? "alpha" : "overwrite"},
+      {"render.compositing",
+       s.compositing == render::Compositing::AlphaBlend ? "alpha" : "overwrite"},
       {"render.width", s.width},
       {"render.height", s.height},
       {"render.background", vector_json(s.background)},
@@ -264,7 +271,8 @@ std::string Controls::state_json() const {
       {"measures.legend", s.measures.legend},
       {"measures.depth_axis", s.measures.depth_axis},
       {"measures.grid", s.measures.grid},
-      {"measures.grid_depth_m", s.measures.grid_depth_m ? json(*s.measures.grid_depth_m) : json(nullptr)},
+      {"measures.grid_depth_m",
+       s.measures.grid_depth_m ? json(*s.measures.grid_depth_m) : json(nullptr)},
       {"store.capacity", options_.capacity.value_or(256u)},
   };
   if (s.camera) {

@@ -12,17 +12,18 @@ std::string status_json(const DaemonStatus& status) {
   for (const SourceStatus& s : status.sources) {
     nlohmann::json rejected = nlohmann::json::object();
     for (std::size_t i = 0; i < s.rejected.size(); ++i) {
-      if (s.rejected[i] > 0) rejected[io::to_string(static_cast<io::FrameRejection>(i))] = s.rejected[i];
+      if (s.rejected[i] > 0)
+        rejected[io::to_string(static_cast<io::FrameRejection>(i))] = s.rejected[i];
     }
     nlohmann::json entry = {{"source", s.description},
-                       {"running", s.running},
-                       {"connections", s.connections},
-                       {"bytes", s.bytes},
-                       {"accepted", s.accepted},
-                       {"rejected", s.rejected_total},
-                       {"rejected_by_reason", rejected},
-                       {"accepted_per_s", s.accepted_per_s},
-                       {"megabytes_per_s", s.megabytes_per_s}};
+                            {"running", s.running},
+                            {"connections", s.connections},
+                            {"bytes", s.bytes},
+                            {"accepted", s.accepted},
+                            {"rejected", s.rejected_total},
+                            {"rejected_by_reason", rejected},
+                            {"accepted_per_s", s.accepted_per_s},
+                            {"megabytes_per_s", s.megabytes_per_s}};
     if (s.filtered > 0) entry["filter"] = {{"filtered", s.filtered}, {"mean_ms", s.mean_filter_ms}};
     sources.push_back(entry);
   }
@@ -45,7 +46,8 @@ std::string status_json(const DaemonStatus& status) {
       {"control",
        {{"accepted", status.control_accepted},
         {"refused", status.control_refused},
-        {"version", nlohmann::json::parse(status.controls_json, nullptr, false).value("version", 0)}}},
+        {"version",
+         nlohmann::json::parse(status.controls_json, nullptr, false).value("version", 0)}}},
       {"controls", nlohmann::json::parse(status.controls_json, nullptr, false)},
   };
   if (status.http) {

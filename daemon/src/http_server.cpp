@@ -37,7 +37,7 @@ constexpr std::uint32_t kMaxBodyBytes = 16 * 1024;  // a control command; a WebS
 constexpr std::size_t kMaxQueuedReplies = 64;       // per WebSocket client that does not read
 constexpr auto kRequestTimeout = std::chrono::seconds(30);  // a request's whole header
 constexpr auto kWriteTimeout = std::chrono::seconds(30);    // one response, or one MJPEG part
-constexpr auto kDrainTimeout = std::chrono::seconds(5);    // closing: the client's last bytes
+constexpr auto kDrainTimeout = std::chrono::seconds(5);     // closing: the client's last bytes
 constexpr int kThreads = 2;
 constexpr std::string_view kBoundary = "echosliceframe";
 constexpr const char* kServer = "echosliced";
@@ -77,7 +77,8 @@ class RateLimit {
       : per_s_(per_s), tokens_(per_s), refilled_(std::chrono::steady_clock::now()) {}
   bool allow() {
     const auto now = std::chrono::steady_clock::now();
-    tokens_ = std::min<double>(per_s_, tokens_ + per_s_ * std::chrono::duration<double>(now - refilled_).count());
+    tokens_ = std::min<double>(
+        per_s_, tokens_ + per_s_ * std::chrono::duration<double>(now - refilled_).count());
     refilled_ = now;
     if (tokens_ < 1.0) return false;
     tokens_ -= 1.0;
@@ -159,8 +160,11 @@ struct HttpServer::Impl {
   // Why a control request may not act, or nothing: with http.control_token set it must carry
   // the token (an Authorization: Bearer header, or ?token= where a browser cannot set
   // headers, as on a WebSocket); without one, only while listening on loopback.
-  std::optional<ControlReply> control_refusal(const http::request<http::string_body>& request) const {
-    if (!control) return ControlReply{404, R"({"ok": false, "error": "this server takes no control commands"})"};
+  std::optional<ControlReply> control_refusal(
+      const http::request<http::string_body>& request) const {
+    if (!control)
+      return ControlReply{404,
+                          R"({"ok": false, "error": "this server takes no control commands"})"};
     if (config.control_token.empty()) {
       if (loopback) return std::nullopt;
       return refused(403, fmt::format("control is off: the server listens beyond loopback ({}) and "
@@ -171,7 +175,8 @@ struct HttpServer::Impl {
     const std::string_view authorization = view(request[http::field::authorization]);
     if (authorization.starts_with("Bearer ")) given = authorization.substr(7);
     if (!given) given = query_value(view(request.target()), "token");
-    if (!given) return refused(401, "control needs the token (Authorization: Bearer TOKEN, or ?token=TOKEN)");
+    if (!given)
+      return refused(401, "control needs the token (Authorization: Bearer TOKEN, or ?token=TOKEN)");
     if (!same_token(*given, config.control_token)) return refused(401, "wrong control token");
     return std::nullopt;
   }
@@ -263,7 +268,8 @@ struct HttpServer::Impl {
 
     void bad_request(http::status status, const std::string& text) {
       server_.bad_requests.fetch_add(1);
-      spdlog::warn("http {}: {} {}", peer(), static_cast<unsigned>(status), text.substr(0, text.size() - 1));
+      spdlog::warn("http {}: {} {}", peer(), static_cast<unsigned>(status),
+                   text.substr(0, text.size() - 1));
       send_text(status, text, 11, false);
     }
 
@@ -352,14 +358,15 @@ struct HttpServer::Impl {
                                                  : "no frame rendered yet: try again shortly\n",
                          version, keep_alive);
       }
-      auto response = std::make_shared<http::response<http::string_body>>(http::status::ok, version);
+      auto response =
+          std::make_shared<http::response<http::string_body>>(http::status::ok, version);
       response->set(http::field::server, kServer);
       response->set(http::field::content_type, type);
       response->set(http::field::cache_control, "no-store");
       response->set("X-Frame-Number", std::to_string(frame->number));
       response->set("X-Settings-Version", std::to_string(frame->settings_version));
-      response->set("X-Scan-Time-Range",
-                    fmt::format("{:.6f} {:.6f}", frame->oldest_scan_time_s, frame->newest_scan_time_s));
+      response->set("X-Scan-Time-Range", fmt::format("{:.6f} {:.6f}", frame->oldest_scan_time_s,
+                                                     frame->newest_scan_time_s));
       response->keep_alive(keep_alive);
       response->body() = frame->bytes;
       response->prepare_payload();
@@ -431,15 +438,14 @@ struct HttpServer::Impl {
     // frame (which may be long in coming: a finished replay). What it sends is ignored. The
     // bare socket: the stream's write timeouts are not this read's.
     void watch_for_close() {
-      stream_.socket().async_read_some(asio::buffer(discard_),
-                                        [self = shared_from_this()](error_code ec, std::size_t) {
-                                          if (!ec) return self->watch_for_close();
-                                          if (self->streaming_) {
-                                            spdlog::info("http {}: stream client went after {} frames",
-                                                         self->peer(), self->parts_);
-                                          }
-                                          self->end_stream();
-                                        });
+      stream_.socket().async_read_some(asio::buffer(discard_), [self = shared_from_this()](
+                                                                   error_code ec, std::size_t) {
+        if (!ec) return self->watch_for_close();
+        if (self->streaming_) {
+          spdlog::info("http {}: stream client went after {} frames", self->peer(), self->parts_);
+        }
+        self->end_stream();
+      });
     }
 
     // The connection is done: it no longer counts, and the socket closes (a write in flight
@@ -459,16 +465,16 @@ struct HttpServer::Impl {
 
     void next_part() {
       stream_.expires_never();  // waiting for a frame is not the client's delay
-      server_.jpeg.async_newer(sent_, [self = shared_from_this()](
-                                          std::shared_ptr<const EncodedFrame> frame) {
-        asio::post(self->stream_.get_executor(),
-                   [self, frame = std::move(frame)] { self->write_part(frame); });
-      });
+      server_.jpeg.async_newer(
+          sent_, [self = shared_from_this()](std::shared_ptr<const EncodedFrame> frame) {
+            asio::post(self->stream_.get_executor(),
+                       [self, frame = std::move(frame)] { self->write_part(frame); });
+          });
     }
 
     void write_part(std::shared_ptr<const EncodedFrame> frame) {
       if (!streaming_) return;  // the client went while the frame was encoded
-      if (!frame) {  // this frame failed to encode (logged): wait for the next
+      if (!frame) {             // this frame failed to encode (logged): wait for the next
         sent_ = server_.frames.latest() ? server_.frames.latest()->number : sent_;
         return next_part();
       }
@@ -515,7 +521,9 @@ struct HttpServer::Impl {
                               });
     }
 
-    std::string peer() const { return fmt::format("{}:{}", peer_.address().to_string(), peer_.port()); }
+    std::string peer() const {
+      return fmt::format("{}:{}", peer_.address().to_string(), peer_.port());
+    }
 
     static constexpr std::string_view kCrLf = "\r\n";
     Impl& server_;
@@ -543,7 +551,10 @@ struct HttpServer::Impl {
   class WebSocketSession : public std::enable_shared_from_this<WebSocketSession> {
    public:
     WebSocketSession(Impl& server, tcp::socket socket, tcp::endpoint peer)
-        : server_(server), ws_(std::move(socket)), peer_(peer), rate_(server.config.max_requests_per_s) {
+        : server_(server),
+          ws_(std::move(socket)),
+          peer_(peer),
+          rate_(server.config.max_requests_per_s) {
       server_.clients.fetch_add(1);
     }
     ~WebSocketSession() {
@@ -553,10 +564,15 @@ struct HttpServer::Impl {
 
     void start(http::request<http::string_body> request) {
       authorisation_ = server_.control_refusal(request);
-      ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-      ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& response) {
-        response.set(http::field::server, kServer);
-      }));
+      // A ping after 15 s of silence; nothing from the client (not even the pong) for 30 s
+      // closes it: a client gone without a FIN does not hold a session for ever.
+      websocket::stream_base::timeout timeouts{};
+      timeouts.handshake_timeout = std::chrono::seconds(30);
+      timeouts.idle_timeout = std::chrono::seconds(30);
+      timeouts.keep_alive_pings = true;
+      ws_.set_option(timeouts);
+      ws_.set_option(websocket::stream_base::decorator(
+          [](websocket::response_type& response) { response.set(http::field::server, kServer); }));
       ws_.read_message_max(kMaxBodyBytes);
       ws_.async_accept(request, [self = shared_from_this()](error_code ec) {
         if (ec) {
@@ -587,11 +603,13 @@ struct HttpServer::Impl {
         reply = server_.refused(400, "commands are text messages of JSON");
       } else if (!rate_.allow()) {
         server_.rate_limited.fetch_add(1);
-        reply = server_.refused(429, fmt::format("over {} commands a second (http.max_requests_per_s)",
-                                                 server_.config.max_requests_per_s));
+        reply =
+            server_.refused(429, fmt::format("over {} commands a second (http.max_requests_per_s)",
+                                             server_.config.max_requests_per_s));
       } else if (authorisation_) {
-        reply = server_.refused(authorisation_->http_status, nlohmann::json::parse(
-            authorisation_->body, nullptr, false).value("error", std::string("refused")));
+        reply = server_.refused(authorisation_->http_status,
+                                nlohmann::json::parse(authorisation_->body, nullptr, false)
+                                    .value("error", std::string("refused")));
       } else {
         reply = server_.control(command);
       }
@@ -613,17 +631,18 @@ struct HttpServer::Impl {
     void want_frame() {
       if (waiting_for_frame_ || !open_) return;
       waiting_for_frame_ = true;
-      server_.jpeg.async_newer(sent_, [self = shared_from_this()](std::shared_ptr<const EncodedFrame> frame) {
-        asio::post(self->ws_.get_executor(), [self, frame = std::move(frame)] {
-          self->waiting_for_frame_ = false;
-          if (!frame) {  // failed to encode (logged): the next one
-            if (const auto latest = self->server_.frames.latest()) self->sent_ = latest->number;
-            return self->want_frame();
-          }
-          self->next_frame_ = frame;
-          self->pump();
-        });
-      });
+      server_.jpeg.async_newer(
+          sent_, [self = shared_from_this()](std::shared_ptr<const EncodedFrame> frame) {
+            asio::post(self->ws_.get_executor(), [self, frame = std::move(frame)] {
+              self->waiting_for_frame_ = false;
+              if (!frame) {  // failed to encode (logged): the next one
+                if (const auto latest = self->server_.frames.latest()) self->sent_ = latest->number;
+                return self->want_frame();
+              }
+              self->next_frame_ = frame;
+              self->pump();
+            });
+          });
     }
 
     // The next write, if none is in flight: a reply, else the newest frame's header, then its
@@ -633,44 +652,48 @@ struct HttpServer::Impl {
       if (!replies_.empty()) {
         writing_ = true;
         ws_.text(true);
-        ws_.async_write(asio::buffer(replies_.front()), [self = shared_from_this()](error_code ec, std::size_t) {
-          self->writing_ = false;
-          if (ec) return self->end(ec);
-          self->replies_.pop_front();
-          self->pump();
-        });
+        ws_.async_write(asio::buffer(replies_.front()),
+                        [self = shared_from_this()](error_code ec, std::size_t) {
+                          self->writing_ = false;
+                          if (ec) return self->end(ec);
+                          self->replies_.pop_front();
+                          self->pump();
+                        });
         return;
       }
       if (!next_frame_) return;
       frame_ = std::move(next_frame_);
-      frame_header_ = nlohmann::json{
-          {"type", "frame"},
-          {"number", frame_->number},
-          {"width", frame_->width},
-          {"height", frame_->height},
-          {"format", "jpeg"},
-          {"bytes", frame_->bytes.size()},
-          {"scan_time_range", {frame_->oldest_scan_time_s, frame_->newest_scan_time_s}},
-          {"settings_version", frame_->settings_version}}.dump();
+      frame_header_ = nlohmann::json{{"type", "frame"},
+                                     {"number", frame_->number},
+                                     {"width", frame_->width},
+                                     {"height", frame_->height},
+                                     {"format", "jpeg"},
+                                     {"bytes", frame_->bytes.size()},
+                                     {"scan_time_range",
+                                      {frame_->oldest_scan_time_s, frame_->newest_scan_time_s}},
+                                     {"settings_version", frame_->settings_version}}
+                          .dump();
       writing_ = true;
       ws_.text(true);
-      ws_.async_write(asio::buffer(frame_header_), [self = shared_from_this()](error_code ec, std::size_t) {
-        if (ec) {
-          self->writing_ = false;
-          return self->end(ec);
-        }
-        self->ws_.binary(true);
-        self->ws_.async_write(asio::buffer(self->frame_->bytes), [self](error_code ec2, std::size_t) {
-          self->writing_ = false;
-          if (ec2) return self->end(ec2);
-          self->sent_ = self->frame_->number;
-          self->frame_.reset();
-          self->server_.websocket_frames.fetch_add(1);
-          ++self->frames_sent_;
-          self->want_frame();
-          self->pump();
-        });
-      });
+      ws_.async_write(asio::buffer(frame_header_),
+                      [self = shared_from_this()](error_code ec, std::size_t) {
+                        if (ec) {
+                          self->writing_ = false;
+                          return self->end(ec);
+                        }
+                        self->ws_.binary(true);
+                        self->ws_.async_write(asio::buffer(self->frame_->bytes),
+                                              [self](error_code ec2, std::size_t) {
+                                                self->writing_ = false;
+                                                if (ec2) return self->end(ec2);
+                                                self->sent_ = self->frame_->number;
+                                                self->frame_.reset();
+                                                self->server_.websocket_frames.fetch_add(1);
+                                                ++self->frames_sent_;
+                                                self->want_frame();
+                                                self->pump();
+                                              });
+                      });
     }
 
     // A client too far behind: the socket closes (a write in flight ends with an error; no
@@ -693,7 +716,9 @@ struct HttpServer::Impl {
       }
     }
 
-    std::string peer() const { return fmt::format("{}:{}", peer_.address().to_string(), peer_.port()); }
+    std::string peer() const {
+      return fmt::format("{}:{}", peer_.address().to_string(), peer_.port());
+    }
 
     Impl& server_;
     websocket::stream<beast::tcp_stream> ws_;
@@ -740,7 +765,8 @@ void HttpServer::Impl::Session::upgrade(http::request<http::string_body> request
     counted_ = false;
     server_.clients.fetch_sub(1);
   }
-  std::make_shared<WebSocketSession>(server_, stream_.release_socket(), peer_)->start(std::move(request));
+  std::make_shared<WebSocketSession>(server_, stream_.release_socket(), peer_)
+      ->start(std::move(request));
 }
 
 HttpServer::HttpServer(const HttpConfig& config, LatestFrame& frames,
@@ -767,9 +793,10 @@ HttpServer::HttpServer(const HttpConfig& config, LatestFrame& frames,
   d.address = config.address;
   d.loopback = ip.is_loopback();
   if (!d.loopback && config.control_token.empty()) {
-    spdlog::warn("http: listening beyond loopback ({}) without http.control_token: control "
-                 "commands are refused; frames and status are served to anyone who can reach it",
-                 config.address);
+    spdlog::warn(
+        "http: listening beyond loopback ({}) without http.control_token: control "
+        "commands are refused; frames and status are served to anyone who can reach it",
+        config.address);
   }
   d.port = d.acceptor.local_endpoint().port();
   d.accept();

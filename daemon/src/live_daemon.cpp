@@ -232,18 +232,16 @@ struct LiveDaemon::Impl {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         continue;  // the newest frame at the end of the interval is the one written
       }
-      const io::Status status = replace_file(config.frame_file, [&](const auto& path) {
-        return io::write_image(path, frame->image);
-      });
+      const io::Status status = replace_file(
+          config.frame_file, [&](const auto& path) { return io::write_image(path, frame->image); });
       if (!status) spdlog::error("frame file: {}", status.error().message);
       written = frame->number;
       last_write = Clock::now();
     }
     // A clean stop leaves the last frame in the file, not one up to an interval older.
     if (const auto last = frames.latest(); last && last->number > written) {
-      const io::Status status = replace_file(config.frame_file, [&](const auto& path) {
-        return io::write_image(path, last->image);
-      });
+      const io::Status status = replace_file(
+          config.frame_file, [&](const auto& path) { return io::write_image(path, last->image); });
       if (!status) spdlog::error("frame file: {}", status.error().message);
     }
   }
@@ -276,7 +274,8 @@ struct LiveDaemon::Impl {
       source.connections = c.connections.load();
       source.bytes = c.bytes.load();
       source.accepted = c.accepted.load();
-      for (std::size_t r = 0; r < source.rejected.size(); ++r) source.rejected[r] = c.rejected[r].load();
+      for (std::size_t r = 0; r < source.rejected.size(); ++r)
+        source.rejected[r] = c.rejected[r].load();
       source.rejected_total = c.rejected_total();
       if (stages[i]) {
         source.filtered = stages[i]->filtered();
@@ -328,13 +327,14 @@ struct LiveDaemon::Impl {
     const DaemonStatus s = status();
     spdlog::info("{}", status_line(s));
     if (config.status_file.empty()) return;
-    const io::Status written = replace_file(config.status_file, [&](const auto& path) -> io::Status {
-      std::ofstream out(path);
-      out << status_json(s);
-      out.close();
-      if (!out) return io::Error{fmt::format("{}: cannot write", path.string())};
-      return io::Success{};
-    });
+    const io::Status written =
+        replace_file(config.status_file, [&](const auto& path) -> io::Status {
+          std::ofstream out(path);
+          out << status_json(s);
+          out.close();
+          if (!out) return io::Error{fmt::format("{}: cannot write", path.string())};
+          return io::Success{};
+        });
     if (!written) spdlog::error("status file: {}", written.error().message);
   }
 };
@@ -366,9 +366,10 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
         d.stages.back() = std::make_unique<filter::FilterStage>(*source.filter, d.queue);
         hand_over = &d.stages.back()->input();
       }
-      d.sources.push_back(make_source(
-          source, d.config, *hand_over,
-          [&d](const std::string& name, const io::Rejected& r) { d.rejection_log.report(name, r); }));
+      d.sources.push_back(make_source(source, d.config, *hand_over,
+                                      [&d](const std::string& name, const io::Rejected& r) {
+                                        d.rejection_log.report(name, r);
+                                      }));
       spdlog::info("source: {}{}", d.sources.back()->description(),
                    source.filter ? fmt::format(", speckle-filtered (streamline, {}° steps)",
                                                source.filter->angle_step_deg)
@@ -404,10 +405,12 @@ LiveDaemon::~LiveDaemon() { stop(); }
 
 int LiveDaemon::run(const std::function<bool()>& should_stop) {
   Impl& d = *impl_;
-  Clock::time_point next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                     std::chrono::duration<double>(d.config.status_interval_s));
+  Clock::time_point next_status =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(d.config.status_interval_s));
   while (!should_stop() && !d.render_failed.load()) {
-    if (d.config.run_for_s && seconds_between(d.started, Clock::now()) >= *d.config.run_for_s) break;
+    if (d.config.run_for_s && seconds_between(d.started, Clock::now()) >= *d.config.run_for_s)
+      break;
     if (d.config.status_interval_s > 0.0 && Clock::now() >= next_status) {
       d.report_status();
       next_status += std::chrono::duration_cast<Clock::duration>(

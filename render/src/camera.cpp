@@ -99,11 +99,10 @@ Camera panned(const Camera& camera, double right, double up) {
   const glm::dvec3 forward = glm::normalize(camera.target - camera.eye);
   const glm::dvec3 right_axis = glm::normalize(glm::cross(forward, camera.up));
   const glm::dvec3 up_axis = glm::cross(right_axis, forward);
-  const double view_height =
-      camera.ortho_height_m
-          ? *camera.ortho_height_m
-          : 2.0 * glm::length(camera.target - camera.eye) *
-                std::tan(camera.vertical_fov_deg * kDegree / 2.0);
+  const double view_height = camera.ortho_height_m
+                                 ? *camera.ortho_height_m
+                                 : 2.0 * glm::length(camera.target - camera.eye) *
+                                       std::tan(camera.vertical_fov_deg * kDegree / 2.0);
   const glm::dvec3 shift = (right * right_axis + up * up_axis) * view_height;
   Camera result = camera;
   result.eye += shift;

@@ -11,8 +11,8 @@
 namespace echoslice::daemon {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 json body_of(const ControlReply& reply) { return json::parse(reply.body); }
 
@@ -88,9 +88,10 @@ TEST(Controls, ARefusedCommandChangesNothingAndSaysWhichKeyAndWhy) {
 
 TEST(Controls, PresetsAreNamesNeverFiles) {
   Controls controls{RenderCommandOptions{}};
-  ASSERT_EQ(controls.apply(R"({"set": {"render.transfer_function": "schools",
+  ASSERT_EQ(controls
+                .apply(R"({"set": {"render.transfer_function": "schools",
                                        "shadow.transfer_function": "blue"}})",
-                           std::nullopt)
+                       std::nullopt)
                 .http_status,
             200u);
   const auto taken = controls.newer_than(0);
@@ -102,8 +103,8 @@ TEST(Controls, PresetsAreNamesNeverFiles) {
   EXPECT_EQ(state["render.transfer_function"], "schools");
   EXPECT_EQ(state["shadow.transfer_function"], "blue");
 
-  EXPECT_THAT(error_of(controls.apply(
-                  R"({"set": {"render.transfer_function": "/etc/passwd"}})", std::nullopt)),
+  EXPECT_THAT(error_of(controls.apply(R"({"set": {"render.transfer_function": "/etc/passwd"}})",
+                                      std::nullopt)),
               HasSubstr("not a preset (default, schools, ultrasound)"));
   EXPECT_THAT(error_of(controls.apply(
                   R"({"set": {"shadow.transfer_function": "../config/shadow/palette.toml"}})",
@@ -113,7 +114,8 @@ TEST(Controls, PresetsAreNamesNeverFiles) {
 
 TEST(Controls, ThresholdCutsTheTransferFunctionInForceAndKeepsItAcrossPresetChanges) {
   Controls controls{RenderCommandOptions{}};
-  ASSERT_EQ(controls.apply(R"({"set": {"render.threshold": 0.8}})", std::nullopt).http_status, 200u);
+  ASSERT_EQ(controls.apply(R"({"set": {"render.threshold": 0.8}})", std::nullopt).http_status,
+            200u);
   auto taken = controls.newer_than(0);
   EXPECT_EQ(taken->settings.transfer.evaluate(0.79).a, 0.0);
   const double default_at_09 = render::default_transfer_function().evaluate(0.9).a;
@@ -152,7 +154,8 @@ TEST(Controls, CameraMovesStartFromTheFramedCameraThenFromTheirOwn) {
   EXPECT_EQ(state["camera"], "explicit");
   EXPECT_NEAR(state["camera.eye"][1].get<double>(), 5.0, 1e-9);
   // camera.* keys edit the camera in force; "reset" returns to the default framing.
-  ASSERT_EQ(controls.apply(R"({"set": {"camera.fov_deg": 50}})", framed_camera()).http_status, 200u);
+  ASSERT_EQ(controls.apply(R"({"set": {"camera.fov_deg": 50}})", framed_camera()).http_status,
+            200u);
   taken = controls.newer_than(2);
   EXPECT_EQ(taken->settings.camera->vertical_fov_deg, 50.0);
   EXPECT_NEAR(taken->settings.camera->eye.y, 5.0, 1e-9);

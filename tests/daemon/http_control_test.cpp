@@ -6,10 +6,10 @@
 #include <fstream>
 #include <thread>
 
+#include <OpenImageIO/imagebuf.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <OpenImageIO/imagebuf.h>
 
 #include "echoslice/daemon/http_server.hpp"
 #include "http_client.hpp"
@@ -23,8 +23,8 @@ using echoslice::testing::HttpClient;
 using echoslice::testing::TempDir;
 using echoslice::testing::WebSocketClient;
 using echoslice::testing::WebSocketMessage;
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
 constexpr std::string_view kToken = "0123456789abcdef-token";
@@ -47,9 +47,12 @@ std::shared_ptr<const Frame> grey_frame(std::uint64_t number, std::uint8_t level
 // A server whose commands go to a real Controls (the daemon's wiring, without GL).
 struct ControlledServer {
   explicit ControlledServer(HttpConfig config)
-      : server(config, frames, no_sources,
-               [this](std::string_view command) { return controls.apply(command, std::nullopt); },
-               [this](unsigned status, const std::string& why) { return controls.refuse(status, why); }) {}
+      : server(
+            config, frames, no_sources,
+            [this](std::string_view command) { return controls.apply(command, std::nullopt); },
+            [this](unsigned status, const std::string& why) {
+              return controls.refuse(status, why);
+            }) {}
   LatestFrame frames;
   Controls controls{RenderCommandOptions{}};
   HttpServer server;
