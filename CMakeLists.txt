@@ -43,6 +43,7 @@ add_subdirectory(filter)
 add_subdirectory(reconstruction)
 add_subdirectory(render)
 add_subdirectory(daemon)
+add_subdirectory(viewer)
 
 if(ECHOSLICE_BUILD_TESTS)
   enable_testing()

@@ -38,6 +38,7 @@ add_library(echoslice_render
   src/measures.cpp
   src/headless_context.cpp
   src/window_context.cpp
+  src/frame_presenter.cpp
   src/gl_debug.cpp
   src/shader_program.cpp
   src/scan_store_gl.cpp
@@ -51,3 +52,9 @@ target_link_libraries(echoslice_render
   PRIVATE PkgConfig::epoxy glfw fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus
           PkgConfig::OpenImageIO)
 echoslice_target_defaults(echoslice_render)
+
+# The viewer's control panel (issue 9): Dear ImGui with its GLFW and OpenGL 3 backends, all in
+# Debian's static libimgui.a.
+pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
+target_sources(echoslice_render PRIVATE src/window_ui.cpp)
+target_link_libraries(echoslice_render PRIVATE PkgConfig::imgui)

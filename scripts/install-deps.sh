@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libglm-dev libglfw3-dev libegl-dev libgl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
+  libglm-dev libglfw3-dev libimgui-dev libegl-dev libgl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
   libopenimageio-dev openimageio-tools libimath-dev fonts-dejavu-core
   libusb-1.0-0-dev libboost-dev libboost-system-dev libjpeg62-turbo-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev

@@ -120,7 +120,11 @@ ControlReply Controls::apply(std::string_view json_text,
         refuse_with(R"("set" must be an object of configuration keys and values)");
       }
       for (const auto& [key, value] : set.items()) {
-        if (key == "render.threshold") {
+        if (key == "render.planes" && value == "auto") {
+          // Back to the spacing the data's resolution gives (the viewer's full quality).
+          options.settings.planes.reset();
+          options.settings.sample_spacing_m.reset();
+        } else if (key == "render.threshold") {
           threshold = finite(value, key, 0.0, 1.0);
         } else if (key == "render.transfer_function") {
           const std::string name = value.is_string() ? value.get<std::string>() : value.dump();

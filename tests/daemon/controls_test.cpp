@@ -86,6 +86,22 @@ TEST(Controls, ARefusedCommandChangesNothingAndSaysWhichKeyAndWhy) {
   EXPECT_EQ(controls.version(), 0u);
 }
 
+TEST(Controls, PlanesBackToAutoClearsBothCountAndSpacing) {
+  RenderCommandOptions configured;
+  configured.settings.sample_spacing_m = 0.5;
+  Controls controls{configured};
+  ASSERT_EQ(controls.apply(R"({"set": {"render.planes": 64}})", std::nullopt).http_status, 200u);
+  auto taken = controls.newer_than(0);
+  EXPECT_EQ(taken->settings.planes, 64u);
+  EXPECT_FALSE(taken->settings.sample_spacing_m);  // the last way set wins
+  ASSERT_EQ(controls.apply(R"({"set": {"render.planes": "auto"}})", std::nullopt).http_status, 200u);
+  taken = controls.newer_than(1);
+  EXPECT_FALSE(taken->settings.planes);
+  EXPECT_FALSE(taken->settings.sample_spacing_m);
+  EXPECT_THAT(error_of(controls.apply(R"({"set": {"render.planes": "many"}})", std::nullopt)),
+              HasSubstr("render.planes: must be an integer"));
+}
+
 TEST(Controls, PresetsAreNamesNeverFiles) {
   Controls controls{RenderCommandOptions{}};
   ASSERT_EQ(controls

@@ -90,7 +90,6 @@ TEST(Camera, DefaultCameraSeesAThinSheetOfFansFromTheSide) {
   EXPECT_GT(survey_view.y, 0.0);
 }
 
-
 // The relative moves against hand-worked positions: a camera on +x at 10 m, up +z.
 Camera on_x_axis() {
   Camera camera;

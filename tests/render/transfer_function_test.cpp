@@ -84,7 +84,6 @@ TEST(TransferFunction, ShippedPresetsEqualTheBuiltIns) {
   }
 }
 
-
 TEST(TransferFunction, ThresholdClearsEverythingAtAndBelowItAndKeepsTheRest) {
   const TransferFunction base = default_transfer_function();
   const TransferFunction cut = base.thresholded(0.6);

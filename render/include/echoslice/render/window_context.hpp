@@ -4,6 +4,9 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "echoslice/io/rgba_image.hpp"
 
 namespace echoslice::render {
 
@@ -18,6 +21,27 @@ struct WindowOptions {
 #endif
 };
 
+// What the user did, in window coordinates (pixels from the top left), GLFW-free so that a
+// viewer's interaction logic can be tested without a window.
+struct InputEvent {
+  enum class Kind {
+    Button,     // `button` (0 left, 1 right, 2 middle) `pressed` or released at x, y
+    Move,       // the cursor moved to x, y
+    Scroll,     // `scroll` notches (positive: away from the user)
+    Character,  // a typed character (`codepoint`), for shortcuts
+    Escape,
+  };
+  Kind kind = Kind::Move;
+  double x = 0.0;
+  double y = 0.0;
+  int button = 0;
+  bool pressed = false;
+  double scroll = 0.0;
+  char32_t codepoint = 0;
+  bool shift = false;
+  bool control = false;
+};
+
 class WindowContext {
  public:
   // Throws std::runtime_error with GLFW's description when no display or no 4.5 context.
@@ -30,6 +54,15 @@ class WindowContext {
   void swap_buffers();
   bool should_close() const;
   void poll_events();
+  // Waits for input up to `timeout_s`, then collects it (a UI loop that does not spin).
+  void wait_events(double timeout_s);
+  // The input since the last call (collected by poll_events).
+  std::vector<InputEvent> take_events();
+  void set_title(const std::string& title);
+  // The back buffer's pixels, row 0 at the top (a screenshot, before swap_buffers).
+  io::RgbaImage read_back() const;
+  // GLFWwindow*, for the UI layer (window_ui.hpp).
+  void* native_handle() const;
   std::uint32_t framebuffer_width() const;
   std::uint32_t framebuffer_height() const;
   std::string renderer() const;

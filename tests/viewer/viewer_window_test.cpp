@@ -1,0 +1,144 @@
+// echoslice-view as a user runs it, in a real window on an X server (Xvfb: ctest runs this
+// under xvfb-run), driven by its script hook, on a synthetic survey that stops growing so
+// that only the input changes the picture. The screenshots are the window as shown.
+
+#include <cmath>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "child_process.hpp"
+#include "echoslice/io/rgba_image.hpp"
+#include "image_compare.hpp"
+#include "temp_dir.hpp"
+
+namespace echoslice {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::ChildProcess;
+
+constexpr int kWidth = 320;
+constexpr int kHeight = 180;
+
+std::vector<std::string> viewer_args(const testing::TempDir& dir,
+                                     const std::filesystem::path& script) {
+  return {ECHOSLICE_VIEW_PATH,
+          "--no-panel",
+          "--width",
+          std::to_string(kWidth),
+          "--height",
+          std::to_string(kHeight),
+          "--set",
+          "render.width=" + std::to_string(kWidth),
+          "--set",
+          "render.height=" + std::to_string(kHeight),
+          "--screenshots",
+          dir.path().string(),
+          "--source",
+          R"({type = "synthetic", kind = "sonar", rate_hz = 60, count = 60})",
+          "--script",
+          script.string()};
+}
+
+// The box of pixels brighter than the black background: where the survey is drawn.
+struct Extent {
+  int x0 = kWidth, y0 = kHeight, x1 = -1, y1 = -1;
+  int pixels = 0;
+  int width() const { return x1 - x0 + 1; }
+  int height() const { return y1 - y0 + 1; }
+};
+
+Extent bright_extent(const io::RgbaImage& image) {
+  Extent e;
+  for (std::uint32_t y = 0; y < image.height; ++y) {
+    for (std::uint32_t x = 0; x < image.width; ++x) {
+      const std::uint8_t* p = image.at(x, y);
+      if (std::max({p[0], p[1], p[2]}) > 24) {
+        ++e.pixels;
+        e.x0 = std::min(e.x0, static_cast<int>(x));
+        e.x1 = std::max(e.x1, static_cast<int>(x));
+        e.y0 = std::min(e.y0, static_cast<int>(y));
+        e.y1 = std::max(e.y1, static_cast<int>(y));
+      }
+    }
+  }
+  return e;
+}
+
+io::RgbaImage screenshot(const testing::TempDir& dir, const std::string& name) {
+  auto image = io::read_image(dir / name);
+  EXPECT_TRUE(image) << (image ? "" : image.error().message);
+  if (!image) return {};
+  EXPECT_EQ(image.value().width, static_cast<std::uint32_t>(kWidth));
+  EXPECT_EQ(image.value().height, static_cast<std::uint32_t>(kHeight));
+  return image.value();
+}
+
+TEST(ViewerWindow, ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn) {
+  testing::TempDir dir;
+  const auto script = dir / "script.txt";
+  std::ofstream(script) << "wait_scans 60\nwait_settled\nscreenshot a.png\n"
+                           "drag left 60 90 310 90\nwait_settled\nscreenshot b.png\n"
+                           "drag left 310 90 60 90\nwait_settled\nscreenshot c.png\n"
+                           "scroll 3\nwait_settled\nscreenshot d.png\n"
+                           "key s\nquit\n";
+  ChildProcess viewer(viewer_args(dir, script), dir / "log.txt");
+  const auto status = viewer.wait(180s);
+  ASSERT_TRUE(status) << "the viewer did not finish its script in 180 s\n" << viewer.output();
+  ASSERT_EQ(*status, 0) << viewer.output();
+  const io::RgbaImage a = screenshot(dir, "a.png");
+  const io::RgbaImage b = screenshot(dir, "b.png");
+  const io::RgbaImage c = screenshot(dir, "c.png");
+  const io::RgbaImage d = screenshot(dir, "d.png");
+
+  // The survey is on screen: its pings cover a good part of the default framing.
+  const Extent shown = bright_extent(a);
+  EXPECT_GT(shown.pixels, kWidth * kHeight / 50) << "the first screenshot shows almost nothing";
+
+  // 250 px at 0.4°/px turns the view 100° round: a different picture.
+  const auto orbited = testing::difference(a, b, 24);
+  EXPECT_GT(orbited.fraction_above, 0.02) << "max " << orbited.max << " mean " << orbited.mean;
+  // And back again: the same camera, the same data, the same quality, so the same picture.
+  // Not bit-exact: the eye comes back through two rotations in double precision, and a
+  // sample position that moves by 1e-12 m can round the other way: a few levels at most.
+  const auto returned = testing::difference(a, c, 8);
+  if (returned.fraction_above > 0.001) testing::save_comparison("viewer-orbit-back", c, a);
+  EXPECT_LE(returned.fraction_above, 0.001) << "max " << returned.max << " mean " << returned.mean;
+
+  // Three notches of 1.15: the eye 1.52 times closer, so what lies about the target looks
+  // about 1.52 times larger (perspective: parts nearer the eye grow a little more, farther
+  // ones less; the frame's edge cuts what grows out of it).
+  const Extent before = bright_extent(c);
+  const Extent after = bright_extent(d);
+  const double growth = static_cast<double>(after.height()) / before.height();
+  EXPECT_GT(growth, 1.3) << before.height() << " → " << after.height() << " px high";
+  EXPECT_LT(growth, 1.8) << before.height() << " → " << after.height() << " px high";
+  RecordProperty("shown_pixels", shown.pixels);
+  RecordProperty("orbited_fraction", std::to_string(orbited.fraction_above));
+  RecordProperty("returned_fraction", std::to_string(returned.fraction_above));
+  RecordProperty("returned_max", returned.max);
+  RecordProperty("zoom_growth", std::to_string(growth));
+
+  // The s key wrote a screenshot of its own, named by the time.
+  int saved = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    saved += entry.path().filename().string().starts_with("echoslice-") ? 1 : 0;
+  }
+  EXPECT_EQ(saved, 1) << viewer.output();
+}
+
+TEST(ViewerWindow, ABadScriptIsAStartUpErrorNamingItsLine) {
+  testing::TempDir dir;
+  const auto script = dir / "script.txt";
+  std::ofstream(script) << "wait_frames 1\nspin 3\n";
+  ChildProcess viewer(viewer_args(dir, script), dir / "log.txt");
+  const auto status = viewer.wait(60s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(*status, 2);
+  EXPECT_THAT(viewer.output(), ::testing::HasSubstr("script.txt:2: spin: unknown"));
+}
+
+}  // namespace
+}  // namespace echoslice

@@ -1,0 +1,252 @@
+#include "echoslice/viewer/interaction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace echoslice::viewer {
+
+namespace {
+
+using nlohmann::json;
+constexpr std::array<const char*, 3> kTransferPresets = {"default", "schools", "ultrasound"};
+constexpr std::array<const char*, 3> kShadowPresets = {"default", "black", "blue"};
+
+template <std::size_t N>
+std::string next_of(const std::array<const char*, N>& names, const std::string& current) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (current == names[i]) return names[(i + 1) % N];
+  }
+  return names[0];
+}
+
+}  // namespace
+
+Interaction::Interaction(InteractionOptions options) : options_(options) {}
+
+void Interaction::adopt(const std::string& controls_json) {
+  const json c = json::parse(controls_json, nullptr, false);
+  if (!c.is_object()) return;
+  state_.shadows = c.value("light.enabled", state_.shadows);
+  state_.outlines = c.value("outline.enabled", state_.outlines);
+  state_.legend = c.value("measures.legend", state_.legend);
+  state_.grid = c.value("measures.grid", state_.grid);
+  state_.light_tilt_deg = c.value("light.tilt", state_.light_tilt_deg);
+  state_.light_azimuth_deg = c.value("light.azimuth", state_.light_azimuth_deg);
+  state_.light_aperture_deg = c.value("light.aperture", state_.light_aperture_deg);
+  state_.threshold = c.value("render.threshold", state_.threshold);
+  state_.transfer_preset = c.value("render.transfer_function", state_.transfer_preset);
+  state_.shadow_preset = c.value("shadow.transfer_function", state_.shadow_preset);
+  if (!fast_) {  // while fast, the state shows the fast settings, not the full ones
+    quality_.planes = c.contains("render.planes") && c["render.planes"].is_number()
+                          ? c["render.planes"].dump()
+                          : "\"auto\"";
+    quality_.sample_spacing_m.reset();
+    if (c.contains("render.sample_spacing") && c["render.sample_spacing"].is_number()) {
+      quality_.sample_spacing_m = c["render.sample_spacing"].get<double>();
+    }
+    quality_.shadow_buffer_divisor =
+        c.value("shadow.buffer_divisor", quality_.shadow_buffer_divisor);
+  }
+}
+
+void Interaction::handle(const render::InputEvent& event, const render::PresentedRect& frame) {
+  frame_ = frame;
+  switch (event.kind) {
+    case render::InputEvent::Kind::Button:
+      cursor_x_ = event.x;
+      cursor_y_ = event.y;
+      if (event.pressed && !drag_) {
+        const DragKind kind =
+            event.button == 0 ? (event.shift ? DragKind::Light : DragKind::Orbit) : DragKind::Pan;
+        drag_ = Drag{kind, event.button, event.x, event.y};
+        if (!fast_) {
+          fast_ = true;
+          pending_.commands.push_back(
+              json{{"set",
+                    {{"render.planes", options_.fast_planes},
+                     {"shadow.buffer_divisor", options_.fast_shadow_divisor}}}}
+                  .dump());
+        }
+      } else if (!event.pressed && drag_ && drag_->button == event.button) {
+        flush_drag_ = true;
+      }
+      break;
+    case render::InputEvent::Kind::Move:
+      cursor_x_ = event.x;
+      cursor_y_ = event.y;
+      break;
+    case render::InputEvent::Kind::Scroll:
+      pending_zoom_ *= std::pow(options_.zoom_per_notch, event.scroll);
+      break;
+    case render::InputEvent::Kind::Character:
+      key(event.codepoint);
+      break;
+    case render::InputEvent::Kind::Escape:
+      pending_.quit = true;
+      break;
+  }
+}
+
+Actions Interaction::flush() {
+  json camera = json::object();
+  if (drag_) {
+    const double dx = cursor_x_ - drag_->x;
+    const double dy = cursor_y_ - drag_->y;
+    if (dx != 0.0 || dy != 0.0) {
+      switch (drag_->kind) {
+        case DragKind::Orbit:
+          // The scene follows the cursor: dragging right turns it right, so the eye goes left.
+          camera["orbit_deg"] = {-dx * options_.orbit_deg_per_px, dy * options_.orbit_deg_per_px};
+          break;
+        case DragKind::Pan: {
+          const double height = std::max(1.0, frame_.height);
+          camera["pan"] = {-dx / height, dy / height};  // the content follows the cursor
+          break;
+        }
+        case DragKind::Light: {
+          state_.light_azimuth_deg =
+              std::remainder(state_.light_azimuth_deg + dx * options_.light_deg_per_px, 360.0);
+          // In front of the volume, short of the limit the cone's aperture sets.
+          state_.light_tilt_deg = std::clamp(state_.light_tilt_deg - dy * options_.light_deg_per_px,
+                                             0.0, 89.0 - state_.light_aperture_deg);
+          light_moved_ = true;
+          break;
+        }
+      }
+      drag_->x = cursor_x_;
+      drag_->y = cursor_y_;
+    }
+  }
+  if (pending_zoom_ != 1.0) {
+    camera["zoom"] = pending_zoom_;
+    pending_zoom_ = 1.0;
+  }
+  if (!camera.empty()) pending_.commands.push_back(json{{"camera", camera}}.dump());
+  if (light_moved_) {
+    light_moved_ = false;
+    pending_.commands.push_back(
+        json{{"set",
+              {{"light.tilt", state_.light_tilt_deg}, {"light.azimuth", state_.light_azimuth_deg}}}}
+            .dump());
+  }
+  if (flush_drag_) {
+    flush_drag_ = false;
+    drag_.reset();
+    fast_ = false;
+    json full = {{"shadow.buffer_divisor", quality_.shadow_buffer_divisor}};
+    if (quality_.sample_spacing_m) {
+      full["render.sample_spacing"] = *quality_.sample_spacing_m;
+    } else {
+      full["render.planes"] = json::parse(quality_.planes);
+    }
+    pending_.commands.push_back(json{{"set", full}}.dump());
+  }
+  return std::exchange(pending_, {});
+}
+
+void Interaction::queue_set(const std::string& key, const std::string& json_value) {
+  pending_.commands.push_back(fmt::format(R"({{"set": {{"{}": {}}}}})", key, json_value));
+}
+
+void Interaction::set_light(double tilt_deg, double azimuth_deg, double aperture_deg) {
+  state_.light_tilt_deg = tilt_deg;
+  state_.light_azimuth_deg = azimuth_deg;
+  state_.light_aperture_deg = aperture_deg;
+  pending_.commands.push_back(json{{"set",
+                                    {{"light.tilt", tilt_deg},
+                                     {"light.azimuth", azimuth_deg},
+                                     {"light.aperture", aperture_deg}}}}
+                                  .dump());
+}
+
+void Interaction::set_threshold(double threshold) {
+  state_.threshold = std::clamp(threshold, 0.0, 1.0);
+  queue_set("render.threshold", json(state_.threshold).dump());
+}
+
+void Interaction::set_transfer_preset(const std::string& name) {
+  state_.transfer_preset = name;
+  queue_set("render.transfer_function", json(name).dump());
+}
+
+void Interaction::set_shadow_preset(const std::string& name) {
+  state_.shadow_preset = name;
+  queue_set("shadow.transfer_function", json(name).dump());
+}
+
+void Interaction::set_toggle(const std::string& key, bool on) {
+  if (key == "light.enabled") state_.shadows = on;
+  if (key == "outline.enabled") state_.outlines = on;
+  if (key == "measures.legend") state_.legend = on;
+  if (key == "measures.grid") state_.grid = on;
+  queue_set(key, on ? "true" : "false");
+}
+
+void Interaction::reset_camera() { pending_.commands.push_back(R"({"camera": "reset"})"); }
+
+void Interaction::key(char32_t codepoint) {
+  switch (codepoint) {
+    case U's':
+      pending_.screenshot = true;
+      break;
+    case U'q':
+      pending_.quit = true;
+      break;
+    case U'u':
+      pending_.toggle_panel = true;
+      break;
+    case U'h':
+      set_toggle("light.enabled", !state_.shadows);
+      break;
+    case U'o':
+      set_toggle("outline.enabled", !state_.outlines);
+      break;
+    case U'l':
+      set_toggle("measures.legend", !state_.legend);
+      break;
+    case U'g':
+      set_toggle("measures.grid", !state_.grid);
+      break;
+    case U'r':
+      reset_camera();
+      break;
+    case U'+':
+    case U'=':
+      set_threshold(state_.threshold + options_.threshold_step);
+      break;
+    case U'-':
+      set_threshold(state_.threshold - options_.threshold_step);
+      break;
+    case U't':
+      set_transfer_preset(next_of(kTransferPresets, state_.transfer_preset));
+      break;
+    case U'p':
+      set_shadow_preset(next_of(kShadowPresets, state_.shadow_preset));
+      break;
+    default:
+      break;
+  }
+}
+
+std::string Interaction::shortcuts() {
+  return "  drag            orbit about the target\n"
+         "  right/middle drag  pan\n"
+         "  wheel           zoom\n"
+         "  shift + drag    move the light (tilt up/down, azimuth left/right)\n"
+         "  h               shadows on/off\n"
+         "  o               outlines on/off\n"
+         "  l               legend on/off\n"
+         "  g               depth grid on/off\n"
+         "  + / -           threshold up/down\n"
+         "  t               next transfer-function preset\n"
+         "  p               next shadow preset\n"
+         "  r               reset the view\n"
+         "  s               save a screenshot\n"
+         "  u               show/hide the panel\n"
+         "  q, Escape       quit\n";
+}
+
+}  // namespace echoslice::viewer
