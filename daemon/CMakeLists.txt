@@ -39,6 +39,23 @@ target_sources(echoslice_daemon PRIVATE src/frame_encoder.cpp src/encoded_frames
   src/http_server.cpp)
 target_link_libraries(echoslice_daemon PRIVATE JPEG::JPEG PkgConfig::OpenImageIO)
 
+# The browser viewer (GET /): daemon/web/ embedded at build time, as the presets are.
+set(web_files
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.css
+)
+set(embedded_web ${CMAKE_CURRENT_BINARY_DIR}/embedded_web.cpp)
+string(REPLACE ";" "|" web_list "${web_files}")
+add_custom_command(OUTPUT ${embedded_web}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${web_list}" -DOUTPUT=${embedded_web}
+          -DNAMESPACE=echoslice::daemon::detail -DFUNCTION=web_file
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
+  DEPENDS ${web_files} ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
+  COMMENT "Embedding the browser viewer"
+  VERBATIM)
+target_sources(echoslice_daemon PRIVATE src/web_assets.cpp ${embedded_web})
+
 # The control API; its transfer-function presets are config/transfer/*.toml, embedded so that
 # a remote command names a preset and never a file.
 file(GLOB transfer_presets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/transfer/*.toml)

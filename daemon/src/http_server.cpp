@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "echoslice/daemon/encoded_frames.hpp"
+#include "web_assets.hpp"
 
 namespace echoslice::daemon {
 
@@ -309,11 +310,15 @@ struct HttpServer::Impl {
         return;
       }
       if (target == "/stream.mjpg") return start_stream(version);
+      if (const auto asset = web_asset(target)) {
+        return send(http::status::ok, asset->content_type, std::string(asset->body), version,
+                    keep_alive);
+      }
       server_.bad_requests.fetch_add(1);
       send_text(http::status::not_found,
-                fmt::format("{} not found (served: /health, /status, /metrics, /frame.jpg, "
+                fmt::format("{} not found (served: {}, /health, /status, /metrics, /frame.jpg, "
                             "/frame.png, /stream.mjpg, /ws, POST /control)\n",
-                            target),
+                            target, web_asset_paths()),
                 version, keep_alive);
     }
 

@@ -42,7 +42,8 @@ add_executable(echosliced_http_tests echosliced_http_test.cpp)
 target_include_directories(echosliced_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echosliced_http_tests PRIVATE nlohmann_json::nlohmann_json
   PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
-target_compile_definitions(echosliced_http_tests PRIVATE ECHOSLICED_PATH="$<TARGET_FILE:echosliced>")
+target_compile_definitions(echosliced_http_tests PRIVATE ECHOSLICED_PATH="$<TARGET_FILE:echosliced>"
+  ECHOSLICE_WEB_DIR="${PROJECT_SOURCE_DIR}/daemon/web")
 add_dependencies(echosliced_http_tests echosliced)
 echoslice_target_defaults(echosliced_http_tests)
 gtest_discover_tests(echosliced_http_tests DISCOVERY_TIMEOUT 60

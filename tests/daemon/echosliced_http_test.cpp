@@ -6,7 +6,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <regex>
@@ -293,12 +295,47 @@ TEST_F(EchoslicedHttp, SixteenStreamClientsKeepTheirRateBesideOneThatNeverReads)
   EXPECT_EQ(last["http"]["stream_clients"].get<int>(), 1) << last.dump(2);
 }
 
+// The browser viewer's files as they are in daemon/web/, byte for byte: embedded at build
+// time, so a daemon run from anywhere serves them (the test's working directory is not the
+// source tree's).
+TEST_F(EchoslicedHttp, ServesTheBrowserViewerEmbeddedFromDaemonWeb) {
+  const auto file = [](const char* name) {
+    std::ifstream in(std::filesystem::path(ECHOSLICE_WEB_DIR) / name, std::ios::binary);
+    EXPECT_TRUE(in) << ECHOSLICE_WEB_DIR << "/" << name;
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  HttpClient client(port_);
+  for (const char* target : {"/", "/index.html", "/?token=abc"}) {
+    auto page = client.get(target);
+    ASSERT_EQ(page.status, 200u) << target << ": " << page.error << page.body;
+    EXPECT_EQ(page.headers["content-type"], "text/html; charset=utf-8") << target;
+    EXPECT_EQ(page.headers["cache-control"], "no-store") << target;
+    EXPECT_EQ(page.body, file("viewer.html")) << target;
+  }
+  auto script = client.get("/viewer.js");
+  ASSERT_EQ(script.status, 200u) << script.error;
+  EXPECT_EQ(script.headers["content-type"], "text/javascript; charset=utf-8");
+  EXPECT_EQ(script.body, file("viewer.js"));
+  auto style = client.get("/viewer.css");
+  ASSERT_EQ(style.status, 200u) << style.error;
+  EXPECT_EQ(style.headers["content-type"], "text/css; charset=utf-8");
+  EXPECT_EQ(style.body, file("viewer.css"));
+  // What the page loads is what the server serves: no other origin, no file left out.
+  const std::string html = file("viewer.html");
+  EXPECT_THAT(html, HasSubstr(R"(src="/viewer.js")"));
+  EXPECT_THAT(html, HasSubstr(R"(href="/viewer.css")"));
+  // Nothing from another host (a CDN): the page must work on a LAN with no internet.
+  EXPECT_THAT(html, ::testing::Not(HasSubstr("://")));
+  EXPECT_THAT(file("viewer.js"), ::testing::Not(HasSubstr("://")));
+}
+
 TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xxAndCarriesOn) {
   {
     HttpClient client(port_);
     auto reply = client.get("/nope");
     EXPECT_EQ(reply.status, 404u) << reply.error;
-    EXPECT_THAT(reply.body, HasSubstr("/stream.mjpg"));  // what is served
+    EXPECT_THAT(reply.body, HasSubstr("(served: /, /index.html,"));  // what is served
+    EXPECT_THAT(reply.body, HasSubstr("/stream.mjpg"));
   }
   {
     HttpClient client(port_);

@@ -1,0 +1,233 @@
+// echosliced's browser viewer: the live MJPEG stream, the status polled once a second, and
+// the controls sent as POST /control (docs/protocol.md, "Browser viewer"). Plain JS with no
+// libraries: the page is embedded in the daemon and must work with no internet access.
+'use strict';
+
+const kStatusPeriodMs = 1000;
+// At most this many commands a second: a slider's input events come at the display's rate,
+// and each command may cost the daemon a re-render.
+const kCommandPeriodMs = 100;
+const kStreamRetryMs = 2000;
+const kOrbitDegPerPx = 0.4;
+const kZoomPerWheelPx = 0.002;  // zoom factor exp(−k · deltaY): wheel up moves closer
+
+const token = new URLSearchParams(location.search).get('token');
+const $ = (id) => document.getElementById(id);
+
+// ---- the live image -------------------------------------------------------------------
+
+const frame = $('frame');
+function startStream() {
+  // A fresh query each time: a reconnect after the daemon restarted must not reuse a
+  // finished response.
+  const query = new URLSearchParams({t: Date.now()});
+  if (token !== null) query.set('token', token);
+  frame.src = '/stream.mjpg?' + query;
+}
+frame.addEventListener('error', () => setTimeout(startStream, kStreamRetryMs));
+startStream();
+
+// ---- status -----------------------------------------------------------------------------
+
+function formatStatus(s) {
+  const parts = [];
+  const frames = s.frames || {};
+  if (frames.per_s !== undefined) parts.push(`${frames.per_s.toFixed(1)} frames/s`);
+  const store = s.store || {};
+  if (store.stored !== undefined) {
+    parts.push(`scans ${store.stored} stored, ${store.live_scans} live`);
+  }
+  if (store.newest_scan_time_s !== undefined) {
+    parts.push(`newest scan at ${store.newest_scan_time_s.toFixed(1)} s`);
+  }
+  if (Array.isArray(s.sources)) {
+    const rate = s.sources.reduce((sum, source) => sum + (source.accepted_per_s || 0), 0);
+    parts.push(`ingest ${rate.toFixed(1)} scans/s`);
+  }
+  if (frames.scans_without_own_frame !== undefined) {
+    parts.push(`${frames.scans_without_own_frame} scans without their own frame`);
+  }
+  if (s.http) parts.push(`${s.http.clients} HTTP clients`);
+  return parts.join(' · ');
+}
+
+async function pollStatus() {
+  try {
+    const reply = await fetch('/status', {cache: 'no-store'});
+    if (!reply.ok) throw new Error(`HTTP ${reply.status}`);
+    const s = await reply.json();
+    $('status').textContent = formatStatus(s);
+    if (s.frames && s.frames.rendered !== undefined) $('frame-count').textContent = s.frames.rendered;
+    if (s.controls) applyControls(s.controls);
+  } catch (error) {
+    $('status').textContent = `no status from the daemon (${error.message}); retrying`;
+  }
+  setTimeout(pollStatus, kStatusPeriodMs);
+}
+
+// ---- commands ---------------------------------------------------------------------------
+
+// Commands wait here and leave one at a time, kCommandPeriodMs apart. A command of the same
+// kind as the last one waiting merges into it (newer `set` values win, camera moves add up),
+// so a fast drag sends its sum and the final value always goes out.
+const queue = [];
+let sending = false;
+let lastSentMs = -Infinity;
+
+function enqueue(command) {
+  const last = queue[queue.length - 1];
+  if (command.set && last && last.set) {
+    Object.assign(last.set, command.set);
+  } else if (command.camera === 'reset') {
+    // Moves not yet sent would be undone by the reset anyway.
+    while (queue.length && queue[queue.length - 1].camera) queue.pop();
+    queue.push(command);
+  } else if (command.camera && last && last.camera && last.camera !== 'reset') {
+    mergeCamera(last.camera, command.camera);
+  } else {
+    queue.push(command);
+  }
+  pump();
+}
+
+function mergeCamera(into, move) {
+  if (move.orbit_deg) {
+    const [a, e] = into.orbit_deg || [0, 0];
+    into.orbit_deg = [a + move.orbit_deg[0], e + move.orbit_deg[1]];
+  }
+  if (move.zoom) into.zoom = (into.zoom || 1) * move.zoom;
+  if (move.pan) {
+    const [x, y] = into.pan || [0, 0];
+    into.pan = [x + move.pan[0], y + move.pan[1]];
+  }
+}
+
+function pump() {
+  if (sending || queue.length === 0) return;
+  const wait = lastSentMs + kCommandPeriodMs - performance.now();
+  if (wait > 0) {
+    setTimeout(pump, wait);
+    return;
+  }
+  sending = true;
+  lastSentMs = performance.now();
+  send(queue.shift()).finally(() => {
+    sending = false;
+    pump();
+  });
+}
+
+async function send(command) {
+  const headers = {'Content-Type': 'application/json'};
+  if (token !== null) headers['Authorization'] = `Bearer ${token}`;
+  let reply;
+  try {
+    reply = await fetch('/control', {method: 'POST', headers, body: JSON.stringify(command)});
+  } catch (error) {
+    return showReply(null, `POST /control: no answer from the daemon (${error.message})`);
+  }
+  const text = await reply.text();
+  let body = null;
+  try {
+    body = JSON.parse(text);
+  } catch (error) {
+    // Not JSON: a daemon without POST /control answers 404/405 in plain text.
+  }
+  if (body && body.ok === true) return showReply(reply.status, '', body.version);
+  const why = body && body.error ? body.error : text.trim() || reply.statusText;
+  showReply(reply.status, `POST /control: HTTP ${reply.status}: ${why}`);
+}
+
+function showReply(status, error, version) {
+  $('control-error').textContent = error;
+  $('control-reply').textContent =
+      status === null ? 'last command: no answer'
+                      : `last command: HTTP ${status}` +
+                            (version !== undefined ? `, settings version ${version}` : '');
+  if (version !== undefined) seenVersion = Math.max(seenVersion, version);
+}
+
+// ---- the settings controls --------------------------------------------------------------
+
+const settings = Array.from(document.querySelectorAll('#controls [data-key]'));
+
+function valueOf(input) {
+  if (input.type === 'checkbox') return input.checked;
+  if (input.type === 'range') return Number(input.value);
+  return input.value;
+}
+
+function showValue(input) {
+  const output = document.querySelector(`output[for="${input.id}"]`);
+  if (output) output.textContent = input.value;
+}
+
+for (const input of settings) {
+  showValue(input);
+  // Sliders on `input` (while dragged), checkboxes and selects on `change`; throttling is
+  // the queue's.
+  const event = input.type === 'range' ? 'input' : 'change';
+  input.addEventListener(event, () => {
+    showValue(input);
+    enqueue({set: {[input.dataset.key]: valueOf(input)}});
+  });
+}
+
+// The daemon's current settings, from /status "controls" (another viewer, or the
+// configuration at start-up). A control the user is working, or whose command has not been
+// answered yet, keeps its value: the daemon's would be older.
+let seenVersion = -1;
+function applyControls(controls) {
+  if (controls.version !== undefined && controls.version <= seenVersion) return;
+  if (sending || queue.length) return;
+  seenVersion = controls.version !== undefined ? controls.version : seenVersion;
+  for (const input of settings) {
+    const value = controls[input.dataset.key];
+    if (value === undefined || (input === document.activeElement && input.type === 'range')) continue;
+    if (input.type === 'checkbox') {
+      input.checked = Boolean(value);
+    } else if (input.tagName === 'SELECT' &&
+               !Array.from(input.options).some((o) => o.value === String(value))) {
+      // A file path rather than a preset: show it as an option of its own.
+      input.add(new Option(String(value), String(value)));
+      input.value = String(value);
+    } else {
+      input.value = String(value);
+    }
+    showValue(input);
+  }
+}
+
+// ---- the camera: drag to orbit, wheel to zoom --------------------------------------------
+
+let drag = null;
+frame.addEventListener('pointerdown', (event) => {
+  if (event.button !== 0) return;
+  drag = {x: event.clientX, y: event.clientY};
+  frame.setPointerCapture(event.pointerId);
+  frame.classList.add('dragging');
+  event.preventDefault();
+});
+frame.addEventListener('pointermove', (event) => {
+  if (!drag) return;
+  const dx = event.clientX - drag.x;
+  const dy = event.clientY - drag.y;
+  if (dx === 0 && dy === 0) return;
+  drag = {x: event.clientX, y: event.clientY};
+  enqueue({camera: {orbit_deg: [dx * kOrbitDegPerPx, dy * kOrbitDegPerPx]}});
+});
+function endDrag() {
+  drag = null;
+  frame.classList.remove('dragging');
+}
+frame.addEventListener('pointerup', endDrag);
+frame.addEventListener('pointercancel', endDrag);
+frame.addEventListener('wheel', (event) => {
+  event.preventDefault();  // the page does not scroll under the image
+  // deltaMode 1 (lines, some mice): about 16 pixels a line.
+  const pixels = event.deltaMode === 1 ? event.deltaY * 16 : event.deltaY;
+  enqueue({camera: {zoom: Math.exp(-pixels * kZoomPerWheelPx)}});
+}, {passive: false});
+$('reset-view').addEventListener('click', () => enqueue({camera: 'reset'}));
+
+pollStatus();
