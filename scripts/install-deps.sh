@@ -11,6 +11,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   zlib1g-dev libpugixml-dev libopenigtlink-dev
   libgtest-dev libgmock-dev xvfb xauth
+  python3 chromium chromium-driver
 )
 
 missing=()

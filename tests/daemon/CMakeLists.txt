@@ -56,3 +56,16 @@ target_link_libraries(echoslice_http_tests PRIVATE echoslice::daemon nlohmann_js
   PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
 echoslice_target_defaults(echoslice_http_tests)
 gtest_discover_tests(echoslice_http_tests DISCOVERY_TIMEOUT 60)
+
+# The browser viewer (GET /) in headless Chromium, driven through chromedriver's W3C WebDriver
+# API by a standard-library Python client; each case starts its own daemon. Exit 77 (skipped)
+# only where Debian's chromium or chromium-driver is not installed (scripts/install-deps.sh
+# installs both). light-drag needs POST /control and /status "controls" in the daemon.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(viewer_case frames light-drag)
+  add_test(NAME echosliced_viewer.${viewer_case}
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/echosliced_viewer_test.py
+            --echosliced $<TARGET_FILE:echosliced> --case ${viewer_case})
+  set_tests_properties(echosliced_viewer.${viewer_case} PROPERTIES SKIP_RETURN_CODE 77
+    TIMEOUT 120 ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+endforeach()

@@ -1,0 +1,429 @@
+#!/usr/bin/python3
+"""echosliced's browser viewer (GET /) in headless Chromium, as a user opens it.
+
+The real daemon runs in the background on a small render; Debian's chromium runs headless
+under Debian's chromedriver, driven through the W3C WebDriver HTTP API by the client below
+(Python's standard library only: urllib and json, no Selenium, no npm). Cases:
+
+  frames      the page loads, #frame decodes the MJPEG stream at the rendered size, the frame
+              count it shows advances, the pixels in #frame change as the synthetic sonar
+              adds pings, the status line fills in, and a control reaches POST /control
+  light-drag  on a finished survey (a static scene), dragging the light-tilt slider is
+              answered ok by POST /control and the image afterwards differs from before
+
+Exit status 0: passed; 1: failed (the screenshots and logs stay in the folder printed);
+77: skipped, only because chromium or chromedriver is not installed (ctest SKIP_RETURN_CODE).
+"""
+
+import argparse
+import base64
+import hashlib
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+import urllib.error
+import urllib.request
+
+SKIP = 77
+ELEMENT = "element-6066-11e4-a52e-4f735466cecf"  # W3C WebDriver's web element reference key
+WIDTH, HEIGHT = 160, 96
+
+
+class Failure(Exception):
+    pass
+
+
+def eventually(what, probe, timeout_s, period_s=0.1):
+    """probe() until it returns something truthy; generous deadlines, not sleeps, because
+    the 2-core CI machine also runs llvmpipe and chromium."""
+    deadline = time.monotonic() + timeout_s
+    last = None
+    while time.monotonic() < deadline:
+        last = probe()
+        if last:
+            return last
+        time.sleep(period_s)
+    raise Failure(f"{what}: not within {timeout_s} s (last: {last!r})")
+
+
+def http_json(method, url, body=None, timeout_s=30):
+    data = None if body is None else json.dumps(body).encode()
+    request = urllib.request.Request(url, data=data, method=method,
+                                     headers={"Content-Type": "application/json"})
+    try:
+        with urllib.request.urlopen(request, timeout=timeout_s) as reply:
+            return json.loads(reply.read() or b"null")
+    except urllib.error.HTTPError as error:
+        text = error.read().decode(errors="replace")
+        raise Failure(f"{method} {url}: HTTP {error.code}: {text}") from None
+
+
+class Daemon:
+    """echosliced in the background, its output in a log file; the HTTP port from its
+    status file, as in echosliced_http_test.cpp."""
+
+    def __init__(self, echosliced, folder, extra):
+        self.folder = folder
+        self.log_path = os.path.join(folder, "echosliced.log")
+        status_file = os.path.join(folder, "status.json")
+        args = [echosliced,
+                "--set", f"render.width={WIDTH}", "--set", f"render.height={HEIGHT}",
+                "--set", "render.planes=32",
+                "--set", "daemon.max_frame_rate_hz=4",
+                "--set", "daemon.status_interval_s=0.2",
+                "--set", "output.frame_file=",
+                "--set", f"output.status_file={status_file}",
+                "--set", "http.listen=127.0.0.1:0"] + extra
+        self.log = open(self.log_path, "wb")
+        self.process = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT)
+
+        def port():
+            if self.process.poll() is not None:
+                raise Failure(f"echosliced exited with {self.process.returncode}:\n{self.output()}")
+            try:
+                with open(status_file) as f:
+                    url = json.load(f)["http"]["url"]
+            except (OSError, ValueError, KeyError):
+                return None
+            match = re.fullmatch(r"http://127\.0\.0\.1:(\d+)/", url)
+            return match and int(match.group(1))
+
+        self.url = f"http://127.0.0.1:{eventually('echosliced serving HTTP', port, 30)}"
+
+    def status(self):
+        return http_json("GET", self.url + "/status")
+
+    def output(self):
+        with open(self.log_path, errors="replace") as f:
+            return f.read()
+
+    def stop(self):
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            try:
+                self.process.wait(30)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self.log.close()
+        return self.process.returncode
+
+
+class Browser:
+    """Headless chromium through chromedriver's W3C WebDriver endpoints."""
+
+    def __init__(self, chromium, chromedriver, folder):
+        self.log_path = os.path.join(folder, "chromedriver.log")
+        self.log = open(self.log_path, "wb")
+        # --port=0: chromedriver binds a free port and says which.
+        self.process = subprocess.Popen([chromedriver, "--port=0"], stdout=self.log,
+                                        stderr=subprocess.STDOUT)
+
+        def port():
+            if self.process.poll() is not None:
+                raise Failure(f"chromedriver exited with {self.process.returncode}")
+            with open(self.log_path, errors="replace") as f:
+                match = re.search(r"started successfully on port (\d+)", f.read())
+            return match and int(match.group(1))
+
+        self.url = f"http://127.0.0.1:{eventually('chromedriver listening', port, 30)}"
+        args = ["--headless=new",
+                "--no-sandbox",  # as root (CI containers) chromium refuses to start otherwise
+                "--disable-gpu", "--disable-dev-shm-usage",  # containers: no GPU, small /dev/shm
+                "--no-first-run", "--disable-extensions", "--window-size=900,800",
+                f"--user-data-dir={os.path.join(folder, 'chromium-profile')}"]
+        # eager: navigation returns at DOMContentLoaded; the page never finishes loading,
+        # as its <img> is an endless MJPEG stream.
+        capabilities = {"browserName": "chrome", "pageLoadStrategy": "eager",
+                        "goog:chromeOptions": {"binary": chromium, "args": args}}
+        self.session = None
+        reply = self.call("POST", "/session", {"capabilities": {"alwaysMatch": capabilities}})
+        self.session = reply["sessionId"]
+
+    def call(self, method, path, body=None):
+        base = f"{self.url}/session/{self.session}" if self.session else self.url
+        # W3C WebDriver: a POST always carries a JSON object; every answer is {"value": …}.
+        reply = http_json(method, base + path, (body or {}) if method == "POST" else None,
+                          timeout_s=60)
+        return reply["value"]
+
+    def script(self, source, *args):
+        return self.call("POST", "/execute/sync", {"script": source, "args": list(args)})
+
+    def element(self, css):
+        found = self.call("POST", "/element", {"using": "css selector", "value": css})
+        return found[ELEMENT]
+
+    def text(self, element_id):
+        return self.script("return document.getElementById(arguments[0]).textContent;",
+                           element_id)
+
+    def screenshot(self, path):
+        with open(path, "wb") as f:
+            f.write(base64.b64decode(self.call("GET", "/screenshot")))
+        return path
+
+    def close(self):
+        try:
+            self.call("DELETE", "")
+        except Exception:  # the browser may be gone already: what matters is the process
+            pass
+        self.process.terminate()
+        try:
+            self.process.wait(10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        self.log.close()
+
+
+# #frame drawn into a canvas: its RGB bytes, as the browser decoded them (null until decoded).
+GRAB_FRAME = """
+const img = document.getElementById('frame');
+if (img.naturalWidth === 0) return null;
+const canvas = document.createElement('canvas');
+canvas.width = img.naturalWidth;
+canvas.height = img.naturalHeight;
+const context = canvas.getContext('2d');
+context.drawImage(img, 0, 0);
+const rgba = context.getImageData(0, 0, canvas.width, canvas.height).data;
+const rgb = [];
+for (let i = 0; i < rgba.length; i += 4) rgb.push(rgba[i], rgba[i + 1], rgba[i + 2]);
+return {width: canvas.width, height: canvas.height, rgb: rgb};
+"""
+
+
+def grab(browser):
+    frame = browser.script(GRAB_FRAME)
+    if frame:
+        frame["rgb"] = bytes(frame["rgb"])
+        frame["hash"] = hashlib.sha256(frame["rgb"]).hexdigest()[:16]
+    return frame
+
+
+def difference(a, b):
+    """Mean absolute difference over the RGB values (0–255), and the fraction of pixels one
+    of whose channels differs by more than 8."""
+    total = sum(abs(x - y) for x, y in zip(a["rgb"], b["rgb"]))
+    pixels = len(a["rgb"]) // 3
+    changed = sum(1 for i in range(0, 3 * pixels, 3)
+                  if max(abs(a["rgb"][i + c] - b["rgb"][i + c]) for c in range(3)) > 8)
+    return total / len(a["rgb"]), changed / pixels
+
+
+def settled(browser, unlike, hold_s=1.0):
+    """A probe for eventually(): the frame once it differs from `unlike` and has held still
+    for hold_s (a drag sends several commands, each may make a frame; the last one counts)."""
+    state = {"frame": None, "since": 0.0}
+
+    def probe():
+        frame = grab(browser)
+        now = time.monotonic()
+        if not frame or frame["hash"] == unlike["hash"]:
+            state["frame"] = None
+            return None
+        if state["frame"] is None or frame["hash"] != state["frame"]["hash"]:
+            state["frame"], state["since"] = frame, now
+            return None
+        return frame if now - state["since"] >= hold_s else None
+
+    return probe
+
+
+def frame_count(browser):
+    text = browser.text("frame-count").strip()
+    return int(text) if text.isdigit() else None
+
+
+def open_viewer(browser, daemon, out):
+    browser.call("POST", "/url", {"url": daemon.url + "/"})
+    frame = eventually("#frame showing a decoded MJPEG frame", lambda: grab(browser), 40)
+    browser.screenshot(os.path.join(out, "loaded.png"))
+    if (frame["width"], frame["height"]) != (WIDTH, HEIGHT):
+        raise Failure(f"#frame is {frame['width']}×{frame['height']}, rendered {WIDTH}×{HEIGHT}")
+    return frame
+
+
+def control_reply(browser):
+    """The page's account of its last POST /control: (#control-reply, #control-error)."""
+    reply = browser.text("control-reply")
+    return (reply, browser.text("control-error")) if re.search(r"HTTP \d+|no answer", reply) else None
+
+
+def case_frames(echosliced, chromium, chromedriver, out):
+    daemon = Daemon(echosliced, out, [])  # the synthetic sonar: 10 pings a second, forever
+    browser = None
+    try:
+        browser = Browser(chromium, chromedriver, out)
+        first = open_viewer(browser, daemon, out)
+        count = eventually("#frame-count showing /status frames.rendered",
+                           lambda: frame_count(browser), 20)
+        eventually(f"#frame-count advancing from {count}",
+                   lambda: (frame_count(browser) or 0) >= count + 2, 30)
+        # New pings make new frames; the stream shows them in the same <img>.
+        later = eventually(f"#frame's pixels changing from {first['hash']}",
+                           lambda: (lambda f: f if f and f["hash"] != first["hash"] else None)(
+                               grab(browser)), 30, period_s=0.5)
+        mean, large = difference(first, later)
+        print(f"frames: #frame {first['hash']} -> {later['hash']}: mean |diff| {mean:.2f}, "
+              f"{large:.1%} of pixels differ by > 8")
+        browser.screenshot(os.path.join(out, "later.png"))
+        status = eventually("#status filled in from /status", lambda: (
+            lambda t: t if "frames/s" in t and "HTTP clients" in t else None)(
+                browser.text("status")), 10)
+        print(f"frames: #status: {status}")
+
+        # A control reaches the daemon: a checkbox click makes the page POST /control and
+        # show the answer. Until the daemon has the endpoint, that answer is a 404/405 shown
+        # in #control-error; with it, ok and #control-error empty.
+        browser.call("POST", f"/element/{browser.element('#toggle-grid')}/click", {})
+        reply, error = eventually("an answer to POST /control shown", lambda: control_reply(browser), 20)
+        print(f"frames: after clicking #toggle-grid: {reply!r}, #control-error {error!r}")
+        if "HTTP 200" in reply:
+            if error:
+                raise Failure(f"POST /control answered 200 but #control-error says {error!r}")
+        elif not error.startswith("POST /control: HTTP "):
+            raise Failure(f"POST /control answered {reply!r} but #control-error says {error!r}")
+    finally:
+        if browser:
+            browser.close()
+        if daemon.stop() != 0:
+            raise Failure(f"echosliced did not exit cleanly on SIGTERM:\n{daemon.output()}")
+
+
+# What dragging the light must change, at least. The scene is static (a finished survey), so
+# the frame before the drag is bit-identical from one grab to the next (checked below) and
+# any difference is the re-render with the new light: two daemons rendering this survey at
+# the same settings serve byte-identical JPEGs (llvmpipe and libjpeg-turbo are
+# deterministic), so there is no encoder noise to allow for. Measured for tilt 25° → 74°
+# (oiiotool --diff of /frame.jpg from two daemons, --set light.tilt=25 and =74): 4.1 % of
+# the pixels differ by more than 8 levels in a channel, mean |diff| 0.74 levels per channel
+# (the image is mostly black background: its mean is 9 levels). The bounds are a quarter of
+# that, so that the drag landing a few degrees off, or a browser's JPEG decoder, do not fail
+# the check, while a light that did not change the shading does.
+MIN_MEAN_DIFF = 0.18
+MIN_CHANGED = 0.01
+
+
+def case_light_drag(echosliced, chromium, chromedriver, out):
+    # 40 pings then the source finishes: no new scans, so no new frames but those a control
+    # asks for.
+    daemon = Daemon(echosliced, out, ["--source",
+                                      '{type = "synthetic", count = 40, rate_hz = 40}'])
+    browser = None
+    try:
+        eventually("the survey's 40 scans stored and the source finished", lambda: (
+            lambda s: s["store"]["stored"] == 40 and not s["sources"][0]["running"])(
+                daemon.status()), 30)
+        rendered = eventually("a frame of the finished survey", lambda: (
+            lambda s: s["frames"]["rendered"] if s["queue"]["queued"] == 0 else None)(
+                daemon.status()), 30)
+        browser = Browser(chromium, chromedriver, out)
+        open_viewer(browser, daemon, out)
+        # The last frame of the survey reached the page: the image holds still.
+        eventually(f"#frame-count showing the last frame ({rendered})",
+                   lambda: frame_count(browser) == daemon.status()["frames"]["rendered"], 20)
+        before = grab(browser)
+        time.sleep(1.0)  # a stillness check needs an interval: 4 frame periods at 4 Hz
+        again = grab(browser)
+        if again["hash"] != before["hash"]:
+            raise Failure(f"the static scene's image changed without a control "
+                          f"({before['hash']} -> {again['hash']}): the check below would "
+                          f"not tell the light's change from another")
+        browser.screenshot(os.path.join(out, "before-light-drag.png"))
+
+        # A real pointer drag of the slider's thumb from its value to about 70°.
+        slider = browser.element("#light-tilt")
+        geometry = browser.script("""
+            const s = document.getElementById('light-tilt');
+            const r = s.getBoundingClientRect();
+            return {width: r.width, value: Number(s.value), min: Number(s.min), max: Number(s.max)};
+        """)
+        to_x = lambda value: round((value - geometry["min"]) /
+                                   (geometry["max"] - geometry["min"]) * geometry["width"]
+                                   - geometry["width"] / 2)
+        start, target = to_x(geometry["value"]), to_x(70)
+        steps = [start + (target - start) * i // 8 for i in range(1, 9)]
+        actions = [{"type": "pointerMove", "origin": {ELEMENT: slider}, "x": start, "y": 0},
+                   {"type": "pointerDown", "button": 0}]
+        actions += [{"type": "pointerMove", "origin": "pointer", "x": b - a, "y": 0,
+                     "duration": 50} for a, b in zip([start] + steps[:-1], steps)]
+        actions.append({"type": "pointerUp", "button": 0})
+        browser.call("POST", "/actions", {"actions": [
+            {"type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"},
+             "actions": actions}]})
+        tilt = float(browser.script("return document.getElementById('light-tilt').value;"))
+        print(f"light-drag: dragged #light-tilt from {geometry['value']} to {tilt}")
+        if not 55 <= tilt <= 80:
+            raise Failure(f"the drag left #light-tilt at {tilt}, not about 70")
+
+        reply, error = eventually("an answer to the light's POST /control shown",
+                                  lambda: control_reply(browser), 20)
+        print(f"light-drag: {reply!r}, #control-error {error!r}")
+        if error or "HTTP 200" not in reply:
+            raise Failure(f"POST /control did not take the light's tilt: {reply}: {error} "
+                          f"(a daemon without the control endpoint answers 400 'body limit "
+                          f"exceeded', 404 or 405: this case needs POST /control and /status "
+                          f"\"controls\")")
+        controls = daemon.status().get("controls", {})
+        if controls.get("light.tilt") != tilt:
+            raise Failure(f"/status controls light.tilt is {controls.get('light.tilt')}, "
+                          f"the slider says {tilt}")
+
+        after = eventually("#frame showing a re-render with the new light, held still",
+                           settled(browser, before), 30, period_s=0.25)
+        browser.screenshot(os.path.join(out, "after-light-drag.png"))
+        mean, changed = difference(before, after)
+        print(f"light-drag: #frame {before['hash']} -> {after['hash']}: mean |diff| {mean:.2f}, "
+              f"{changed:.1%} of pixels differ by > 8 (need >= {MIN_MEAN_DIFF}, {MIN_CHANGED:.0%})")
+        if mean < MIN_MEAN_DIFF or changed < MIN_CHANGED:
+            raise Failure("the image after the light drag differs too little from before")
+    finally:
+        if browser:
+            browser.close()
+        if daemon.stop() != 0:
+            raise Failure(f"echosliced did not exit cleanly on SIGTERM:\n{daemon.output()}")
+
+
+CASES = {"frames": case_frames, "light-drag": case_light_drag}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--echosliced", required=True)
+    parser.add_argument("--case", choices=CASES, required=True)
+    options = parser.parse_args()
+
+    chromium = os.environ.get("ECHOSLICE_CHROMIUM") or shutil.which("chromium")
+    chromedriver = os.environ.get("ECHOSLICE_CHROMEDRIVER") or shutil.which("chromedriver")
+    if not chromium or not chromedriver:
+        missing = " and ".join(name for name, path in (("chromium", chromium),
+                                                        ("chromedriver", chromedriver)) if not path)
+        print(f"SKIPPED: {missing} not installed (Debian packages chromium and chromium-driver; "
+              f"scripts/install-deps.sh installs them)")
+        return SKIP
+
+    out = tempfile.mkdtemp(prefix=f"echosliced_viewer_{options.case}_")
+    started = time.monotonic()
+    try:
+        CASES[options.case](options.echosliced, chromium, chromedriver, out)
+    except Exception as failure:  # a Failure, or a broken browser or daemon: keep the evidence
+        if not isinstance(failure, Failure):
+            traceback.print_exc()
+        print(f"FAILED: {failure}")
+        print(f"screenshots and logs: {out}: {', '.join(sorted(os.listdir(out)))}")
+        return 1
+    print(f"passed in {time.monotonic() - started:.1f} s")
+    shutil.rmtree(out, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
