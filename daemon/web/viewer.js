@@ -16,16 +16,77 @@ const $ = (id) => document.getElementById(id);
 
 // ---- the live image -------------------------------------------------------------------
 
+// /stream.mjpg is read here, part by part, and each JPEG shown in #frame as soon as its
+// Content-Length bytes are in. Not <img src="/stream.mjpg">: Chromium shows a multipart part
+// only once the next part's headers arrive, so the newest frame would stay unseen until
+// another is rendered — forever on a finished survey, or after a control on a still scene.
 const frame = $('frame');
-function startStream() {
-  // A fresh query each time: a reconnect after the daemon restarted must not reuse a
-  // finished response.
-  const query = new URLSearchParams({t: Date.now()});
-  if (token !== null) query.set('token', token);
-  frame.src = '/stream.mjpg?' + query;
+const kHeaderEnd = new Uint8Array([13, 10, 13, 10]);
+
+function indexOf(bytes, pattern, from) {
+  outer: for (let i = from; i + pattern.length <= bytes.length; ++i) {
+    for (let j = 0; j < pattern.length; ++j) {
+      if (bytes[i + j] !== pattern[j]) continue outer;
+    }
+    return i;
+  }
+  return -1;
 }
-frame.addEventListener('error', () => setTimeout(startStream, kStreamRetryMs));
-startStream();
+
+let shownUrl = null;
+function showJpeg(bytes) {
+  const url = URL.createObjectURL(new Blob([bytes], {type: 'image/jpeg'}));
+  frame.addEventListener('load', () => {
+    if (shownUrl) URL.revokeObjectURL(shownUrl);
+    shownUrl = url;
+  }, {once: true});
+  frame.src = url;
+}
+
+async function readStream() {
+  // The token in the query as well as the header: a plain MJPEG player (VLC, ffplay) of the
+  // same URL can only send the query.
+  const query = token !== null ? '?' + new URLSearchParams({token}) : '';
+  const headers = token !== null ? {'Authorization': `Bearer ${token}`} : {};
+  const reply = await fetch('/stream.mjpg' + query, {cache: 'no-store', headers});
+  if (!reply.ok || !reply.body) throw new Error(`GET /stream.mjpg: HTTP ${reply.status}`);
+  const reader = reply.body.getReader();
+  let pending = new Uint8Array(0);
+  for (;;) {
+    const {done, value} = await reader.read();
+    if (done) throw new Error('the stream ended');
+    const joined = new Uint8Array(pending.length + value.length);
+    joined.set(pending);
+    joined.set(value, pending.length);
+    pending = joined;
+    // Each part: [CRLF] --boundary CRLF, headers, CRLF CRLF, Content-Length bytes of JPEG.
+    for (;;) {
+      const headerEnd = indexOf(pending, kHeaderEnd, 0);
+      if (headerEnd < 0) break;
+      const head = new TextDecoder().decode(pending.subarray(0, headerEnd));
+      const length = /^content-length:\s*(\d+)/im.exec(head);
+      if (!length) throw new Error(`a part of /stream.mjpg without Content-Length: ${head}`);
+      const start = headerEnd + kHeaderEnd.length;
+      const end = start + Number(length[1]);
+      if (pending.length < end) break;
+      showJpeg(pending.slice(start, end));
+      pending = pending.slice(end);
+    }
+  }
+}
+
+async function streamForever() {
+  for (;;) {
+    try {
+      await readStream();
+    } catch (error) {
+      // The daemon restarted or the network dropped: try again, as an <img> would not.
+      console.warn(`live image: ${error.message}; reconnecting`);
+    }
+    await new Promise((resolve) => setTimeout(resolve, kStreamRetryMs));
+  }
+}
+streamForever();
 
 // ---- status -----------------------------------------------------------------------------
 
@@ -37,8 +98,14 @@ function formatStatus(s) {
   if (store.stored !== undefined) {
     parts.push(`scans ${store.stored} stored, ${store.live_scans} live`);
   }
-  if (store.newest_scan_time_s !== undefined) {
-    parts.push(`newest scan at ${store.newest_scan_time_s.toFixed(1)} s`);
+  if (store.newest_scan_time_s) {
+    // Scan times are seconds, as the source stamped them: Unix time for live sources and
+    // the synthetic survey, the recorded times for a replay, so an age is shown only where
+    // it is plausibly live.
+    const time = new Date(store.newest_scan_time_s * 1000);
+    const age = Date.now() / 1000 - store.newest_scan_time_s;
+    parts.push(`newest scan ${time.toISOString().slice(11, 21)} UTC` +
+               (age >= 0 && age < 3600 ? ` (${age.toFixed(1)} s ago)` : ''));
   }
   if (Array.isArray(s.sources)) {
     const rate = s.sources.reduce((sum, source) => sum + (source.accepted_per_s || 0), 0);
