@@ -170,6 +170,7 @@ function mergeCamera(into, move) {
 }
 
 function pump() {
+  showBusy();
   if (sending || queue.length === 0) return;
   const wait = lastSentMs + kCommandPeriodMs - performance.now();
   if (wait > 0) {
@@ -205,13 +206,24 @@ async function send(command) {
   showReply(reply.status, `POST /control: HTTP ${reply.status}: ${why}`);
 }
 
+let answered = 0;
+let lastReply = '';
 function showReply(status, error, version) {
+  ++answered;
   $('control-error').textContent = error;
-  $('control-reply').textContent =
-      status === null ? 'last command: no answer'
-                      : `last command: HTTP ${status}` +
-                            (version !== undefined ? `, settings version ${version}` : '');
+  lastReply = `command ${answered}: ` +
+              (status === null ? 'no answer'
+                               : `HTTP ${status}` +
+                                     (version !== undefined ? `, settings version ${version}` : ''));
+  showBusy();
   if (version !== undefined) seenVersion = Math.max(seenVersion, version);
+}
+
+// Whether commands are still on their way: on a slow link the user sees why the image has
+// not caught up yet.
+function showBusy() {
+  const busy = sending || queue.length > 0;
+  $('control-reply').textContent = lastReply + (busy ? ' · sending…' : '');
 }
 
 // ---- the settings controls --------------------------------------------------------------

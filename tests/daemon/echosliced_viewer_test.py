@@ -200,6 +200,25 @@ return {width: canvas.width, height: canvas.height, rgb: rgb};
 """
 
 
+# Watches the page's POST /control commands (the request still goes out unchanged): what the
+# page sends is checked against the control spec, independently of what the daemon answers.
+RECORD_COMMANDS = """
+window.sentCommands = [];
+const fetchOriginal = window.fetch;
+window.fetch = function(url, options) {
+  if (String(url).startsWith('/control')) {
+    window.sentCommands.push({method: options.method, body: JSON.parse(options.body),
+                              authorization: options.headers['Authorization'] || null});
+  }
+  return fetchOriginal.apply(this, arguments);
+};
+"""
+
+
+def sent_commands(browser):
+    return browser.script("return window.sentCommands;")
+
+
 def grab(browser):
     frame = browser.script(GRAB_FRAME)
     if frame:
@@ -242,8 +261,9 @@ def frame_count(browser):
     return int(text) if text.isdigit() else None
 
 
-def open_viewer(browser, daemon, out):
-    browser.call("POST", "/url", {"url": daemon.url + "/"})
+def open_viewer(browser, daemon, out, query=""):
+    browser.call("POST", "/url", {"url": daemon.url + "/" + query})
+    browser.script(RECORD_COMMANDS)
     frame = eventually("#frame showing a decoded MJPEG frame", lambda: grab(browser), 40)
     browser.screenshot(os.path.join(out, "loaded.png"))
     if (frame["width"], frame["height"]) != (WIDTH, HEIGHT):
@@ -251,10 +271,17 @@ def open_viewer(browser, daemon, out):
     return frame
 
 
-def control_reply(browser):
-    """The page's account of its last POST /control: (#control-reply, #control-error)."""
+def control_reply(browser, after=0):
+    """The page's account of its last POST /control once every command it sent is answered,
+    nothing waits to be sent, and it has had more than `after` answers: (#control-reply,
+    #control-error, the number of answers)."""
     reply = browser.text("control-reply")
-    return (reply, browser.text("control-error")) if re.search(r"HTTP \d+|no answer", reply) else None
+    match = re.fullmatch(r"command (\d+): (HTTP \d+|no answer).*", reply)
+    if not match or "sending" in reply or int(match.group(1)) <= after:
+        return None
+    if int(match.group(1)) != len(sent_commands(browser)):
+        return None
+    return reply, browser.text("control-error"), int(match.group(1))
 
 
 def case_frames(echosliced, chromium, chromedriver, out):
@@ -262,7 +289,9 @@ def case_frames(echosliced, chromium, chromedriver, out):
     browser = None
     try:
         browser = Browser(chromium, chromedriver, out)
-        first = open_viewer(browser, daemon, out)
+        # A token in the page's URL goes with each command as a bearer token (the daemon
+        # of this test has none configured and takes requests without looking).
+        first = open_viewer(browser, daemon, out, "?token=viewer-test")
         count = eventually("#frame-count showing /status frames.rendered",
                            lambda: frame_count(browser), 20)
         eventually(f"#frame-count advancing from {count}",
@@ -284,13 +313,61 @@ def case_frames(echosliced, chromium, chromedriver, out):
         # show the answer. Until the daemon has the endpoint, that answer is a 404/405 shown
         # in #control-error; with it, ok and #control-error empty.
         browser.call("POST", f"/element/{browser.element('#toggle-grid')}/click", {})
-        reply, error = eventually("an answer to POST /control shown", lambda: control_reply(browser), 20)
+        reply, error, answers = eventually("an answer to POST /control shown",
+                                           lambda: control_reply(browser), 20)
         print(f"frames: after clicking #toggle-grid: {reply!r}, #control-error {error!r}")
         if "HTTP 200" in reply:
             if error:
                 raise Failure(f"POST /control answered 200 but #control-error says {error!r}")
         elif not error.startswith("POST /control: HTTP "):
             raise Failure(f"POST /control answered {reply!r} but #control-error says {error!r}")
+
+        # The camera: a drag on the image (orbit), the wheel (zoom), the reset button; each
+        # gets its command answered.
+        image = {ELEMENT: browser.element("#frame")}
+        drag = [{"type": "pointerMove", "origin": image, "x": 0, "y": 0},
+                {"type": "pointerDown", "button": 0}]
+        drag += [{"type": "pointerMove", "origin": "pointer", "x": 10, "y": 5, "duration": 50}] * 4
+        drag.append({"type": "pointerUp", "button": 0})
+        gestures = {
+            "a drag on #frame": {"type": "pointer", "id": "mouse",
+                                 "parameters": {"pointerType": "mouse"}, "actions": drag},
+            "the wheel on #frame": {"type": "wheel", "id": "wheel", "actions": [
+                {"type": "scroll", "origin": image, "x": 0, "y": 0, "deltaX": 0,
+                 "deltaY": -120}]},
+        }
+        for what, source in gestures.items():
+            browser.call("POST", "/actions", {"actions": [source]})
+            reply, error, answers = eventually(f"an answer to POST /control after {what}",
+                                               lambda: control_reply(browser, answers), 20)
+            print(f"frames: after {what}: {reply!r}")
+        browser.call("POST", f"/element/{browser.element('#reset-view')}/click", {})
+        reply, error, answers = eventually("an answer to POST /control after Reset view",
+                                           lambda: control_reply(browser, answers), 20)
+        print(f"frames: after Reset view: {reply!r}")
+
+        # What went out, as the control spec says (docs/protocol.md, "Browser viewer").
+        commands = sent_commands(browser)
+        print(f"frames: commands sent: {json.dumps(commands)}")
+        bodies = [c["body"] for c in commands]
+        if any(c["method"] != "POST" or c["authorization"] != "Bearer viewer-test"
+               for c in commands):
+            raise Failure(f"commands not all POST with 'Authorization: Bearer viewer-test'")
+        if bodies[0] != {"set": {"measures.grid": True}}:
+            raise Failure(f"#toggle-grid sent {bodies[0]}, not {{'set': {{'measures.grid': true}}}}")
+        orbits = [b["camera"]["orbit_deg"] for b in bodies
+                  if isinstance(b.get("camera"), dict) and "orbit_deg" in b["camera"]]
+        azimuth, elevation = (sum(o[0] for o in orbits), sum(o[1] for o in orbits))
+        # The drag moved 40 px right and 20 px down; 0.4° a pixel (viewer.js kOrbitDegPerPx).
+        if not orbits or abs(azimuth - 16) > 0.01 or abs(elevation - 8) > 0.01:
+            raise Failure(f"the drag sent orbits {orbits}: in all ({azimuth}, {elevation}), "
+                          f"not (16, 8)")
+        zooms = [b["camera"]["zoom"] for b in bodies
+                 if isinstance(b.get("camera"), dict) and "zoom" in b["camera"]]
+        if len(zooms) != 1 or not zooms[0] > 1:
+            raise Failure(f"the wheel up sent zooms {zooms}, not one factor > 1 (closer)")
+        if bodies[-1] != {"camera": "reset"}:
+            raise Failure(f"Reset view sent {bodies[-1]}, not {{'camera': 'reset'}}")
     finally:
         if browser:
             browser.close()
@@ -364,9 +441,14 @@ def case_light_drag(echosliced, chromium, chromedriver, out):
         if not 55 <= tilt <= 80:
             raise Failure(f"the drag left #light-tilt at {tilt}, not about 70")
 
-        reply, error = eventually("an answer to the light's POST /control shown",
-                                  lambda: control_reply(browser), 20)
+        reply, error, _ = eventually("an answer to the light's POST /control shown",
+                                     lambda: control_reply(browser), 20)
         print(f"light-drag: {reply!r}, #control-error {error!r}")
+        last_tilt = [c["body"]["set"]["light.tilt"] for c in sent_commands(browser)
+                     if "light.tilt" in c["body"].get("set", {})]
+        print(f"light-drag: light.tilt values sent: {last_tilt}")
+        if not last_tilt or last_tilt[-1] != tilt:
+            raise Failure(f"the tilt commands sent {last_tilt}: the last is not the slider's {tilt}")
         if error or "HTTP 200" not in reply:
             raise Failure(f"POST /control did not take the light's tilt: {reply}: {error} "
                           f"(a daemon without the control endpoint answers 400 'body limit "
