@@ -1,6 +1,7 @@
 #include "web_assets.hpp"
 
 #include <array>
+#include <string>
 
 #include "echoslice/io/assert.hpp"
 
@@ -40,6 +41,10 @@ std::optional<WebAsset> web_asset(std::string_view path) {
   return std::nullopt;
 }
 
-std::string_view web_asset_paths() { return "/, /index.html, /viewer.js, /viewer.css"; }
+std::string web_asset_paths() {
+  std::string paths;
+  for (const Route& route : kRoutes) paths += (paths.empty() ? "" : ", ") + std::string(route.path);
+  return paths;
+}
 
 }  // namespace echoslice::daemon

@@ -4,6 +4,7 @@
 // serves the page on a ship's LAN with no install step and no network beyond itself.
 
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace echoslice::daemon {
@@ -17,7 +18,7 @@ struct WebAsset {
 // "/index.html" are viewer.html; none for a path that is not a viewer file.
 std::optional<WebAsset> web_asset(std::string_view path);
 
-// The paths web_asset() answers, for the 404 message's list.
-std::string_view web_asset_paths();
+// The paths web_asset() answers, comma-separated, for the 404 message's list.
+std::string web_asset_paths();
 
 }  // namespace echoslice::daemon
