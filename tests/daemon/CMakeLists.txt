@@ -60,7 +60,7 @@ gtest_discover_tests(echoslice_http_tests DISCOVERY_TIMEOUT 60)
 # The browser viewer (GET /) in headless Chromium, driven through chromedriver's W3C WebDriver
 # API by a standard-library Python client; each case starts its own daemon. Exit 77 (skipped)
 # only where Debian's chromium or chromium-driver is not installed (scripts/install-deps.sh
-# installs both). light-drag needs POST /control and /status "controls" in the daemon.
+# installs both).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 foreach(viewer_case frames light-drag)
   add_test(NAME echosliced_viewer.${viewer_case}

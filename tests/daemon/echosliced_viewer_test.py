@@ -7,7 +7,9 @@ under Debian's chromedriver, driven through the W3C WebDriver HTTP API by the cl
 
   frames      the page loads, #frame decodes the MJPEG stream at the rendered size, the frame
               count it shows advances, the pixels in #frame change as the synthetic sonar
-              adds pings, the status line fills in, and a control reaches POST /control
+              adds pings, the status line fills in; a checkbox, a drag and the wheel on the
+              image and Reset view send the commands of the control spec with the page
+              URL's token, answered ok; without the token the page shows the daemon's 401
   light-drag  on a finished survey (a static scene), dragging the light-tilt slider is
               answered ok by POST /control and the image afterwards differs from before
 
@@ -122,18 +124,26 @@ class Browser:
     def __init__(self, chromium, chromedriver, folder):
         self.log_path = os.path.join(folder, "chromedriver.log")
         self.log = open(self.log_path, "wb")
-        # --port=0: chromedriver binds a free port and says which.
-        self.process = subprocess.Popen([chromedriver, "--port=0"], stdout=self.log,
-                                        stderr=subprocess.STDOUT)
+        # --port=0: chromedriver takes a free IPv6 port and then the same number on IPv4,
+        # which another program may hold ("IPv4 port not available. Exiting..."): a few
+        # tries, each with a port of its own.
+        for _ in range(5):
+            self.process = subprocess.Popen([chromedriver, "--port=0"], stdout=self.log,
+                                            stderr=subprocess.STDOUT)
 
-        def port():
-            if self.process.poll() is not None:
-                raise Failure(f"chromedriver exited with {self.process.returncode}")
-            with open(self.log_path, errors="replace") as f:
-                match = re.search(r"started successfully on port (\d+)", f.read())
-            return match and int(match.group(1))
+            def port():
+                with open(self.log_path, errors="replace") as f:
+                    found = re.findall(r"started successfully on port (\d+)", f.read())
+                if found:  # only the try that started says so: the others exit
+                    return int(found[-1])
+                return -1 if self.process.poll() is not None else None
 
-        self.url = f"http://127.0.0.1:{eventually('chromedriver listening', port, 30)}"
+            bound = eventually("chromedriver listening", port, 30)
+            if bound > 0:
+                break
+        else:
+            raise Failure(f"chromedriver did not start in 5 tries (see {self.log_path})")
+        self.url = f"http://127.0.0.1:{bound}"
         args = ["--headless=new",
                 "--no-sandbox",  # as root (CI containers) chromium refuses to start otherwise
                 "--disable-gpu", "--disable-dev-shm-usage",  # containers: no GPU, small /dev/shm
@@ -284,14 +294,17 @@ def control_reply(browser, after=0):
     return reply, browser.text("control-error"), int(match.group(1))
 
 
+TOKEN = "viewer-test-token-0123"  # http.control_token needs 16 characters or more
+
+
 def case_frames(echosliced, chromium, chromedriver, out):
-    daemon = Daemon(echosliced, out, [])  # the synthetic sonar: 10 pings a second, forever
+    # The synthetic sonar: 10 pings a second, forever; commands need the token.
+    daemon = Daemon(echosliced, out, ["--set", f"http.control_token={TOKEN}"])
     browser = None
     try:
         browser = Browser(chromium, chromedriver, out)
-        # A token in the page's URL goes with each command as a bearer token (the daemon
-        # of this test has none configured and takes requests without looking).
-        first = open_viewer(browser, daemon, out, "?token=viewer-test")
+        # The token in the page's URL goes with each command as a bearer token.
+        first = open_viewer(browser, daemon, out, f"?token={TOKEN}")
         count = eventually("#frame-count showing /status frames.rendered",
                            lambda: frame_count(browser), 20)
         eventually(f"#frame-count advancing from {count}",
@@ -310,20 +323,16 @@ def case_frames(echosliced, chromium, chromedriver, out):
         print(f"frames: #status: {status}")
 
         # A control reaches the daemon: a checkbox click makes the page POST /control and
-        # show the answer. Until the daemon has the endpoint, that answer is a 404/405 shown
-        # in #control-error; with it, ok and #control-error empty.
+        # show the answer, ok (with the settings version) and no error.
         browser.call("POST", f"/element/{browser.element('#toggle-grid')}/click", {})
         reply, error, answers = eventually("an answer to POST /control shown",
                                            lambda: control_reply(browser), 20)
         print(f"frames: after clicking #toggle-grid: {reply!r}, #control-error {error!r}")
-        if "HTTP 200" in reply:
-            if error:
-                raise Failure(f"POST /control answered 200 but #control-error says {error!r}")
-        elif not error.startswith("POST /control: HTTP "):
-            raise Failure(f"POST /control answered {reply!r} but #control-error says {error!r}")
+        if not re.search(r"HTTP 200, settings version \d+$", reply) or error:
+            raise Failure(f"#toggle-grid: {reply!r}, #control-error {error!r}: not ok")
 
         # The camera: a drag on the image (orbit), the wheel (zoom), the reset button; each
-        # gets its command answered.
+        # gets its command answered ok.
         image = {ELEMENT: browser.element("#frame")}
         drag = [{"type": "pointerMove", "origin": image, "x": 0, "y": 0},
                 {"type": "pointerDown", "button": 0}]
@@ -341,18 +350,22 @@ def case_frames(echosliced, chromium, chromedriver, out):
             reply, error, answers = eventually(f"an answer to POST /control after {what}",
                                                lambda: control_reply(browser, answers), 20)
             print(f"frames: after {what}: {reply!r}")
+            if "HTTP 200" not in reply or error:
+                raise Failure(f"{what}: {reply!r}, #control-error {error!r}: not ok")
         browser.call("POST", f"/element/{browser.element('#reset-view')}/click", {})
         reply, error, answers = eventually("an answer to POST /control after Reset view",
                                            lambda: control_reply(browser, answers), 20)
         print(f"frames: after Reset view: {reply!r}")
+        if "HTTP 200" not in reply or error:
+            raise Failure(f"Reset view: {reply!r}, #control-error {error!r}: not ok")
 
         # What went out, as the control spec says (docs/protocol.md, "Browser viewer").
         commands = sent_commands(browser)
         print(f"frames: commands sent: {json.dumps(commands)}")
         bodies = [c["body"] for c in commands]
-        if any(c["method"] != "POST" or c["authorization"] != "Bearer viewer-test"
+        if any(c["method"] != "POST" or c["authorization"] != f"Bearer {TOKEN}"
                for c in commands):
-            raise Failure(f"commands not all POST with 'Authorization: Bearer viewer-test'")
+            raise Failure(f"commands not all POST with 'Authorization: Bearer {TOKEN}'")
         if bodies[0] != {"set": {"measures.grid": True}}:
             raise Failure(f"#toggle-grid sent {bodies[0]}, not {{'set': {{'measures.grid': true}}}}")
         orbits = [b["camera"]["orbit_deg"] for b in bodies
@@ -368,6 +381,23 @@ def case_frames(echosliced, chromium, chromedriver, out):
             raise Failure(f"the wheel up sent zooms {zooms}, not one factor > 1 (closer)")
         if bodies[-1] != {"camera": "reset"}:
             raise Failure(f"Reset view sent {bodies[-1]}, not {{'camera': 'reset'}}")
+        controls = daemon.status()["controls"]
+        if controls.get("measures.grid") is not True or controls.get("camera") != "default":
+            raise Failure(f"/status controls after the commands: measures.grid "
+                          f"{controls.get('measures.grid')}, camera {controls.get('camera')} "
+                          f"(not true, default)")
+
+        # Without the token the daemon refuses (401), and the page says why.
+        browser.call("POST", "/url", {"url": daemon.url + "/"})
+        browser.script(RECORD_COMMANDS)
+        eventually("the page without a token loaded", lambda: grab(browser), 40)
+        browser.call("POST", f"/element/{browser.element('#toggle-outlines')}/click", {})
+        reply, error, _ = eventually("an answer to POST /control without the token",
+                                     lambda: control_reply(browser), 20)
+        print(f"frames: without the token: {reply!r}, #control-error {error!r}")
+        if "HTTP 401" not in reply or "token" not in error:
+            raise Failure(f"without the token: {reply!r}, #control-error {error!r}: "
+                          f"not a 401 naming the token")
     finally:
         if browser:
             browser.close()
@@ -450,10 +480,7 @@ def case_light_drag(echosliced, chromium, chromedriver, out):
         if not last_tilt or last_tilt[-1] != tilt:
             raise Failure(f"the tilt commands sent {last_tilt}: the last is not the slider's {tilt}")
         if error or "HTTP 200" not in reply:
-            raise Failure(f"POST /control did not take the light's tilt: {reply}: {error} "
-                          f"(a daemon without the control endpoint answers 400 'body limit "
-                          f"exceeded', 404 or 405: this case needs POST /control and /status "
-                          f"\"controls\")")
+            raise Failure(f"POST /control did not take the light's tilt: {reply}: {error}")
         controls = daemon.status().get("controls", {})
         if controls.get("light.tilt") != tilt:
             raise Failure(f"/status controls light.tilt is {controls.get('light.tilt')}, "
