@@ -189,12 +189,13 @@ async function send(command) {
   const headers = {'Content-Type': 'application/json'};
   if (token !== null) headers['Authorization'] = `Bearer ${token}`;
   let reply;
+  let text;
   try {
     reply = await fetch('/control', {method: 'POST', headers, body: JSON.stringify(command)});
+    text = await reply.text();
   } catch (error) {
     return showReply(null, `POST /control: no answer from the daemon (${error.message})`);
   }
-  const text = await reply.text();
   let body = null;
   try {
     body = JSON.parse(text);
