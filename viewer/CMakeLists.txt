@@ -4,13 +4,14 @@ pkg_check_modules(imgui_viewer REQUIRED IMPORTED_TARGET imgui)
 add_library(echoslice_viewer
   src/interaction.cpp
   src/local_backend.cpp
+  src/remote_backend.cpp
   src/viewer_script.cpp
 )
 add_library(echoslice::viewer ALIAS echoslice_viewer)
 target_include_directories(echoslice_viewer PUBLIC include)
 target_link_libraries(echoslice_viewer
   PUBLIC echoslice::daemon echoslice::render
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json spdlog::spdlog)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
 echoslice_target_defaults(echoslice_viewer)
 
 add_executable(echoslice-view src/echoslice_view_main.cpp)

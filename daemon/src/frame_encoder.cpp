@@ -5,10 +5,10 @@
 #include <cstdlib>
 #include <vector>
 
-#include <fmt/format.h>
-#include <jpeglib.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+#include <jpeglib.h>
 
 namespace echoslice::daemon {
 
@@ -32,8 +32,9 @@ struct JpegErrors {
 io::Result<std::string> encode_jpeg(const io::RgbaImage& image, int quality) {
   if (image.width == 0 || image.height == 0 ||
       image.pixels.size() != std::size_t{4} * image.width * image.height) {
-    return io::Error{fmt::format("jpeg: a {}×{} image with {} bytes (must be 4 per pixel, not empty)",
-                                 image.width, image.height, image.pixels.size())};
+    return io::Error{
+        fmt::format("jpeg: a {}×{} image with {} bytes (must be 4 per pixel, not empty)",
+                    image.width, image.height, image.pixels.size())};
   }
   // No object with a destructor between setjmp and the longjmp's return.
   jpeg_compress_struct info{};
@@ -71,8 +72,9 @@ io::Result<std::string> encode_jpeg(const io::RgbaImage& image, int quality) {
 io::Result<std::string> encode_png(const io::RgbaImage& image) {
   if (image.width == 0 || image.height == 0 ||
       image.pixels.size() != std::size_t{4} * image.width * image.height) {
-    return io::Error{fmt::format("png: a {}×{} image with {} bytes (must be 4 per pixel, not empty)",
-                                 image.width, image.height, image.pixels.size())};
+    return io::Error{
+        fmt::format("png: a {}×{} image with {} bytes (must be 4 per pixel, not empty)",
+                    image.width, image.height, image.pixels.size())};
   }
   std::vector<unsigned char> buffer;
   OIIO::Filesystem::IOVecOutput proxy(buffer);
@@ -85,6 +87,64 @@ io::Result<std::string> encode_png(const io::RgbaImage& image) {
     return io::Error{fmt::format("png: {}", output->geterror())};
   }
   return std::string(buffer.begin(), buffer.end());
+}
+
+namespace {
+
+// One step of a decompression, returning false when libjpeg failed: each step has its own
+// setjmp, and no C++ object lives in a frame libjpeg may jump out of.
+template <class Step>
+bool jpeg_step(JpegErrors& errors, Step&& step) {
+  if (setjmp(errors.back) != 0) return false;
+  step();
+  return true;
+}
+
+}  // namespace
+
+io::Result<io::RgbaImage> decode_jpeg(std::string_view bytes, std::uint32_t max_side) {
+  jpeg_decompress_struct info{};
+  JpegErrors errors{};
+  info.err = jpeg_std_error(&errors.manager);
+  errors.manager.error_exit = jpeg_failed;
+  const auto failed = [&] {
+    jpeg_destroy_decompress(&info);
+    return io::Error{fmt::format("jpeg: {}", errors.message)};
+  };
+  if (!jpeg_step(errors, [&] {
+        jpeg_create_decompress(&info);
+        // libjpeg's API is not const-correct; it only reads the input.
+        jpeg_mem_src(&info, reinterpret_cast<const unsigned char*>(bytes.data()),
+                     static_cast<unsigned long>(bytes.size()));
+        jpeg_read_header(&info, TRUE);
+      })) {
+    return failed();
+  }
+  if (info.image_width == 0 || info.image_height == 0 || info.image_width > max_side ||
+      info.image_height > max_side) {
+    const std::uint32_t w = info.image_width, h = info.image_height;
+    jpeg_destroy_decompress(&info);
+    return io::Error{fmt::format("jpeg: {}×{} pixels (at most {} a side)", w, h, max_side)};
+  }
+  io::RgbaImage image;
+  image.width = info.image_width;
+  image.height = info.image_height;
+  image.pixels.resize(std::size_t{4} * image.width * image.height);
+  unsigned char* const pixels = image.pixels.data();
+  const std::size_t row_bytes = std::size_t{4} * image.width;
+  if (!jpeg_step(errors, [&] {
+        info.out_color_space = JCS_EXT_RGBA;  // libjpeg-turbo adds the alpha (255)
+        jpeg_start_decompress(&info);
+        while (info.output_scanline < info.output_height) {
+          JSAMPROW row = pixels + info.output_scanline * row_bytes;
+          jpeg_read_scanlines(&info, &row, 1);
+        }
+        jpeg_finish_decompress(&info);
+      })) {
+    return failed();
+  }
+  jpeg_destroy_decompress(&info);
+  return image;
 }
 
 }  // namespace echoslice::daemon

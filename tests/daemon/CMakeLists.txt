@@ -50,7 +50,8 @@ gtest_discover_tests(echosliced_http_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 
 # The HTTP server in process, frames published by the test (no GL context).
-add_executable(echoslice_http_tests http_server_test.cpp http_control_test.cpp)
+add_executable(echoslice_http_tests http_server_test.cpp http_control_test.cpp
+  frame_encoder_test.cpp)
 target_include_directories(echoslice_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_http_tests PRIVATE echoslice::daemon nlohmann_json::nlohmann_json
   PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)

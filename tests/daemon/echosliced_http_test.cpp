@@ -18,12 +18,13 @@
 #include <utility>
 #include <vector>
 
+#include <OpenImageIO/imagebuf.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <OpenImageIO/imagebuf.h>
 
 #include "child_process.hpp"
+#include "daemon_http_port.hpp"
 #include "http_client.hpp"
 #include "run_command.hpp"
 #include "temp_dir.hpp"
@@ -34,45 +35,33 @@ namespace {
 
 using nlohmann::json;
 using testing::ChildProcess;
-using testing::HttpClient;
 using ::testing::HasSubstr;
+using testing::http_port;
+using testing::HttpClient;
 using namespace std::chrono_literals;
 
 constexpr int kWidth = 96;
 constexpr int kHeight = 64;
 
-std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<std::string> more = {}) {
+std::vector<std::string> daemon_args(const testing::TempDir& dir,
+                                     std::vector<std::string> more = {}) {
   std::vector<std::string> args = {ECHOSLICED_PATH,
-                                   "--set", "render.width=96",
-                                   "--set", "render.height=64",
-                                   "--set", "render.planes=32",
-                                   "--set", "daemon.status_interval_s=0.1",
-                                   "--set", "output.frame_file=",
-                                   "--set", "output.status_file=" + (dir / "status.json").string(),
-                                   "--set", "http.listen=127.0.0.1:0"};
+                                   "--set",
+                                   "render.width=96",
+                                   "--set",
+                                   "render.height=64",
+                                   "--set",
+                                   "render.planes=32",
+                                   "--set",
+                                   "daemon.status_interval_s=0.1",
+                                   "--set",
+                                   "output.frame_file=",
+                                   "--set",
+                                   "output.status_file=" + (dir / "status.json").string(),
+                                   "--set",
+                                   "http.listen=127.0.0.1:0"};
   args.insert(args.end(), more.begin(), more.end());
   return args;
-}
-
-// The port the daemon bound, from its status file (up to 30 s: 2 cores, llvmpipe).
-std::uint16_t http_port(const testing::TempDir& dir, ChildProcess& daemon) {
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (std::chrono::steady_clock::now() < deadline && daemon.running()) {
-    std::ifstream in(dir / "status.json");
-    if (in) {
-      try {
-        const json status = json::parse(in);
-        std::smatch match;
-        const std::string url = status.at("http").at("url");
-        if (std::regex_match(url, match, std::regex(R"(http://127\.0\.0\.1:(\d+)/)"))) {
-          return static_cast<std::uint16_t>(std::stoi(match[1]));
-        }
-      } catch (const std::exception&) {
-      }
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  return 0;
 }
 
 // Decoded by OpenImageIO from the bytes served: width, height, and the pixels as floats.
@@ -93,7 +82,8 @@ std::optional<Decoded> decode(const testing::TempDir& dir, const std::string& by
     return std::nullopt;
   }
   Decoded decoded{image.spec().width, image.spec().height, {}};
-  decoded.pixels.resize(static_cast<std::size_t>(decoded.width * decoded.height * image.spec().nchannels));
+  decoded.pixels.resize(
+      static_cast<std::size_t>(decoded.width * decoded.height * image.spec().nchannels));
   image.get_pixels(image.roi(), OIIO::TypeDesc::FLOAT, decoded.pixels.data());
   return decoded;
 }
@@ -171,15 +161,18 @@ TEST_F(EchoslicedHttp, ServesHealthStatusAndMetricsAndSaysItsUrl) {
   EXPECT_THAT(std::string(status["sources"][0]["source"]), HasSubstr("synthetic sonar"));
   EXPECT_EQ(status["http"]["url"], "http://127.0.0.1:" + std::to_string(port_) + "/");
   EXPECT_GE(status["http"]["clients"].get<int>(), 1);
-  EXPECT_THAT(daemon_->output(), HasSubstr("serving http://127.0.0.1:" + std::to_string(port_) + "/"));
+  EXPECT_THAT(daemon_->output(),
+              HasSubstr("serving http://127.0.0.1:" + std::to_string(port_) + "/"));
 
   status_with_frames(2);
   auto metrics_reply = client.get("/metrics");
   ASSERT_EQ(metrics_reply.status, 200u) << metrics_reply.error;
   EXPECT_THAT(metrics_reply.headers["content-type"], HasSubstr("text/plain; version=0.0.4"));
   const auto metrics = parse_metrics(metrics_reply.body);
-  const std::string source = R"({index="0",source=")" + std::string(status["sources"][0]["source"]) + "\"";
-  ASSERT_TRUE(metrics.count("echoslice_source_accepted_total" + source + "}")) << metrics_reply.body;
+  const std::string source =
+      R"({index="0",source=")" + std::string(status["sources"][0]["source"]) + "\"";
+  ASSERT_TRUE(metrics.count("echoslice_source_accepted_total" + source + "}"))
+      << metrics_reply.body;
   EXPECT_GE(metrics.at("echoslice_source_accepted_total" + source + "}"), 1.0);
   EXPECT_TRUE(metrics.count("echoslice_source_rejected_total" + source + R"(,reason="garbage"})"));
   EXPECT_TRUE(metrics.count("echoslice_source_bytes_total" + source + "}"));
@@ -226,7 +219,8 @@ std::vector<testing::MjpegPart> read_stream(std::uint16_t port, int parts) {
   EXPECT_EQ(head.status, 200u) << head.error;
   std::smatch match;
   const std::string type = head.headers["content-type"];
-  EXPECT_TRUE(std::regex_match(type, match, std::regex("multipart/x-mixed-replace; boundary=(.+)"))) << type;
+  EXPECT_TRUE(std::regex_match(type, match, std::regex("multipart/x-mixed-replace; boundary=(.+)")))
+      << type;
   std::vector<testing::MjpegPart> read;
   for (int i = 0; i < parts && !match.empty(); ++i) {
     auto part = client.read_part(match[1].str());
@@ -283,7 +277,8 @@ TEST_F(EchoslicedHttp, SixteenStreamClientsKeepTheirRateBesideOneThatNeverReads)
   for (auto& reader : readers) reader.join();
   const json after = status_with_frames(0);
   // 10 scans/s give up to 10 frames/s; 6 s on a loaded 2-core machine: at least 1/s each.
-  for (int c = 0; c < kClients; ++c) EXPECT_GE(received[static_cast<std::size_t>(c)], 6) << "client " << c;
+  for (int c = 0; c < kClients; ++c)
+    EXPECT_GE(received[static_cast<std::size_t>(c)], 6) << "client " << c;
   EXPECT_GE(after["frames"]["rendered"].get<int>(), before["frames"]["rendered"].get<int>() + 20)
       << after.dump(2);
   // The readers' connections end (each noticed at its next frame); the stalled one stays.
@@ -346,8 +341,8 @@ TEST_F(EchoslicedHttp, AnswersUnknownPathsOtherMethodsAndOversizedHeadersWith4xx
   }
   {
     HttpClient client(port_);
-    ASSERT_FALSE(client.send("GET /health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(10000, 'a') +
-                             "\r\n\r\n"));
+    ASSERT_FALSE(client.send(
+        "GET /health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(10000, 'a') + "\r\n\r\n"));
     auto reply = client.read_reply();
     EXPECT_EQ(reply.status, 431u) << reply.error;
   }
@@ -399,7 +394,8 @@ std::optional<Decoded> ws_frame(testing::WebSocketClient& ws, const testing::Tem
 TEST(EchoslicedControl, CommandsOverTheWebSocketAndPostChangeTheNextFramesAndTheStatus) {
   testing::TempDir dir;
   ChildProcess daemon(
-      daemon_args(dir, {"--source", R"({type = "synthetic", kind = "sonar", rate_hz = 40, count = 40})"}),
+      daemon_args(
+          dir, {"--source", R"({type = "synthetic", kind = "sonar", rate_hz = 40, count = 40})"}),
       dir / "log.txt");
   const std::uint16_t port = http_port(dir, daemon);
   ASSERT_NE(port, 0) << daemon.output();
@@ -420,7 +416,8 @@ TEST(EchoslicedControl, CommandsOverTheWebSocketAndPostChangeTheNextFramesAndThe
   ASSERT_TRUE(before);
   // Once every scan is in, frames wait for a reason: none comes for half a second.
   std::this_thread::sleep_for(500ms);
-  const std::uint64_t frames_before = json::parse(HttpClient(port).get("/status").body)["frames"]["rendered"];
+  const std::uint64_t frames_before =
+      json::parse(HttpClient(port).get("/status").body)["frames"]["rendered"];
 
   ASSERT_FALSE(ws.send_text(R"({"camera": {"orbit_deg": [90, 0]}})"));
   std::optional<Decoded> orbited;
@@ -438,15 +435,18 @@ TEST(EchoslicedControl, CommandsOverTheWebSocketAndPostChangeTheNextFramesAndThe
   }
   ASSERT_TRUE(orbited) << daemon.output();
   EXPECT_EQ(orbited_header["settings_version"], 1);
-  EXPECT_GT(orbited_header["number"].get<std::uint64_t>(), before_header["number"].get<std::uint64_t>());
+  EXPECT_GT(orbited_header["number"].get<std::uint64_t>(),
+            before_header["number"].get<std::uint64_t>());
   // Seen from 90° round, the school and the fans lie elsewhere. Encoding is deterministic,
   // so an unchanged frame would differ by 0; the orbit measured 0.033 (96 × 64, 32 planes).
   EXPECT_GT(mean_difference(*before, *orbited), 0.01);
-  ::testing::Test::RecordProperty("orbit_mean_difference", std::to_string(mean_difference(*before, *orbited)));
+  ::testing::Test::RecordProperty("orbit_mean_difference",
+                                  std::to_string(mean_difference(*before, *orbited)));
 
   // POST: a threshold above every echo leaves only the background (black).
   HttpClient client(port);
-  const auto reply = client.post("/control", R"({"set": {"render.threshold": 1.0, "measures.legend": false}})");
+  const auto reply =
+      client.post("/control", R"({"set": {"render.threshold": 1.0, "measures.legend": false}})");
   ASSERT_EQ(reply.status, 200u) << reply.body;
   const auto empty = ws_frame(ws, dir, 2);
   ASSERT_TRUE(empty);
@@ -469,9 +469,10 @@ TEST(EchoslicedHttpStartUp, AnHttpPortInUseIsAStartUpErrorNamingTheKeyAndAddress
   boost::asio::io_context context;
   boost::asio::ip::tcp::acceptor taken(context, {boost::asio::ip::make_address("127.0.0.1"), 0});
   const std::string port = std::to_string(taken.local_endpoint().port());
-  const auto result = testing::run_command(
-      testing::quoted(ECHOSLICED_PATH) + " --set output.frame_file= --set render.width=96 --set "
-      "render.height=64 --set http.listen=127.0.0.1:" + port);
+  const auto result = testing::run_command(testing::quoted(ECHOSLICED_PATH) +
+                                           " --set output.frame_file= --set render.width=96 --set "
+                                           "render.height=64 --set http.listen=127.0.0.1:" +
+                                           port);
   EXPECT_EQ(result.exit_status, 2) << result.output;
   EXPECT_THAT(result.output, HasSubstr("http.listen: cannot listen on 127.0.0.1:" + port));
 }

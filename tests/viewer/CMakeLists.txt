@@ -10,13 +10,14 @@ gtest_discover_tests(echoslice_viewer_tests DISCOVERY_TIMEOUT 60)
 # starts the viewer, which inherits the display.
 add_executable(echoslice_view_window_tests viewer_window_test.cpp)
 target_include_directories(echoslice_view_window_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_view_window_tests PRIVATE echoslice::io GTest::gmock GTest::gtest_main
-  Threads::Threads)
+target_link_libraries(echoslice_view_window_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
+  Boost::headers GTest::gmock GTest::gtest_main Threads::Threads)
 target_compile_definitions(echoslice_view_window_tests PRIVATE
-  ECHOSLICE_VIEW_PATH="$<TARGET_FILE:echoslice-view>")
-add_dependencies(echoslice_view_window_tests echoslice-view)
+  ECHOSLICE_VIEW_PATH="$<TARGET_FILE:echoslice-view>" ECHOSLICED_PATH="$<TARGET_FILE:echosliced>")
+add_dependencies(echoslice_view_window_tests echoslice-view echosliced)
 echoslice_target_defaults(echoslice_view_window_tests)
-foreach(test_name ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn ABadScriptIsAStartUpErrorNamingItsLine)
+foreach(test_name ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn RemoteModeShowsTheDaemonsFramesAndSendsItsCommands
+                  ABadScriptIsAStartUpErrorNamingItsLine)
   add_test(NAME ViewerWindow.${test_name}
     COMMAND ${XVFB_RUN} -a -s "-screen 0 640x480x24"
             $<TARGET_FILE:echoslice_view_window_tests> --gtest_filter=ViewerWindow.${test_name})

@@ -2,14 +2,19 @@
 // under xvfb-run), driven by its script hook, on a synthetic survey that stops growing so
 // that only the input changes the picture. The screenshots are the window as shown.
 
+#include <signal.h>
+
 #include <cmath>
 #include <fstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "daemon_http_port.hpp"
 #include "echoslice/io/rgba_image.hpp"
+#include "http_client.hpp"
 #include "image_compare.hpp"
 #include "temp_dir.hpp"
 
@@ -127,6 +132,61 @@ TEST(ViewerWindow, ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn) {
     saved += entry.path().filename().string().starts_with("echoslice-") ? 1 : 0;
   }
   EXPECT_EQ(saved, 1) << viewer.output();
+}
+
+// Remote mode: the daemon renders, the viewer shows its frames (JPEG over /ws) and its
+// drag reaches the daemon as commands.
+TEST(ViewerWindow, RemoteModeShowsTheDaemonsFramesAndSendsItsCommands) {
+  testing::TempDir dir;
+  ChildProcess daemon(
+      {ECHOSLICED_PATH, "--set", "render.width=" + std::to_string(kWidth), "--set",
+       "render.height=" + std::to_string(kHeight), "--set", "daemon.status_interval_s=0.2", "--set",
+       "output.frame_file=", "--set", "output.status_file=" + (dir / "status.json").string(),
+       "--set", "http.listen=127.0.0.1:0", "--source",
+       R"({type = "synthetic", kind = "sonar", rate_hz = 60, count = 60})"},
+      dir / "daemon.txt");
+  const std::uint16_t port = testing::http_port(dir, daemon);
+  ASSERT_NE(port, 0) << daemon.output();
+  const auto script = dir / "script.txt";
+  std::ofstream(script) << "wait_scans 60\nwait_settled\nscreenshot a.png\n"
+                           "drag left 60 90 310 90\nwait_settled\nscreenshot b.png\nquit\n";
+  ChildProcess viewer(
+      {ECHOSLICE_VIEW_PATH, "--no-panel", "--width", std::to_string(kWidth), "--height",
+       std::to_string(kHeight), "--connect", "http://127.0.0.1:" + std::to_string(port) + "/",
+       "--script", script.string()},
+      dir / "viewer.txt");
+  const auto status = viewer.wait(180s);
+  ASSERT_TRUE(status) << "the viewer did not finish its script in 180 s\n" << viewer.output();
+  ASSERT_EQ(*status, 0) << viewer.output() << daemon.output();
+  const io::RgbaImage a = screenshot(dir, "a.png");
+  const io::RgbaImage b = screenshot(dir, "b.png");
+
+  // The daemon's own frame now (lossless PNG) is what the viewer showed last, through JPEG:
+  // within JPEG's error (quality 85 on a dark frame with sharp pings: a few levels on
+  // average, edges more).
+  testing::HttpClient client(port);
+  const auto png = client.get("/frame.png");
+  ASSERT_EQ(png.status, 200u) << png.error;
+  std::ofstream(dir / "daemon.png", std::ios::binary) << png.body;
+  const io::RgbaImage served = screenshot(dir, "daemon.png");
+  const auto through_jpeg = testing::difference(served, b, 48);
+  if (through_jpeg.mean > 3.0) testing::save_comparison("viewer-remote", b, served);
+  EXPECT_LT(through_jpeg.mean, 3.0) << "max " << through_jpeg.max;
+  EXPECT_LT(through_jpeg.fraction_above, 0.01);
+  RecordProperty("through_jpeg_mean", std::to_string(through_jpeg.mean));
+  RecordProperty("through_jpeg_max", through_jpeg.max);
+  EXPECT_GT(bright_extent(a).pixels, kWidth * kHeight / 50);
+  EXPECT_GT(testing::difference(a, b, 24).fraction_above, 0.02) << "the drag changed nothing";
+
+  // The drag's commands reached the daemon: fast quality, the orbit, full quality again.
+  const auto reply = client.get("/status");
+  ASSERT_EQ(reply.status, 200u);
+  const auto daemon_status = nlohmann::json::parse(reply.body);
+  EXPECT_EQ(daemon_status["controls"]["camera"], "explicit");
+  EXPECT_GE(daemon_status["control"]["accepted"].get<int>(), 3) << daemon_status.dump(2);
+  EXPECT_EQ(daemon_status["controls"]["render.planes"], nullptr);  // back to full ("auto")
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
 
 TEST(ViewerWindow, ABadScriptIsAStartUpErrorNamingItsLine) {

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <deque>
 #include <exception>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "echoslice/render/window_ui.hpp"
 #include "echoslice/viewer/interaction.hpp"
 #include "echoslice/viewer/local_backend.hpp"
+#include "echoslice/viewer/remote_backend.hpp"
 #include "echoslice/viewer/viewer_script.hpp"
 
 namespace {
@@ -118,7 +120,9 @@ int main(int argc, char** argv) {
       "echoslice-view — the live viewer: a window on the illuminated volume of a scan stream.\n"
       "It runs the daemon's pipeline in this process on the sources of the configuration "
       "(config/echoslice.toml; --source adds one) or, with none, on the built-in synthetic "
-      "sonar survey: fish schools under a circling vessel, new pings arriving."};
+      "sonar survey: fish schools under a circling vessel, new pings arriving. With "
+      "--connect it shows a running daemon's frames instead (its /ws) and sends it the "
+      "commands."};
   app.set_version_flag("--version", std::string("echoslice-view ") + ECHOSLICE_VERSION);
   app.footer("Mouse and keys:\n" + viewer::Interaction::shortcuts());
   std::string config_file;
@@ -129,10 +133,22 @@ int main(int argc, char** argv) {
   std::string script_file;
   std::string screenshot_dir = ".";
   bool no_panel = false;
-  app.add_option("--config", config_file, "TOML configuration file (config/echoslice.toml)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", overrides, "Override one key, section.key=value; repeatable");
-  app.add_option("--source", sources, "Add a source as a TOML inline table; repeatable");
+  std::string connect;
+  std::string token;
+  auto* config_option =
+      app.add_option("--config", config_file, "TOML configuration file (config/echoslice.toml)")
+          ->check(CLI::ExistingFile);
+  auto* set_option =
+      app.add_option("--set", overrides, "Override one key, section.key=value; repeatable");
+  auto* source_option =
+      app.add_option("--source", sources, "Add a source as a TOML inline table; repeatable");
+  app.add_option("--connect", connect,
+                 "Remote mode: a daemon's URL (http://HOST:PORT/, as it logs it) instead of the "
+                 "pipeline in this process")
+      ->excludes(config_option)
+      ->excludes(set_option)
+      ->excludes(source_option);
+  app.add_option("--token", token, "The daemon's http.control_token, when it has one");
   app.add_option("--width", width, "Window width in pixels")->check(CLI::Range(64u, 8192u));
   app.add_option("--height", height, "Window height in pixels")->check(CLI::Range(64u, 8192u));
   app.add_option("--screenshots", screenshot_dir, "Folder for the screenshots the s key saves");
@@ -145,7 +161,9 @@ int main(int argc, char** argv) {
 
   daemon::DaemonConfig config = daemon::default_daemon_config();
   std::vector<viewer::ScriptStep> script;
+  std::optional<viewer::RemoteAddress> remote;
   try {
+    if (!connect.empty()) remote = viewer::parse_remote_address(connect);
     if (!config_file.empty()) daemon::apply_daemon_config_file(config_file, config);
     for (const std::string& assignment : overrides)
       daemon::apply_daemon_override(assignment, config);
@@ -164,9 +182,15 @@ int main(int argc, char** argv) {
     auto window = render::WindowContext::create(options);
     render::FramePresenter presenter;
     render::WindowUi ui(*window);
-    viewer::LocalBackend backend(std::move(config));
+    std::unique_ptr<viewer::ViewerBackend> backend_owner;
+    if (remote) {
+      backend_owner = std::make_unique<viewer::RemoteBackend>(*remote, token);
+    } else {
+      backend_owner = std::make_unique<viewer::LocalBackend>(std::move(config));
+    }
+    viewer::ViewerBackend& backend = *backend_owner;
     viewer::Interaction interaction;
-    interaction.adopt(json::parse(backend.status_json()).value("controls", json::object()).dump());
+    bool adopted = false;
     const std::string description = backend.description();
     spdlog::info("echoslice-view: {}", description);
 
@@ -296,6 +320,14 @@ int main(int argc, char** argv) {
       }
       if (Clock::now() > message_until) message.clear();
 
+      // The panel starts from the settings in force (remote: once the first status came).
+      if (!adopted) {
+        const json s = json::parse(backend.status_json(), nullptr, false);
+        if (s.is_object() && s.contains("controls")) {
+          interaction.adopt(s["controls"].dump());
+          adopted = true;
+        }
+      }
       if (auto frame = backend.newer_frame(shown)) {
         presenter.upload(frame->image);
         shown = frame->number;
