@@ -104,6 +104,7 @@ struct LiveDaemon::Impl {
   double last_render_ms = 0.0;
   double newest_scan_time_s = 0.0;
   std::uint64_t rendered_settings_version = 0;
+  std::optional<Clock::time_point> last_stored_at;
 
   // The status interval's previous counters, for rates.
   std::mutex rates_mutex;
@@ -184,7 +185,10 @@ struct LiveDaemon::Impl {
           stored += ok;
           refused += inserted.size() - ok;
           live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
-          if (ok > 0) newest_scan_time_s = batch.back().timestamp_s;
+          if (ok > 0) {
+            newest_scan_time_s = batch.back().timestamp_s;
+            last_stored_at = Clock::now();
+          }
         }
         if ((scans_since_frame == 0 && !settings_changed) || Clock::now() < next_frame) continue;
         const auto begin = Clock::now();
@@ -262,6 +266,7 @@ struct LiveDaemon::Impl {
       s.last_render_ms = last_render_ms;
       s.newest_scan_time_s = newest_scan_time_s;
       s.rendered_settings_version = rendered_settings_version;
+      if (last_stored_at) s.newest_scan_age_s = seconds_between(*last_stored_at, Clock::now());
     }
     s.controls_json = controls.state_json();
     s.control_accepted = controls.accepted();

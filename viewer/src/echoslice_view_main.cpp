@@ -42,13 +42,9 @@ std::string status_line(const std::string& status_text, double shown_per_s) {
   if (!s.is_object() || !s.contains("store")) return "waiting for the first status…";
   double ingest = 0.0;
   for (const auto& source : s["sources"]) ingest += source.value("accepted_per_s", 0.0);
-  const double newest = s["store"].value("newest_scan_time_s", 0.0);
-  const double now =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  const double age = now - newest;
-  const std::string age_text = newest > 0.0 && age >= 0.0 && age < 1e6
-                                   ? fmt::format("newest scan {:.1f} s ago", age)
-                                   : fmt::format("newest scan at t = {:.1f} s", newest);
+  const double age = s["store"].value("newest_scan_age_s", -1.0);
+  const std::string age_text =
+      age >= 0.0 ? fmt::format("newest scan {:.1f} s ago", age) : std::string("no scan yet");
   return fmt::format(
       "{:.1f} frames/s rendered, {:.1f} shown · {} scans stored, {} live · {} · "
       "ingest {:.1f} scans/s · {} scans without own frame",
@@ -160,6 +156,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   daemon::DaemonConfig config = daemon::default_daemon_config();
+  // A person at the window wants to see what is new: outlines on, unless the configuration
+  // or --set says otherwise (the daemon's default stays off for unattended frames).
+  daemon::apply_daemon_override("outline.enabled=true", config);
   std::vector<viewer::ScriptStep> script;
   std::optional<viewer::RemoteAddress> remote;
   try {

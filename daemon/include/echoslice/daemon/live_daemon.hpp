@@ -66,6 +66,9 @@ struct DaemonStatus {
   double frames_per_s = 0.0;
   double last_render_ms = 0.0;
   double newest_scan_time_s = 0.0;
+  // Seconds since a scan last entered the store, by this machine's clock (the scans' own
+  // times may be a replay's or a simulation's); negative before the first.
+  double newest_scan_age_s = -1.0;
   // The control API (controls.hpp): the settings in force as a JSON object, commands taken
   // and refused, and the version the newest frame was rendered with.
   std::string controls_json = "{}";
