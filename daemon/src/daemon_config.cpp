@@ -76,6 +76,25 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.status_file = path_or_none(n, w, {});
        }},
+      {"output.frame_stream",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no frame stream");
+         c.frame_stream.enabled = !value.empty();
+         if (!c.frame_stream.enabled) return;
+         const TcpListenSource at = endpoint(value, w);
+         c.frame_stream.address = at.address;
+         c.frame_stream.port = at.port;
+       }},
+      {"output.frame_stream_format",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         const auto format = parse_frame_pixel_format(text(n, w, "\"jpeg\" or \"rgba\""));
+         if (!format) fail(w, "must be \"jpeg\" or \"rgba\"");
+         c.frame_stream.format = *format;
+       }},
+      {"output.frame_stream_max_clients",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.frame_stream.max_clients = positive_integer(n, w, 1024);
+       }},
       {"http.listen",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no HTTP server");

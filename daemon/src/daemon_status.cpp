@@ -54,6 +54,16 @@ std::string status_json(const DaemonStatus& status) {
                     {"jpeg", {{"encoded", h.jpeg_encoded}, {"last_ms", h.last_jpeg_ms}}},
                     {"png", {{"encoded", h.png_encoded}, {"last_ms", h.last_png_ms}}}};
   }
+  if (status.frame_stream) {
+    const FrameStreamStatus& f = *status.frame_stream;
+    json["frame_stream"] = {{"address", f.address},
+                            {"clients", f.clients},
+                            {"refused_clients", f.refused_clients},
+                            {"bad_commands", f.bad_commands},
+                            {"frames_sent", f.frames_sent},
+                            {"bytes_sent", f.bytes_sent},
+                            {"jpeg", {{"encoded", f.jpeg_encoded}, {"last_ms", f.last_jpeg_ms}}}};
+  }
   return json.dump(2) + "\n";
 }
 
@@ -167,6 +177,23 @@ std::string metrics_text(const DaemonStatus& status) {
                "Milliseconds the last frame took to encode, by format.");
     out.sample(h.last_jpeg_ms, "format=\"jpeg\"");
     out.sample(h.last_png_ms, "format=\"png\"");
+  }
+  if (status.frame_stream) {
+    const FrameStreamStatus& f = *status.frame_stream;
+    out.family("echoslice_frame_stream_clients", "gauge", "Raw frame stream clients connected.");
+    out.sample(f.clients);
+    out.family("echoslice_frame_stream_refused_clients_total", "counter",
+               "Raw frame stream connections refused over output.frame_stream_max_clients.");
+    out.sample(f.refused_clients);
+    out.family("echoslice_frame_stream_bad_commands_total", "counter",
+               "Raw frame stream clients closed for bytes that were not a command.");
+    out.sample(f.bad_commands);
+    out.family("echoslice_frame_stream_frames_sent_total", "counter",
+               "Frames sent on the raw frame stream, all clients.");
+    out.sample(f.frames_sent);
+    out.family("echoslice_frame_stream_bytes_sent_total", "counter",
+               "Bytes sent on the raw frame stream (headers and payloads), all clients.");
+    out.sample(f.bytes_sent);
   }
   return std::move(out).text();
 }

@@ -65,9 +65,12 @@ void EncodedFrames::work() {
     const auto frame = frames_.wait_newer(after, std::chrono::milliseconds(100));
     if (!frame) continue;
     const auto begin = std::chrono::steady_clock::now();
-    io::Result<std::string> bytes = format_ == ImageFormat::Jpeg
-                                        ? encode_jpeg(frame->image, jpeg_quality_)
-                                        : encode_png(frame->image);
+    io::Result<std::string> bytes =
+        format_ == ImageFormat::Jpeg ? encode_jpeg(frame->image, jpeg_quality_)
+        : format_ == ImageFormat::Png
+            ? encode_png(frame->image)
+            : io::Result<std::string>(
+                  std::string(frame->image.pixels.begin(), frame->image.pixels.end()));
     std::shared_ptr<EncodedFrame> encoded;
     if (bytes) {
       encoded = std::make_shared<EncodedFrame>();
@@ -76,11 +79,12 @@ void EncodedFrames::work() {
       encoded->height = frame->image.height;
       encoded->oldest_scan_time_s = frame->oldest_scan_time_s;
       encoded->newest_scan_time_s = frame->newest_scan_time_s;
+      encoded->scans = frame->scans;
       encoded->bytes = std::move(bytes).value();
       encoded->encode_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
     } else {
-      spdlog::error("http: frame {}: {}", frame->number, bytes.error().message);
+      spdlog::error("frame {}: {}", frame->number, bytes.error().message);
     }
     std::vector<std::pair<std::uint64_t, Handler>> served;
     {

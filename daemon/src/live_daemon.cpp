@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "echoslice/daemon/frame_stream_server.hpp"
 #include "echoslice/daemon/http_server.hpp"
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/scan_queue.hpp"
@@ -113,6 +114,7 @@ struct LiveDaemon::Impl {
 
   // The last consumer: started after the sources, stopped first.
   std::unique_ptr<HttpServer> http;
+  std::unique_ptr<FrameStreamServer> frame_stream;
 
   explicit Impl(DaemonConfig c) : config(std::move(c)), queue(config.queue_capacity) {}
 
@@ -276,6 +278,7 @@ struct LiveDaemon::Impl {
     previous_frames = s.frames;
     previous_at = now;
     if (http) s.http = http->status();
+    if (frame_stream) s.frame_stream = frame_stream->status();
     return s;
   }
 
@@ -288,6 +291,7 @@ struct LiveDaemon::Impl {
       s.sources[i].megabytes_per_s = last_rates[i].second;
     }
     s.frames_per_s = last_frames_per_s;
+    if (frame_stream) s.frame_stream = frame_stream->status();
     return s;
   }
 
@@ -350,6 +354,19 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
     spdlog::info("frames to {} (at most every {} s)", d.config.frame_file.string(),
                  d.config.frame_file_interval_s);
   }
+  // Before the HTTP server, whose threads read its status.
+  if (d.config.frame_stream.enabled) {
+    FrameStreamConfig stream = d.config.frame_stream;
+    stream.jpeg_quality = d.config.http.jpeg_quality;
+    try {
+      d.frame_stream = std::make_unique<FrameStreamServer>(stream, d.frames);
+    } catch (...) {
+      stop();
+      throw;
+    }
+    spdlog::info("frame stream on {} ({} by default)", d.frame_stream->status().address,
+                 to_string(stream.format));
+  }
   if (d.config.http.enabled) {
     try {
       d.http = std::make_unique<HttpServer>(d.config.http, d.frames, [&d] { return d.snapshot(); });
@@ -386,6 +403,7 @@ void LiveDaemon::stop() {
   Impl& d = *impl_;
   if (d.stopping.exchange(true)) return;
   if (d.http) d.http->stop();
+  if (d.frame_stream) d.frame_stream->stop();
   // The queues first: a source or stage blocked handing over a scan must return to see its stop.
   d.queue.close();
   for (auto& stage : d.stages) {

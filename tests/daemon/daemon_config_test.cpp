@@ -213,5 +213,42 @@ TEST(DaemonConfig, HttpServesOnLoopbackByDefaultAndItsKeysAreCheckedWithTheirLin
               HasSubstr("--set: http.max_clients: must be an integer from 1 to 4096"));
 }
 
+TEST(DaemonConfig, TheFrameStreamIsOffByDefaultAndItsKeysAreCheckedWithTheirLine) {
+  DaemonConfig config = default_daemon_config();
+  apply_daemon_config_file(ECHOSLICE_CONFIG_DIR "/echoslice.toml", config);
+  EXPECT_FALSE(config.frame_stream.enabled);
+  EXPECT_EQ(config.frame_stream.format, FramePixelFormat::Jpeg);
+  EXPECT_EQ(config.frame_stream.max_clients, 16u);
+
+  TempDir dir;
+  const auto file = dir / "s.toml";
+  write_file(file,
+             "[output]\nframe_stream = \"127.0.0.1:9090\"\nframe_stream_format = \"rgba\"\n"
+             "frame_stream_max_clients = 2\n");
+  apply_daemon_config_file(file, config);
+  EXPECT_TRUE(config.frame_stream.enabled);
+  EXPECT_EQ(config.frame_stream.address, "127.0.0.1");
+  EXPECT_EQ(config.frame_stream.port, 9090);
+  EXPECT_EQ(config.frame_stream.format, FramePixelFormat::Rgba8);
+  EXPECT_EQ(config.frame_stream.max_clients, 2u);
+  apply_daemon_override("output.frame_stream=", config);
+  EXPECT_FALSE(config.frame_stream.enabled);
+  apply_daemon_override("output.frame_stream=[::1]:0", config);
+  EXPECT_TRUE(config.frame_stream.enabled);
+  EXPECT_EQ(config.frame_stream.address, "::1");
+  EXPECT_EQ(config.frame_stream.port, 0);
+
+  const auto bad = dir / "bad.toml";
+  write_file(bad, "[output]\nframe_file = \"\"\nframe_stream = \"9090\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(bad, config); }),
+              HasSubstr("bad.toml:3: output.frame_stream: \"9090\" must be ADDRESS:PORT"));
+  write_file(bad, "[output]\nframe_stream_format = \"png\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(bad, config); }),
+              HasSubstr("bad.toml:2: output.frame_stream_format: must be \"jpeg\" or \"rgba\""));
+  EXPECT_THAT(
+      error_of([&] { apply_daemon_override("output.frame_stream_max_clients=0", config); }),
+      HasSubstr("--set: output.frame_stream_max_clients: must be an integer from 1 to 1024"));
+}
+
 }  // namespace
 }  // namespace echoslice::daemon

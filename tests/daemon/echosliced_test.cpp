@@ -22,8 +22,9 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
-#include "igtl_test_server.hpp"
 #include "echoslice/io/wire_protocol.hpp"
+#include "frame_stream_client.hpp"
+#include "igtl_test_server.hpp"
 #include "run_command.hpp"
 #include "scan_factory.hpp"
 #include "temp_dir.hpp"
@@ -390,6 +391,57 @@ TEST(Echosliced, ConfigurationErrorsNameTheKeyAndLineAndExitWithStatusTwo) {
   EXPECT_EQ(result.exit_status, 2);
   EXPECT_THAT(result.output, HasSubstr("127.0.0.1:" + port));
   EXPECT_THAT(result.output, HasSubstr("--source"));
+}
+
+TEST(Echosliced, StreamsFramesOverTheRawFrameStreamWhoseScanTimeRangeAdvances) {
+  testing::TempDir dir;
+  ChildProcess daemon(daemon_args(dir, {"--set", "output.frame_stream=127.0.0.1:0"}),
+                      dir / "log.txt");
+  const auto status =
+      status_when(dir, daemon, [](const json& s) { return s.contains("frame_stream"); });
+  ASSERT_TRUE(status) << daemon.output();
+  const std::string address = (*status)["frame_stream"]["address"];
+  std::smatch match;
+  ASSERT_TRUE(std::regex_match(address, match, std::regex(R"(127\.0\.0\.1:(\d+))"))) << address;
+  testing::FrameStreamClient client(static_cast<std::uint16_t>(std::stoi(match[1])));
+  ASSERT_TRUE(client.connected()) << client.error().message();
+  const auto hello = client.read();
+  ASSERT_TRUE(hello);
+  EXPECT_EQ(hello->magic, "ESLH");
+  EXPECT_EQ(hello->format, 1);  // JPEG by default
+
+  // The synthetic default sends 10 pings a second and a frame is rendered only for new pings:
+  // each frame shows a later newest ping than the one before.
+  std::vector<testing::StreamMessage> frames;
+  while (frames.size() < 4) {
+    auto frame = client.read();
+    ASSERT_TRUE(frame) << daemon.output();
+    ASSERT_EQ(frame->magic, "ESLF");
+    frames.push_back(std::move(*frame));
+  }
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto& f = frames[i];
+    EXPECT_EQ(f.width, 96u);
+    EXPECT_EQ(f.height, 64u);
+    EXPECT_EQ(f.format, 1);
+    EXPECT_LE(f.oldest_scan_time_s, f.newest_scan_time_s);
+    EXPECT_GE(f.scans, 1u);
+    if (i > 0) {
+      EXPECT_GT(f.number, frames[i - 1].number);
+      EXPECT_GT(f.newest_scan_time_s, frames[i - 1].newest_scan_time_s);
+    }
+  }
+  const auto file = dir / "stream.jpg";
+  std::ofstream(file, std::ios::binary) << frames.back().payload;
+  EXPECT_GT(lit_pixels(file, 96, 64), 50u);
+
+  const auto counted = status_when(dir, daemon, [](const json& s) {
+    return s["frame_stream"]["clients"] == 1 && s["frame_stream"]["frames_sent"].get<int>() >= 4;
+  });
+  EXPECT_TRUE(counted) << daemon.output();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+  EXPECT_THAT(daemon.output(), HasSubstr("frame stream on 127.0.0.1:"));
 }
 
 TEST(Echosliced, HelpExplainsTheDefaultAndTheSignals) {

@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "echoslice/daemon/frame_stream_protocol.hpp"
 #include "echoslice/daemon/render_command.hpp"
 #include "echoslice/daemon/render_config.hpp"
 #include "echoslice/filter/streamline_filter.hpp"
@@ -100,6 +101,17 @@ struct HttpConfig {
   std::uint32_t jpeg_quality = 85;
 };
 
+// output.frame_stream*: the raw TCP frame stream for native clients (docs/protocol.md, "Raw
+// frame stream"); off unless output.frame_stream names an address.
+struct FrameStreamConfig {
+  bool enabled = false;
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 9090;  // 0: any free port (the log and the status say which)
+  std::uint32_t max_clients = 16;
+  FramePixelFormat format = FramePixelFormat::Jpeg;  // a client may choose another
+  std::uint32_t jpeg_quality = 85;                   // http.jpeg_quality's, set by the daemon
+};
+
 struct DaemonConfig {
   RenderCommandOptions render;  // settings, store capacity, validation limits
   std::vector<SourceConfig> sources;  // none: one synthetic source (`ingest.default_source`)
@@ -118,6 +130,7 @@ struct DaemonConfig {
   std::filesystem::path frame_file = "echosliced-latest.png";  // empty: none
   double frame_file_interval_s = 1.0;  // the file is rewritten at most this often
   std::filesystem::path status_file;   // JSON status, rewritten with each status line
+  FrameStreamConfig frame_stream;
 
   HttpConfig http;  // [http]
 };

@@ -1,8 +1,8 @@
 #pragma once
-// The newest frame encoded once (JPEG or PNG) however many clients want it: a worker thread
-// encodes the latest frame when someone is waiting for one newer than the last encoded, and
-// hands the shared result to every waiter. It never runs on the render thread and never
-// waits for a client: a slow client asks again when it is ready and gets the newest.
+// The newest frame encoded once (JPEG, PNG, or its raw RGBA bytes) however many clients want it: a
+// worker thread encodes the latest frame when someone is waiting for one newer than the last
+// encoded, and hands the shared result to every waiter. It never runs on the render thread and
+// never waits for a client: a slow client asks again when it is ready and gets the newest.
 
 #include <condition_variable>
 #include <cstdint>
@@ -18,7 +18,8 @@
 
 namespace echoslice::daemon {
 
-enum class ImageFormat { Jpeg, Png };
+// Rgba: the pixels as they are (row 0 at the top), for the raw frame stream.
+enum class ImageFormat { Jpeg, Png, Rgba };
 
 struct EncodedFrame {
   std::uint64_t number = 0;
@@ -26,6 +27,7 @@ struct EncodedFrame {
   std::uint32_t height = 0;
   double oldest_scan_time_s = 0.0;
   double newest_scan_time_s = 0.0;
+  std::uint32_t scans = 0;
   std::string bytes;
   double encode_ms = 0.0;
 };

@@ -49,6 +49,18 @@ struct HttpStatus {
   double last_png_ms = 0.0;
 };
 
+// The raw frame stream's side (frame_stream_server.hpp).
+struct FrameStreamStatus {
+  std::string address;  // "ADDRESS:PORT" with the port actually bound
+  std::uint32_t clients = 0;
+  std::uint64_t refused_clients = 0;  // over output.frame_stream_max_clients
+  std::uint64_t bad_commands = 0;     // client bytes that were not a command (connection closed)
+  std::uint64_t frames_sent = 0;      // all clients
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t jpeg_encoded = 0;
+  double last_jpeg_ms = 0.0;
+};
+
 struct DaemonStatus {
   double uptime_s = 0.0;
   std::string renderer;  // GL_RENDERER
@@ -63,6 +75,7 @@ struct DaemonStatus {
   double last_render_ms = 0.0;
   double newest_scan_time_s = 0.0;
   std::optional<HttpStatus> http;  // none: no HTTP server
+  std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
 };
 
 std::string status_json(const DaemonStatus& status);
