@@ -39,7 +39,8 @@ target_sources(echoslice_daemon PRIVATE src/frame_encoder.cpp src/encoded_frames
   src/http_server.cpp)
 target_link_libraries(echoslice_daemon PRIVATE JPEG::JPEG PkgConfig::OpenImageIO)
 # The raw TCP frame stream for native clients (issue 8): Boost.Asio.
-target_sources(echoslice_daemon PRIVATE src/frame_stream_protocol.cpp src/frame_stream_server.cpp)
+target_sources(echoslice_daemon PRIVATE src/frame_stream_protocol.cpp src/frame_stream_server.cpp
+  src/bench_stream_command.cpp)
 
 # The live daemon (issue 7).
 add_executable(echosliced src/echosliced_main.cpp)

@@ -16,6 +16,7 @@
 #include "echoslice/daemon/allocator_tuning.hpp"
 #include "echoslice/daemon/bench_command.hpp"
 #include "echoslice/daemon/bench_filter_command.hpp"
+#include "echoslice/daemon/bench_stream_command.hpp"
 #include "echoslice/daemon/convert_command.hpp"
 #include "echoslice/daemon/filter_command.hpp"
 #include "echoslice/daemon/info_command.hpp"
@@ -331,6 +332,44 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 1000000u))
       ->capture_default_str();
 
+  daemon::BenchStreamOptions bench_stream;
+  std::string bench_stream_json;
+  auto* bench_stream_cmd = bench_cmd->add_subcommand(
+      "stream",
+      "Frames out: JPEG and PNG encode time, frames/s delivered to 1 and to 16 clients over "
+      "loopback (MJPEG, the raw frame stream in JPEG and RGBA8), and scan-to-frame latency "
+      "p50/p99 through an in-process echosliced against p99 <= one frame period + one encode");
+  bench_stream_cmd->add_option("--width", bench_stream.width, "Frame width")
+      ->check(CLI::Range(16u, 8192u))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--height", bench_stream.height, "Frame height")
+      ->check(CLI::Range(16u, 8192u))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--planes", bench_stream.planes, "Planes of the latency phase's frames")
+      ->check(CLI::Range(1u, 8192u))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--clients", bench_stream.many_clients, "Clients of the many-client cases")
+      ->check(CLI::Range(1u, 1000u))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--delivery-s", bench_stream.delivery_s, "Seconds per delivery case")
+      ->check(CLI::Range(0.5, 600.0))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--offered-hz", bench_stream.offered_hz,
+                               "Frames published per second in the delivery cases")
+      ->check(CLI::Range(1.0, 100000.0))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--latency-s", bench_stream.latency_s, "Seconds of scans in the latency phase")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--scan-rate", bench_stream.scan_rate_hz, "Scans per second in the latency phase")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--frame-rate", bench_stream.max_frame_rate_hz,
+                               "daemon.max_frame_rate_hz in the latency phase")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
+  bench_stream_cmd->add_option("--json", bench_stream_json, "Write the JSON report to this file");
+
   // Parameters shared by `filter` and `bench filter` (docs/filtering.md).
   const auto add_filter_params = [](CLI::App* command, filter::StreamlineFilterParams& params) {
     command->add_option("--step-deg", params.angle_step_deg, "Angular step δ between directions")
@@ -458,6 +497,10 @@ int main(int argc, char** argv) {
       return daemon::run_convert_command(convert);
     }
     if (*bench_ingest_cmd) return daemon::run_bench_ingest(bench_ingest);
+    if (*bench_stream_cmd) {
+      if (!bench_stream_json.empty()) bench_stream.json = bench_stream_json;
+      return daemon::run_bench_stream(bench_stream);
+    }
     if (*bench_render_cmd) {
       if (!bench_json.empty()) bench_options.json = bench_json;
       return daemon::run_bench_render(bench_options);
