@@ -42,6 +42,7 @@ add_library(echoslice_render
   src/shader_program.cpp
   src/scan_store_gl.cpp
   src/volume_renderer.cpp
+  src/async_readback.cpp
   ${embedded}
 )
 add_library(echoslice::render ALIAS echoslice_render)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <deque>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -12,6 +13,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "async_readback.hpp"
 #include "echoslice/io/assert.hpp"
 #include "echoslice/reconstruction/hexahedron.hpp"
 #include "echoslice/reconstruction/scan_pairing.hpp"
@@ -162,7 +164,14 @@ struct VolumeRenderer::Impl {
   // The accumulated frame over the background into RGBA8, read back (row 0 at the top).
   io::RgbaImage composite_and_read(const RenderSettings& settings, bool measures = true);
   glm::dmat4 world_to_clip{1.0};  // of the frame being rendered, absolute world coordinates
-  void draw_frame_measures(io::RgbaImage& image, const RenderSettings& settings);
+  std::optional<MeasureFrame> frame_measures(const RenderSettings& settings);
+  void draw_frame_measures(io::RgbaImage& image, const MeasureFrame& frame);
+
+  // render_async(): composite_and_read starts a readback instead of reading; each frame in
+  // flight keeps its measures, taken when it was rendered.
+  bool read_async = false;
+  AsyncReadback readback;
+  std::deque<std::optional<MeasureFrame>> pending_measures;
 
   Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
       : store(capacity, ttl, tile_grid) {
@@ -1014,6 +1023,34 @@ void VolumeRenderer::Impl::run_outline_passes(const RenderSettings& settings) {
   glDisable(GL_SCISSOR_TEST);
 }
 
+void VolumeRenderer::render_async(const RenderSettings& settings) {
+  Impl& m = *impl_;
+  ECHOSLICE_ASSERT(m.readback.in_flight() < detail::AsyncReadback::kSlots,
+                   "collect a frame before rendering a third");
+  m.read_async = true;
+  try {
+    (void)render(settings);
+  } catch (...) {
+    m.read_async = false;
+    throw;
+  }
+  m.read_async = false;
+}
+
+bool VolumeRenderer::frame_ready() { return impl_->readback.ready(); }
+
+std::uint32_t VolumeRenderer::frames_in_flight() const { return impl_->readback.in_flight(); }
+
+std::optional<io::RgbaImage> VolumeRenderer::collect_frame() {
+  Impl& m = *impl_;
+  std::optional<io::RgbaImage> image = m.readback.collect();
+  if (!image) return std::nullopt;
+  const std::optional<MeasureFrame> measures = std::move(m.pending_measures.front());
+  m.pending_measures.pop_front();
+  if (measures) m.draw_frame_measures(*image, *measures);
+  return image;
+}
+
 io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
                                            std::uint64_t covered_pixels) {
   Impl& m = *impl_;
@@ -1039,11 +1076,10 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
   return m.composite_and_read(settings, false);
 }
 
-void VolumeRenderer::Impl::draw_frame_measures(io::RgbaImage& image,
-                                               const RenderSettings& settings) {
+std::optional<MeasureFrame> VolumeRenderer::Impl::frame_measures(const RenderSettings& settings) {
   const MeasureSettings& ms = settings.measures;
   const bool legend = ms.legend && settings.outlines.enabled;
-  if (!legend && !ms.depth_axis && !ms.grid) return;
+  if (!legend && !ms.depth_axis && !ms.grid) return std::nullopt;
   MeasureFrame frame;
   frame.world_to_clip = world_to_clip;
   frame.bounds = bounds;
@@ -1064,6 +1100,10 @@ void VolumeRenderer::Impl::draw_frame_measures(io::RgbaImage& image,
   if (ms.grid && !bounds.empty()) {
     frame.grid_depth_m = ms.grid_depth_m.value_or(-0.5 * (bounds.min.z + bounds.max.z));
   }
+  return frame;
+}
+
+void VolumeRenderer::Impl::draw_frame_measures(io::RgbaImage& image, const MeasureFrame& frame) {
   if (!draw_measures(image, frame)) {
     throw std::runtime_error(
         fmt::format("cannot load the labels' font {} (install "
@@ -1103,6 +1143,13 @@ io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& set
   glBindVertexArray(m.empty_vao.get());
   glDrawArrays(GL_TRIANGLES, 0, 3);
 
+  if (m.read_async) {
+    // The measures are drawn on the CPU after the readback, from the store as it is now.
+    m.pending_measures.push_back(measures ? m.frame_measures(settings) : std::nullopt);
+    m.readback.start(m.output_fbo.get(), settings.width, settings.height);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return {};
+  }
   io::RgbaImage image;
   image.width = settings.width;
   image.height = settings.height;
@@ -1118,7 +1165,9 @@ io::RgbaImage VolumeRenderer::Impl::composite_and_read(const RenderSettings& set
         image.pixels.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
         image.pixels.begin() + static_cast<std::ptrdiff_t>((settings.height - 1 - y) * row));
   }
-  if (measures) draw_frame_measures(image, settings);
+  if (measures) {
+    if (const auto frame = m.frame_measures(settings)) m.draw_frame_measures(image, *frame);
+  }
   return image;
 }
 

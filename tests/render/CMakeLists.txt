@@ -41,3 +41,11 @@ add_test(NAME WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders
   COMMAND ${XVFB_RUN} -a -s "-screen 0 320x240x24" $<TARGET_FILE:echoslice_window_gl_tests>)
 set_tests_properties(WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders PROPERTIES
   ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+
+# The asynchronous (pixel buffer object) readback against the synchronous one (GL).
+add_executable(echoslice_readback_gl_tests async_readback_gl_test.cpp)
+target_include_directories(echoslice_readback_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_readback_gl_tests PRIVATE echoslice::render GTest::gtest_main)
+echoslice_target_defaults(echoslice_readback_gl_tests)
+gtest_discover_tests(echoslice_readback_gl_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")

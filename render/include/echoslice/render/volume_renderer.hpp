@@ -50,6 +50,16 @@ class VolumeRenderer {
   // Renders and reads back one frame (one readback).
   io::RgbaImage render(const RenderSettings& settings);
 
+  // Asynchronous readback through two pixel buffer objects: renders like render() and starts
+  // reading the frame back behind a fence, without waiting for the GPU; collect_frame() takes
+  // it out later (the same pixels as render()). At most two frames in flight (asserted).
+  void render_async(const RenderSettings& settings);
+  // Whether collect_frame() would not wait: the GPU is done with the oldest frame in flight.
+  bool frame_ready();
+  // The oldest frame in flight, waiting for the GPU if it is not done; nothing when none is.
+  std::optional<io::RgbaImage> collect_frame();
+  std::uint32_t frames_in_flight() const;
+
   // Benchmark floor (not a rendering): the same number of planes as `settings` gives, drawn
   // as screen-aligned quads of `covered_pixels` each, one texture tap per fragment, blended,
   // composited and read back like a frame. Call after render() with the same settings.
