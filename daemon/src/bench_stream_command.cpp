@@ -27,6 +27,8 @@
 #include "echoslice/daemon/live_daemon.hpp"
 #include "echoslice/io/synthetic_survey.hpp"
 #include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/render/headless_context.hpp"
+#include "echoslice/render/volume_renderer.hpp"
 
 namespace echoslice::daemon {
 
@@ -319,6 +321,75 @@ std::uint16_t port_after_colon(const std::string& text) {
   return static_cast<std::uint16_t>(std::stoi(digits));
 }
 
+// Render-thread time per frame, synchronous readback against the pixel buffer objects, side
+// by side (alternating, so that drift hits both): the render thread is blocked for render()
+// in the one, for render_async() and then collect_frame() of a finished frame in the other.
+struct Readback {
+  double sync_ms = 0.0;           // render(): draw + glReadPixels into memory
+  double async_start_ms = 0.0;    // render_async(): draw + glReadPixels into a PBO
+  double async_collect_ms = 0.0;  // collect_frame() once frame_ready()
+  double async_ready_ms = 0.0;    // from render_async()'s return until frame_ready()
+  double pipelined_ms = 0.0;      // per frame, two in flight: render_async, collect the older
+  bool identical = true;          // the async frames equal the sync ones
+};
+
+Readback measure_readback(const BenchStreamOptions& options, std::string& renderer_name) {
+  auto context = render::HeadlessContext::create();
+  renderer_name = context->renderer();
+  io::SyntheticOptions synthetic;
+  synthetic.kind = io::SyntheticKind::Sonar;
+  synthetic.pings = 128;
+  synthetic.seed = 1;
+  const io::SyntheticSurvey survey(synthetic);
+  render::VolumeRenderer renderer(128);
+  for (std::uint32_t i = 0; i < synthetic.pings; ++i) {
+    if (!renderer.insert(survey.scan(i))) throw std::runtime_error("the store refused a scan");
+  }
+  render::RenderSettings settings;
+  settings.width = options.width;
+  settings.height = options.height;
+  settings.planes = options.planes;
+  const auto ms_since = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  io::RgbaImage sync = renderer.render(settings);  // warm-up of both paths
+  renderer.render_async(settings);
+  (void)renderer.collect_frame();
+  std::vector<double> sync_ms, start_ms, collect_ms, ready_ms;
+  Readback r;
+  for (std::uint32_t i = 0; i < options.readback_frames; ++i) {
+    auto t = Clock::now();
+    sync = renderer.render(settings);
+    sync_ms.push_back(ms_since(t));
+    t = Clock::now();
+    renderer.render_async(settings);
+    start_ms.push_back(ms_since(t));
+    t = Clock::now();
+    while (!renderer.frame_ready()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    ready_ms.push_back(ms_since(t));
+    t = Clock::now();
+    const auto frame = renderer.collect_frame();
+    collect_ms.push_back(ms_since(t));
+    r.identical = r.identical && frame && frame->pixels == sync.pixels;
+  }
+  const auto t = Clock::now();
+  for (std::uint32_t i = 0; i < options.readback_frames; ++i) {
+    renderer.render_async(settings);
+    if (renderer.frames_in_flight() == 2) (void)renderer.collect_frame();
+  }
+  (void)renderer.collect_frame();
+  r.pipelined_ms = ms_since(t) / options.readback_frames;
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  r.sync_ms = median(sync_ms);
+  r.async_start_ms = median(start_ms);
+  r.async_collect_ms = median(collect_ms);
+  r.async_ready_ms = median(ready_ms);
+  return r;
+}
+
 }  // namespace
 
 int run_bench_stream(const BenchStreamOptions& options) {
@@ -407,6 +478,9 @@ int run_bench_stream(const BenchStreamOptions& options) {
     deliveries.push_back(deliver(options, image, Way::RawRgba, 1));
     deliveries.push_back(deliver(options, image, Way::RawRgba, options.many_clients));
 
+    std::string readback_renderer;
+    const Readback readback = measure_readback(options, readback_renderer);
+
     const double period_ms = 1e3 / options.max_frame_rate_hz;
     const double goal_ms = period_ms + jpeg_ms;
     fmt::print("echoslice bench stream — {}×{} frames, {}\n", options.width, options.height,
@@ -450,6 +524,36 @@ int run_bench_stream(const BenchStreamOptions& options) {
                                    {"goal_ms", goal_ms},
                                    {"met", l.p99_ms <= goal_ms}});
     }
+    fmt::print(
+        "\nreadback, render-thread ms per frame (median of {}, alternating; 128 pings of 45×256, "
+        "{} "
+        "planes):\n",
+        options.readback_frames, options.planes);
+    fmt::print("  sync   render() (draw + glReadPixels to memory)          {:8.2f}\n",
+               readback.sync_ms);
+    fmt::print("  async  render_async() (draw + glReadPixels to a PBO)     {:8.2f}\n",
+               readback.async_start_ms);
+    fmt::print("  async  then until frame_ready() (not the thread's time)  {:8.2f}\n",
+               readback.async_ready_ms);
+    fmt::print("  async  collect_frame() of a ready frame                  {:8.2f}\n",
+               readback.async_collect_ms);
+    fmt::print(
+        "  async  start + collect                                   {:8.2f}  ({:+.1f} % against "
+        "sync)\n",
+        readback.async_start_ms + readback.async_collect_ms,
+        100.0 * ((readback.async_start_ms + readback.async_collect_ms) / readback.sync_ms - 1.0));
+    fmt::print("  async  pipelined, two in flight, per frame               {:8.2f}\n",
+               readback.pipelined_ms);
+    fmt::print("  async frames identical to the sync ones: {}\n",
+               readback.identical ? "yes" : "NO");
+    report["readback"] = {{"frames", options.readback_frames},
+                          {"planes", options.planes},
+                          {"sync_ms", readback.sync_ms},
+                          {"async_start_ms", readback.async_start_ms},
+                          {"async_until_ready_ms", readback.async_ready_ms},
+                          {"async_collect_ms", readback.async_collect_ms},
+                          {"async_pipelined_ms", readback.pipelined_ms},
+                          {"identical", readback.identical}};
     report["width"] = options.width;
     report["height"] = options.height;
     report["renderer"] = renderer;
@@ -473,7 +577,7 @@ int run_bench_stream(const BenchStreamOptions& options) {
     } else {
       fmt::print("{}\n", report.dump());
     }
-    return 0;
+    return readback.identical ? 0 : 1;
   } catch (const std::exception& error) {
     fmt::print(stderr, "echoslice bench stream: {}\n", error.what());
     return 1;

@@ -138,10 +138,27 @@ struct LiveDaemon::Impl {
     Clock::time_point next_frame = Clock::now();
     std::uint64_t scans_since_frame = 0;
     std::uint64_t refusals_logged = 0;
+    // Rendered, its pixels on their way back (VolumeRenderer::render_async): published as soon
+    // as the GPU is done, while the thread waits for scans in short steps meanwhile.
+    std::shared_ptr<Frame> in_flight;
+    Clock::time_point in_flight_since;
+    const auto publish_in_flight = [&] {
+      in_flight->image = std::move(*renderer->collect_frame());
+      in_flight->rendered_at = Clock::now();
+      in_flight->render_ms = 1e3 * seconds_between(in_flight_since, in_flight->rendered_at);
+      {
+        std::lock_guard lock(stats_mutex);
+        in_flight->number = ++frame_count;
+        last_render_ms = in_flight->render_ms;
+      }
+      frames.publish(std::move(in_flight));
+    };
     try {
       while (!stopping.load()) {
+        if (in_flight && renderer->frame_ready()) publish_in_flight();
         // Wait for scans, but not past the next frame when scans are already waiting for it.
-        const auto wait = scans_since_frame > 0
+        const auto wait = in_flight ? std::chrono::milliseconds(1)
+                          : scans_since_frame > 0
                               ? std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::max(Clock::duration::zero(), next_frame - Clock::now()))
                               : std::chrono::milliseconds(100);
@@ -164,12 +181,10 @@ struct LiveDaemon::Impl {
           live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
           if (ok > 0) newest_scan_time_s = batch.back().timestamp_s;
         }
-        if (scans_since_frame == 0 || Clock::now() < next_frame) continue;
+        if (in_flight || scans_since_frame == 0 || Clock::now() < next_frame) continue;
         const auto begin = Clock::now();
         auto frame = std::make_shared<Frame>();
-        frame->image = renderer->render(config.render.settings);
-        frame->rendered_at = Clock::now();
-        frame->render_ms = 1e3 * seconds_between(begin, frame->rendered_at);
+        renderer->render_async(config.render.settings);
         const reconstruction::ScanStore& store = renderer->store();
         const std::vector<std::uint32_t> live = store.live_layers();
         frame->scans = static_cast<std::uint32_t>(live.size());
@@ -179,14 +194,14 @@ struct LiveDaemon::Impl {
         }
         {
           std::lock_guard lock(stats_mutex);
-          frame->number = ++frame_count;
           scans_without_own_frame += scans_since_frame - 1;
-          last_render_ms = frame->render_ms;
         }
-        frames.publish(std::move(frame));
+        in_flight = std::move(frame);
+        in_flight_since = begin;
         scans_since_frame = 0;
         next_frame = std::max(next_frame + frame_period, begin);
       }
+      if (in_flight) publish_in_flight();  // a clean stop publishes the last frame rendered
     } catch (const std::exception& error) {
       spdlog::error("render thread stopped: {}", error.what());
       render_failed.store(true);

@@ -3,7 +3,8 @@
 // JPEG and PNG encode time per frame, frames/s delivered to 1 and to many clients over
 // loopback (MJPEG over HTTP, the raw frame stream in JPEG and RGBA8), and scan-to-frame
 // latency through an in-process echosliced (a scan's send time to the first delivered frame
-// that shows it) against its goal: p99 ≤ one frame period + one encode.
+// that shows it) against its goal: p99 ≤ one frame period + one encode; and the render
+// thread's time per frame with the synchronous readback beside the pixel-buffer-object one.
 
 #include <cstdint>
 #include <filesystem>
@@ -21,7 +22,8 @@ struct BenchStreamOptions {
   std::uint32_t many_clients = 16;
   double latency_s = 10.0;  // scans sent in the latency phase, for this long
   double scan_rate_hz = 10.0;
-  double max_frame_rate_hz = 10.0;  // daemon.max_frame_rate_hz in the latency phase
+  double max_frame_rate_hz = 10.0;     // daemon.max_frame_rate_hz in the latency phase
+  std::uint32_t readback_frames = 15;  // per readback case (sync, async), alternating
   std::optional<std::filesystem::path> json;
 };
 
