@@ -58,7 +58,8 @@ gtest_discover_tests(echoslice_http_tests DISCOVERY_TIMEOUT 60)
 # The raw frame stream in process, frames published by the test (no GL context).
 add_executable(echoslice_frame_stream_tests frame_stream_server_test.cpp)
 target_include_directories(echoslice_frame_stream_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_frame_stream_tests PRIVATE echoslice::daemon PkgConfig::OpenImageIO
+target_link_libraries(echoslice_frame_stream_tests PRIVATE echoslice::daemon nlohmann_json::nlohmann_json
+  PkgConfig::OpenImageIO
   Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
 echoslice_target_defaults(echoslice_frame_stream_tests)
 gtest_discover_tests(echoslice_frame_stream_tests DISCOVERY_TIMEOUT 60)

@@ -16,6 +16,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "frame_stream_client.hpp"
 #include "temp_dir.hpp"
@@ -113,10 +114,12 @@ TEST(FrameStreamServer, SendsAHelloThenEachNewFrameAsJpegCloseToThePublishedImag
   FrameStreamServer server(loopback_any_port(), frames);
   FrameStreamClient client(server.port());
   expect_hello(client, kJpeg);
+  std::uint64_t bytes_read = 0;
   for (std::uint64_t number = 1; number <= 3; ++number) {
     frames.publish(pattern_frame(number));
     const auto frame = client.read();
     ASSERT_TRUE(frame) << "frame " << number;
+    bytes_read += frame->header_bytes + frame->payload.size();
     EXPECT_EQ(frame->magic, "ESLF");
     EXPECT_EQ(frame->version, 1);
     EXPECT_EQ(frame->number, number);
@@ -157,6 +160,18 @@ TEST(FrameStreamServer, SendsAHelloThenEachNewFrameAsJpegCloseToThePublishedImag
   EXPECT_EQ(server.status().jpeg_encoded, 3u);
   EXPECT_EQ(server.status().clients, 1u);
   EXPECT_EQ(server.status().address, "127.0.0.1:" + std::to_string(server.port()));
+
+  // The counters as the daemon's /status and /metrics show them.
+  DaemonStatus status;
+  status.frame_stream = server.status();
+  const auto json = nlohmann::json::parse(status_json(status));
+  EXPECT_EQ(json["frame_stream"]["frames_sent"], 3);
+  EXPECT_EQ(json["frame_stream"]["bytes_sent"], bytes_read);  // headers and payloads, as read
+  EXPECT_EQ(json["frame_stream"]["clients"], 1);
+  const std::string metrics = metrics_text(status);
+  EXPECT_THAT(metrics, HasSubstr("# TYPE echoslice_frame_stream_frames_sent_total counter\n"
+                                 "echoslice_frame_stream_frames_sent_total 3\n"));
+  EXPECT_THAT(metrics, HasSubstr("\nechoslice_frame_stream_clients 1\n"));
 }
 
 TEST(FrameStreamServer, SendsRgbaBitExactByConfigurationOrWhenAClientAsksForIt) {
