@@ -329,7 +329,7 @@ struct Readback {
   double async_start_ms = 0.0;    // render_async(): draw + glReadPixels into a PBO
   double async_collect_ms = 0.0;  // collect_frame() once frame_ready()
   double async_ready_ms = 0.0;    // from render_async()'s return until frame_ready()
-  double pipelined_ms = 0.0;      // per frame, two in flight: render_async, collect the older
+  double pipelined_ms = 0.0;      // per step, two in flight: render_async, collect the older
   bool identical = true;          // the async frames equal the sync ones
 };
 
@@ -341,9 +341,14 @@ Readback measure_readback(const BenchStreamOptions& options, std::string& render
   synthetic.pings = 128;
   synthetic.seed = 1;
   const io::SyntheticSurvey survey(synthetic);
+  // A second renderer of the same store keeps two frames in flight, its steps alternating
+  // with the first's frames.
   render::VolumeRenderer renderer(128);
+  render::VolumeRenderer pipelined(128);
   for (std::uint32_t i = 0; i < synthetic.pings; ++i) {
-    if (!renderer.insert(survey.scan(i))) throw std::runtime_error("the store refused a scan");
+    if (!renderer.insert(survey.scan(i)) || !pipelined.insert(survey.scan(i))) {
+      throw std::runtime_error("the store refused a scan");
+    }
   }
   render::RenderSettings settings;
   settings.width = options.width;
@@ -355,7 +360,8 @@ Readback measure_readback(const BenchStreamOptions& options, std::string& render
   io::RgbaImage sync = renderer.render(settings);  // warm-up of both paths
   renderer.render_async(settings);
   (void)renderer.collect_frame();
-  std::vector<double> sync_ms, start_ms, collect_ms, ready_ms;
+  pipelined.render_async(settings);
+  std::vector<double> sync_ms, start_ms, collect_ms, ready_ms, pipelined_ms;
   Readback r;
   for (std::uint32_t i = 0; i < options.readback_frames; ++i) {
     auto t = Clock::now();
@@ -371,14 +377,14 @@ Readback measure_readback(const BenchStreamOptions& options, std::string& render
     const auto frame = renderer.collect_frame();
     collect_ms.push_back(ms_since(t));
     r.identical = r.identical && frame && frame->pixels == sync.pixels;
+    // One step of the pipeline: the next frame started, the older of the two collected.
+    t = Clock::now();
+    pipelined.render_async(settings);
+    const auto older = pipelined.collect_frame();
+    pipelined_ms.push_back(ms_since(t));
+    r.identical = r.identical && older && older->pixels == sync.pixels;
   }
-  const auto t = Clock::now();
-  for (std::uint32_t i = 0; i < options.readback_frames; ++i) {
-    renderer.render_async(settings);
-    if (renderer.frames_in_flight() == 2) (void)renderer.collect_frame();
-  }
-  (void)renderer.collect_frame();
-  r.pipelined_ms = ms_since(t) / options.readback_frames;
+  (void)pipelined.collect_frame();
   const auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
@@ -387,6 +393,7 @@ Readback measure_readback(const BenchStreamOptions& options, std::string& render
   r.async_start_ms = median(start_ms);
   r.async_collect_ms = median(collect_ms);
   r.async_ready_ms = median(ready_ms);
+  r.pipelined_ms = median(pipelined_ms);
   return r;
 }
 
@@ -525,7 +532,8 @@ int run_bench_stream(const BenchStreamOptions& options) {
                                    {"met", l.p99_ms <= goal_ms}});
     }
     fmt::print(
-        "\nreadback, render-thread ms per frame (median of {}, alternating; 128 pings of 45×256, "
+        "\nreadback, render-thread ms per frame (median of {}, the rows alternating; 128 pings of "
+        "45×256, "
         "{} "
         "planes):\n",
         options.readback_frames, options.planes);
@@ -542,7 +550,7 @@ int run_bench_stream(const BenchStreamOptions& options) {
         "sync)\n",
         readback.async_start_ms + readback.async_collect_ms,
         100.0 * ((readback.async_start_ms + readback.async_collect_ms) / readback.sync_ms - 1.0));
-    fmt::print("  async  pipelined, two in flight, per frame               {:8.2f}\n",
+    fmt::print("  async  pipelined step (start one, collect the older)     {:8.2f}\n",
                readback.pipelined_ms);
     fmt::print("  async frames identical to the sync ones: {}\n",
                readback.identical ? "yes" : "NO");
