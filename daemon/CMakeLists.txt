@@ -38,6 +38,9 @@ find_package(JPEG REQUIRED)
 target_sources(echoslice_daemon PRIVATE src/frame_encoder.cpp src/encoded_frames.cpp
   src/http_server.cpp)
 target_link_libraries(echoslice_daemon PRIVATE JPEG::JPEG PkgConfig::OpenImageIO)
+# The raw TCP frame stream for native clients (issue 8): Boost.Asio.
+target_sources(echoslice_daemon PRIVATE src/frame_stream_protocol.cpp src/frame_stream_server.cpp
+  src/bench_stream_command.cpp)
 
 # The browser viewer (GET /): daemon/web/ embedded at build time, as the presets are.
 set(web_files

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "echoslice/daemon/frame_stream_server.hpp"
 #include "echoslice/daemon/http_server.hpp"
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/scan_queue.hpp"
@@ -116,6 +117,7 @@ struct LiveDaemon::Impl {
 
   // The last consumer: started after the sources, stopped first.
   std::unique_ptr<HttpServer> http;
+  std::unique_ptr<FrameStreamServer> frame_stream;
 
   explicit Impl(DaemonConfig c)
       : config(std::move(c)), queue(config.queue_capacity), controls(config.render) {}
@@ -158,13 +160,30 @@ struct LiveDaemon::Impl {
     std::uint64_t scans_since_frame = 0;
     std::uint64_t refusals_logged = 0;
     ControlledSettings current{config.render.settings, capacity, 0};
+    // Rendered, its pixels on their way back (VolumeRenderer::render_async): published as soon
+    // as the GPU is done, while the thread waits for scans in short steps meanwhile.
+    std::shared_ptr<Frame> in_flight;
+    Clock::time_point in_flight_since;
+    const auto publish_in_flight = [&] {
+      in_flight->image = std::move(*renderer->collect_frame());
+      in_flight->rendered_at = Clock::now();
+      in_flight->render_ms = 1e3 * seconds_between(in_flight_since, in_flight->rendered_at);
+      {
+        std::lock_guard lock(stats_mutex);
+        in_flight->number = ++frame_count;
+        last_render_ms = in_flight->render_ms;
+      }
+      frames.publish(std::move(in_flight));
+    };
     try {
       while (!stopping.load()) {
+        if (in_flight && renderer->frame_ready()) publish_in_flight();
         take_controls(current, *renderer);
         // A frame is due when scans arrived or a command changed the settings since the last.
         const bool settings_changed = current.version != rendered_settings_version;
         // Wait for scans, but not past the next frame when one is already due.
-        const auto wait = scans_since_frame > 0 || settings_changed
+        const auto wait = in_flight ? std::chrono::milliseconds(1)
+                          : scans_since_frame > 0 || settings_changed
                               ? std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::max(Clock::duration::zero(), next_frame - Clock::now()))
                               : std::chrono::milliseconds(100);
@@ -190,16 +209,17 @@ struct LiveDaemon::Impl {
             last_stored_at = Clock::now();
           }
         }
-        if ((scans_since_frame == 0 && !settings_changed) || Clock::now() < next_frame) continue;
+        if (in_flight || (scans_since_frame == 0 && !settings_changed) ||
+            Clock::now() < next_frame) {
+          continue;
+        }
         const auto begin = Clock::now();
         auto frame = std::make_shared<Frame>();
-        frame->image = renderer->render(current.settings);
+        renderer->render_async(current.settings);
         frame->camera = current.settings.camera.value_or(render::default_camera(
             renderer->live_bounds(),
             static_cast<double>(current.settings.width) / current.settings.height));
         frame->settings_version = current.version;
-        frame->rendered_at = Clock::now();
-        frame->render_ms = 1e3 * seconds_between(begin, frame->rendered_at);
         const reconstruction::ScanStore& store = renderer->store();
         const std::vector<std::uint32_t> live = store.live_layers();
         frame->scans = static_cast<std::uint32_t>(live.size());
@@ -209,15 +229,15 @@ struct LiveDaemon::Impl {
         }
         {
           std::lock_guard lock(stats_mutex);
-          frame->number = ++frame_count;
           if (scans_since_frame > 0) scans_without_own_frame += scans_since_frame - 1;
-          last_render_ms = frame->render_ms;
           rendered_settings_version = current.version;
         }
-        frames.publish(std::move(frame));
+        in_flight = std::move(frame);
+        in_flight_since = begin;
         scans_since_frame = 0;
         next_frame = std::max(next_frame + frame_period, begin);
       }
+      if (in_flight) publish_in_flight();  // a clean stop publishes the last frame rendered
     } catch (const std::exception& error) {
       spdlog::error("render thread stopped: {}", error.what());
       render_failed.store(true);
@@ -313,6 +333,7 @@ struct LiveDaemon::Impl {
     previous_frames = s.frames;
     previous_at = now;
     if (http) s.http = http->status();
+    if (frame_stream) s.frame_stream = frame_stream->status();
     return s;
   }
 
@@ -325,6 +346,7 @@ struct LiveDaemon::Impl {
       s.sources[i].megabytes_per_s = last_rates[i].second;
     }
     s.frames_per_s = last_frames_per_s;
+    if (frame_stream) s.frame_stream = frame_stream->status();
     return s;
   }
 
@@ -389,6 +411,19 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
     spdlog::info("frames to {} (at most every {} s)", d.config.frame_file.string(),
                  d.config.frame_file_interval_s);
   }
+  // Before the HTTP server, whose threads read its status.
+  if (d.config.frame_stream.enabled) {
+    FrameStreamConfig stream = d.config.frame_stream;
+    stream.jpeg_quality = d.config.http.jpeg_quality;
+    try {
+      d.frame_stream = std::make_unique<FrameStreamServer>(stream, d.frames);
+    } catch (...) {
+      stop();
+      throw;
+    }
+    spdlog::info("frame stream on {} ({} by default)", d.frame_stream->status().address,
+                 to_string(stream.format));
+  }
   if (d.config.http.enabled) {
     try {
       d.http = std::make_unique<HttpServer>(
@@ -433,6 +468,7 @@ void LiveDaemon::stop() {
   Impl& d = *impl_;
   if (d.stopping.exchange(true)) return;
   if (d.http) d.http->stop();
+  if (d.frame_stream) d.frame_stream->stop();
   // The queues first: a source or stage blocked handing over a scan must return to see its stop.
   d.queue.close();
   for (auto& stage : d.stages) {

@@ -70,3 +70,11 @@ foreach(viewer_case frames light-drag)
   set_tests_properties(echosliced_viewer.${viewer_case} PROPERTIES SKIP_RETURN_CODE 77
     TIMEOUT 120 ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 endforeach()
+# The raw frame stream in process, frames published by the test (no GL context).
+add_executable(echoslice_frame_stream_tests frame_stream_server_test.cpp)
+target_include_directories(echoslice_frame_stream_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echoslice_frame_stream_tests PRIVATE echoslice::daemon nlohmann_json::nlohmann_json
+  PkgConfig::OpenImageIO
+  Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+echoslice_target_defaults(echoslice_frame_stream_tests)
+gtest_discover_tests(echoslice_frame_stream_tests DISCOVERY_TIMEOUT 60)
