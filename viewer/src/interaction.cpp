@@ -232,21 +232,21 @@ void Interaction::key(char32_t codepoint) {
 }
 
 std::string Interaction::shortcuts() {
-  return "  drag            orbit about the target\n"
+  return "  drag               orbit about the target\n"
          "  right/middle drag  pan\n"
-         "  wheel           zoom\n"
-         "  shift + drag    move the light (tilt up/down, azimuth left/right)\n"
-         "  h               shadows on/off\n"
-         "  o               outlines on/off\n"
-         "  l               legend on/off\n"
-         "  g               depth grid on/off\n"
-         "  + / -           threshold up/down\n"
-         "  t               next transfer-function preset\n"
-         "  p               next shadow preset\n"
-         "  r               reset the view\n"
-         "  s               save a screenshot\n"
-         "  u               show/hide the panel\n"
-         "  q, Escape       quit\n";
+         "  wheel              zoom\n"
+         "  shift + drag       move the light (tilt up/down, azimuth left/right)\n"
+         "  h                  shadows on/off\n"
+         "  o                  outlines on/off\n"
+         "  l                  legend on/off\n"
+         "  g                  depth grid on/off\n"
+         "  + / -              threshold up/down\n"
+         "  t                  next transfer-function preset\n"
+         "  p                  next shadow preset\n"
+         "  r                  reset the view\n"
+         "  s                  save a screenshot\n"
+         "  u                  show/hide the panel\n"
+         "  q, Escape          quit\n";
 }
 
 }  // namespace echoslice::viewer
