@@ -16,4 +16,10 @@ function(echoslice_target_defaults target)
       -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
+  if(ECHOSLICE_FUZZ)
+    # Coverage for libFuzzer in every library; the fuzzers link its driver (fuzz/).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
 endfunction()

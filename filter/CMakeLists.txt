@@ -18,5 +18,7 @@ target_link_libraries(echoslice_filter PUBLIC echoslice::io PRIVATE fmt::fmt Thr
 # vectorises only with the "very cheap" cost model, which skips them; -O3 vectorises them but
 # also jams the tap loop into the row loop, which runs scalar (stage 1: 12.9 ms against 4.9 ms
 # per 434 × 343 scan, one core).
-target_compile_options(echoslice_filter PRIVATE -O2 -ftree-vectorize -fvect-cost-model=dynamic)
+# (GCC's options; clang, which builds the fuzzers, vectorises at -O2 by itself.)
+target_compile_options(echoslice_filter PRIVATE -O2
+  "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")
 echoslice_target_defaults(echoslice_filter)

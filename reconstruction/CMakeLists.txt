@@ -12,5 +12,6 @@ target_link_libraries(echoslice_reconstruction PUBLIC echoslice::io glm::glm)
 echoslice_target_defaults(echoslice_reconstruction)
 # The intensity ranges of every arriving scan (min/max reductions over its pixels, on the
 # render thread): GCC 12's -O2 "very cheap" cost model leaves those loops scalar.
+# (GCC's options; clang, which builds the fuzzers, vectorises these at -O2 by itself.)
 set_source_files_properties(src/scan_store.cpp PROPERTIES
-  COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")

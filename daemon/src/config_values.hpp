@@ -31,7 +31,8 @@ struct Where {
 
 inline std::uint32_t positive_integer(const toml::node& node, const Where& where,
                                       std::uint32_t max) {
-  const auto value = node.value<std::int64_t>();
+  const auto value = node.value_exact<std::int64_t>();  // not value<>: a float out of range would
+                                                        // be converted (UB)
   if (!node.is_integer() || *value < 1 || *value > max) {
     fail(where, fmt::format("must be an integer from 1 to {}", max));
   }

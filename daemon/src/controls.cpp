@@ -230,7 +230,9 @@ ControlReply Controls::apply(std::string_view json_text,
 
 ControlReply Controls::refuse(unsigned http_status, const std::string& why) {
   refused_.fetch_add(1);
-  return {http_status, json{{"ok", false}, {"error", why}}.dump()};
+  // The message may quote the command's bytes, which need not be UTF-8: replaced, not thrown.
+  return {http_status,
+          json{{"ok", false}, {"error", why}}.dump(-1, ' ', false, json::error_handler_t::replace)};
 }
 
 std::optional<ControlledSettings> Controls::newer_than(std::uint64_t version) const {
@@ -290,7 +292,7 @@ std::string Controls::state_json() const {
   } else {
     state["camera"] = "default";  // framing the live scans, following them as they grow
   }
-  return state.dump();
+  return state.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 }  // namespace echoslice::daemon

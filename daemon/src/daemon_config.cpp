@@ -46,8 +46,8 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.status_interval_s = non_negative_number(n, w);
        }},
-      {"daemon.run_for_s",
-       [](const auto& n, const auto& w, auto& c, const auto&) { c.run_for_s = positive_number(n, w); }},
+      {"daemon.run_for_s", [](const auto& n, const auto& w, auto& c,
+                              const auto&) { c.run_for_s = positive_number(n, w); }},
       {"ingest.queue_capacity",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.queue_capacity = positive_integer(n, w, 1u << 16);
@@ -64,18 +64,14 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        }},
       // Outputs are relative to the working directory (the service's state directory), not
       // to the configuration's folder (often read-only, /etc).
-      {"output.frame_file",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.frame_file = path_or_none(n, w, {});
-       }},
+      {"output.frame_file", [](const auto& n, const auto& w, auto& c,
+                               const auto&) { c.frame_file = path_or_none(n, w, {}); }},
       {"output.frame_file_interval_s",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.frame_file_interval_s = non_negative_number(n, w);
        }},
-      {"output.status_file",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.status_file = path_or_none(n, w, {});
-       }},
+      {"output.status_file", [](const auto& n, const auto& w, auto& c,
+                                const auto&) { c.status_file = path_or_none(n, w, {}); }},
       {"output.frame_stream",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no frame stream");
@@ -104,19 +100,16 @@ const std::map<std::string, Setter, std::less<>>& setters() {
          c.http.address = at.address;
          c.http.port = at.port;
        }},
-      {"http.max_clients",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.http.max_clients = positive_integer(n, w, 4096);
-       }},
-      {"http.jpeg_quality",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.http.jpeg_quality = positive_integer(n, w, 100);
-       }},
+      {"http.max_clients", [](const auto& n, const auto& w, auto& c,
+                              const auto&) { c.http.max_clients = positive_integer(n, w, 4096); }},
+      {"http.jpeg_quality", [](const auto& n, const auto& w, auto& c,
+                               const auto&) { c.http.jpeg_quality = positive_integer(n, w, 100); }},
       {"http.control_token",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          const std::string token = text(n, w, "a token string");
          if (token.size() < 16 || token.find_first_of(" \t\r\n") != std::string::npos) {
-           fail(w, "must be at least 16 characters without spaces (e.g. from `openssl rand -hex 16`)");
+           fail(w,
+                "must be at least 16 characters without spaces (e.g. from `openssl rand -hex 16`)");
          }
          c.http.control_token = token;
        }},
@@ -134,8 +127,8 @@ std::string daemon_keys() {
   return keys;
 }
 
-void apply(const std::string& key, const toml::node& node, const Where& where,
-           DaemonConfig& config, const std::filesystem::path& base) {
+void apply(const std::string& key, const toml::node& node, const Where& where, DaemonConfig& config,
+           const std::filesystem::path& base) {
   const auto it = setters().find(key);
   if (it == setters().end()) fail(where, fmt::format("unknown key (known: {})", daemon_keys()));
   it->second(node, where, config, base);
@@ -172,8 +165,8 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys(
         "receive_buffer_bytes"}},
       {"usb", {"type", "device", "serial", "interface", "endpoint", "transfer_bytes", "poll_s"}},
       {"igtl",
-       {"type", "connect", "image_device", "transform_device", "max_transform_age_s",
-        "reconnect_s", "clip"}},
+       {"type", "connect", "image_device", "transform_device", "max_transform_age_s", "reconnect_s",
+        "clip"}},
       {"watch", {"type", "directory", "existing"}},
   };
   return kKeys;
@@ -181,7 +174,8 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys(
 
 std::string source_types() {
   std::string types;
-  for (const auto& [type, keys] : source_keys()) types += (types.empty() ? "\"" : ", \"") + type + "\"";
+  for (const auto& [type, keys] : source_keys())
+    types += (types.empty() ? "\"" : ", \"") + type + "\"";
   return types;
 }
 
@@ -197,14 +191,15 @@ std::filesystem::path required_path(const toml::table& table, std::string_view k
 
 // `filter = true | false | {angle_step_deg, samples, length, step_px, threads}`.
 std::optional<filter::StreamlineFilterParams> filter_params(const toml::node& node,
-                                                             const Where& where) {
+                                                            const Where& where) {
   if (node.is_boolean()) {
     return node.value<bool>().value() ? std::optional(filter::StreamlineFilterParams{})
                                       : std::nullopt;
   }
   const toml::table* table = node.as_table();
   if (table == nullptr) {
-    fail(where, "must be true, false or a table {angle_step_deg, samples, length, step_px, threads}");
+    fail(where,
+         "must be true, false or a table {angle_step_deg, samples, length, step_px, threads}");
   }
   filter::StreamlineFilterParams params;
   for (const auto& [key, value] : *table) {
@@ -233,19 +228,19 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
   const std::string origin = line ? fmt::format("{}:{}", from, *line) : from;
   auto where = [&](std::string_view key) {
     const toml::node* node = table.get(key);
-    const auto at = node && line ? std::optional<int>(static_cast<int>(node->source().begin.line))
-                                 : line;
+    const auto at =
+        node && line ? std::optional<int>(static_cast<int>(node->source().begin.line)) : line;
     return Where{from, at, fmt::format("source.{}", key)};
   };
   const toml::node* type_node = table.get("type");
   if (type_node == nullptr) {
-    fail(Where{from, line, "source"},
-         fmt::format("needs a type ({})", source_types()));
+    fail(Where{from, line, "source"}, fmt::format("needs a type ({})", source_types()));
   }
   const std::string type = text(*type_node, where("type"), source_types().c_str());
   const auto keys = source_keys().find(type);
   if (keys == source_keys().end()) {
-    fail(where("type"), fmt::format("unknown source type \"{}\" (known: {})", type, source_types()));
+    fail(where("type"),
+         fmt::format("unknown source type \"{}\" (known: {})", type, source_types()));
   }
   for (const auto& [key, value] : table) {
     if (key.str() == "filter") continue;  // every type may have one
@@ -262,8 +257,9 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     const toml::node* listen = table.get("listen");
     const toml::node* connect = table.get("connect");
     if ((listen == nullptr) == (connect == nullptr)) {
-      fail(where("listen"), "a tcp source needs either listen = \"ADDRESS:PORT\" (the daemon "
-                            "listens) or connect = \"HOST:PORT\" (it connects out)");
+      fail(where("listen"),
+           "a tcp source needs either listen = \"ADDRESS:PORT\" (the daemon "
+           "listens) or connect = \"HOST:PORT\" (it connects out)");
     }
     if (listen != nullptr) {
       if (table.get("reconnect_s") != nullptr) {
@@ -271,7 +267,8 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
       }
       source.settings = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
     } else {
-      const TcpListenSource to = endpoint(text(*connect, where("connect"), "HOST:PORT"), where("connect"));
+      const TcpListenSource to =
+          endpoint(text(*connect, where("connect"), "HOST:PORT"), where("connect"));
       TcpConnectSource client;
       client.options.host = to.address;
       client.options.port = to.port;
@@ -284,7 +281,8 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
   } else if (type == "udp") {
     const toml::node* listen = table.get("listen");
     if (listen == nullptr) fail(where("listen"), "a udp source needs listen = \"ADDRESS:PORT\"");
-    const TcpListenSource at = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+    const TcpListenSource at =
+        endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
     UdpListenSource udp{at.address, at.port, {}};
     if (const toml::node* n = table.get("reassembly_timeout_s")) {
       udp.options.reassembly_timeout_s = positive_number(*n, where("reassembly_timeout_s"));
@@ -294,25 +292,29 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
           positive_integer(*n, where("max_scans_in_reassembly"), 1024);
     }
     if (const toml::node* n = table.get("receive_buffer_bytes")) {
-      udp.options.receive_buffer_bytes = positive_integer(*n, where("receive_buffer_bytes"), 1u << 30);
+      udp.options.receive_buffer_bytes =
+          positive_integer(*n, where("receive_buffer_bytes"), 1u << 30);
     }
     source.settings = udp;
   } else if (type == "usb") {
     UsbSourceConfig usb;
     io::UsbSourceOptions& o = usb.options;
     const toml::node* device = table.get("device");
-    if (device == nullptr) fail(where("device"), "a usb source needs device = \"VID:PID\" (hex, as lsusb prints)");
+    if (device == nullptr)
+      fail(where("device"), "a usb source needs device = \"VID:PID\" (hex, as lsusb prints)");
     auto id = io::parse_usb_device_id(text(*device, where("device"), "VID:PID"));
     if (!id) fail(where("device"), id.error().message);
     o.device = *id;
-    if (const toml::node* n = table.get("serial")) o.serial = text(*n, where("serial"), "a serial number");
+    if (const toml::node* n = table.get("serial"))
+      o.serial = text(*n, where("serial"), "a serial number");
     if (const toml::node* n = table.get("interface")) {
-      const auto value = n->value<std::int64_t>();
-      if (!n->is_integer() || *value < 0 || *value > 255) fail(where("interface"), "must be an integer from 0 to 255");
+      const auto value = n->value_exact<std::int64_t>();
+      if (!n->is_integer() || *value < 0 || *value > 255)
+        fail(where("interface"), "must be an integer from 0 to 255");
       o.interface_number = static_cast<std::uint8_t>(*value);
     }
     if (const toml::node* n = table.get("endpoint")) {
-      const auto value = n->value<std::int64_t>();
+      const auto value = n->value_exact<std::int64_t>();
       if (!n->is_integer() || *value < 0x81 || *value > 0x8f) {
         fail(where("endpoint"), "must be a bulk IN endpoint address, 0x81 to 0x8f");
       }
@@ -320,9 +322,11 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     }
     if (const toml::node* n = table.get("transfer_bytes")) {
       o.transfer_bytes = positive_integer(*n, where("transfer_bytes"), 16u << 20);
-      if (o.transfer_bytes % 512 != 0) fail(where("transfer_bytes"), "must be a multiple of 512 (the bulk packet size)");
+      if (o.transfer_bytes % 512 != 0)
+        fail(where("transfer_bytes"), "must be a multiple of 512 (the bulk packet size)");
     }
-    if (const toml::node* n = table.get("poll_s")) o.poll_interval_s = positive_number(*n, where("poll_s"));
+    if (const toml::node* n = table.get("poll_s"))
+      o.poll_interval_s = positive_number(*n, where("poll_s"));
     source.settings = usb;
   } else if (type == "igtl") {
     IgtlSourceConfig igtl;
@@ -358,7 +362,7 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
       std::array<std::uint32_t, 4> v{};
       for (std::size_t i = 0; i < 4; ++i) {
         const toml::node* e = clip->get(i);
-        const auto value = e ? e->value<std::int64_t>() : std::nullopt;
+        const auto value = e ? e->value_exact<std::int64_t>() : std::nullopt;
         if (!value || *value < 0 || *value > 1 << 20) {
           fail(where("clip"), "must be [x, y, width, height], integers ≥ 0");
         }
@@ -382,7 +386,8 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     if (const toml::node* n = table.get("seed")) {
       o.seed = positive_integer(*n, where("seed"), 0xffffffffu);
     }
-    if (const toml::node* n = table.get("rate_hz")) o.rate_hz = positive_number(*n, where("rate_hz"));
+    if (const toml::node* n = table.get("rate_hz"))
+      o.rate_hz = positive_number(*n, where("rate_hz"));
     if (const toml::node* n = table.get("count")) {
       o.count = positive_integer(*n, where("count"), 0xffffffffu);
     }
@@ -442,8 +447,7 @@ void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& c
         const toml::table* source = entry.as_table();
         const int at = static_cast<int>(entry.source().begin.line);
         if (source == nullptr) fail({file.string(), at, "source"}, "sources are [[source]] tables");
-        config.sources.push_back(
-            parse_source(*source, file.string(), at, base));
+        config.sources.push_back(parse_source(*source, file.string(), at, base));
       }
       continue;
     }
@@ -451,7 +455,8 @@ void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& c
       continue;  // a render section, applied above
     }
     const toml::table* keys = node.as_table();
-    if (keys == nullptr) fail({file.string(), line, name}, fmt::format("must be a section [{}]", name));
+    if (keys == nullptr)
+      fail({file.string(), line, name}, fmt::format("must be a section [{}]", name));
     for (const auto& [key, value] : *keys) {
       const std::string full = fmt::format("{}.{}", name, key.str());
       apply(full, value, {file.string(), static_cast<int>(value.source().begin.line), full}, config,
@@ -469,11 +474,11 @@ void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
       equals == std::string_view::npos) {
     apply_render_override(assignment, config.render);
     config.decoder.scan = config.render.limits;
-      return;
+    return;
   }
   if (section == "source") {
-    throw ConfigError(fmt::format("--set {}: sources are added with --source '{{type = ...}}'",
-                                  assignment));
+    throw ConfigError(
+        fmt::format("--set {}: sources are added with --source '{{type = ...}}'", assignment));
   }
   const toml::table parsed = parse_toml_value(assignment.substr(equals + 1));
   apply(key, *parsed.get("value"), {"--set", std::nullopt, key}, config,
@@ -485,19 +490,20 @@ void add_daemon_source(std::string_view inline_table, DaemonConfig& config) {
   try {
     parsed = toml::parse("value = " + std::string(inline_table));
   } catch (const toml::parse_error& error) {
-    throw ConfigError(fmt::format(
-        "--source {}: not a TOML inline table ({}; an inline table is one line: "
-        "'{{type = \"tcp\", listen = \"127.0.0.1:5600\"}}')",
-        inline_table, error.description()));
+    throw ConfigError(
+        fmt::format("--source {}: not a TOML inline table ({}; an inline table is one line: "
+                    "'{{type = \"tcp\", listen = \"127.0.0.1:5600\"}}')",
+                    inline_table, error.description()));
   }
   const toml::table* table = parsed.get("value")->as_table();
   if (table == nullptr) {
-    throw ConfigError(fmt::format(
-        "--source {}: expected a TOML inline table, e.g. '{{type = \"tcp\", listen = "
-        "\"127.0.0.1:5600\"}}'",
-        inline_table));
+    throw ConfigError(
+        fmt::format("--source {}: expected a TOML inline table, e.g. '{{type = \"tcp\", listen = "
+                    "\"127.0.0.1:5600\"}}'",
+                    inline_table));
   }
-  config.sources.push_back(parse_source(*table, "--source", std::nullopt, std::filesystem::current_path()));
+  config.sources.push_back(
+      parse_source(*table, "--source", std::nullopt, std::filesystem::current_path()));
 }
 
 }  // namespace echoslice::daemon

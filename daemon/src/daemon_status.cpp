@@ -76,7 +76,8 @@ std::string status_json(const DaemonStatus& status) {
                             {"bytes_sent", f.bytes_sent},
                             {"jpeg", {{"encoded", f.jpeg_encoded}, {"last_ms", f.last_jpeg_ms}}}};
   }
-  return json.dump(2) + "\n";
+  // Source descriptions come from configuration files, which need not be UTF-8.
+  return json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 namespace {

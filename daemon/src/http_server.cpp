@@ -184,7 +184,8 @@ struct HttpServer::Impl {
 
   ControlReply refused(unsigned status, const std::string& why) const {
     if (refuse_control) return refuse_control(status, why);
-    return {status, nlohmann::json{{"ok", false}, {"error", why}}.dump()};
+    return {status, nlohmann::json{{"ok", false}, {"error", why}}.dump(
+                        -1, ' ', false, nlohmann::json::error_handler_t::replace)};
   }
 
   std::string url() const {
@@ -629,7 +630,7 @@ struct HttpServer::Impl {
         spdlog::warn("ws {}: {} replies unread: closing", peer(), replies_.size());
         return drop();
       }
-      replies_.push_back(message.dump());
+      replies_.push_back(message.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       pump();
     }
 

@@ -102,7 +102,7 @@ void print_json(const InfoReport& r) {
   }
   j["problems"] = r.problems;
   j["warnings"] = r.warnings;
-  fmt::print("{}\n", j.dump(2));
+  fmt::print("{}\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 }  // namespace

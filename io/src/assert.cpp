@@ -5,9 +5,10 @@
 
 namespace echoslice::io {
 
-void assertion_failed(const char* expression, const char* message, std::source_location where) {
-  std::fprintf(stderr, "%s:%u: %s: assertion '%s' failed: %s\n", where.file_name(),
-               static_cast<unsigned>(where.line()), where.function_name(), expression, message);
+void assertion_failed(const char* expression, const char* message, const char* file, unsigned line,
+                      const char* function) {
+  std::fprintf(stderr, "%s:%u: %s: assertion '%s' failed: %s\n", file, line, function, expression,
+               message);
   std::fflush(stderr);
   std::abort();
 }

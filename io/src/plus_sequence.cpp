@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -70,7 +71,9 @@ bool split_frame_key(const std::string& key, std::size_t& frame, std::string& na
     ++digits_end;
   }
   if (digits_end == i || digits_end >= key.size() || key[digits_end] != '_') return false;
-  frame = std::stoul(key.substr(i, digits_end - i));
+  // More digits than a size holds is no frame of a file that fits on a disk: a plain field.
+  const auto [end, error] = std::from_chars(key.data() + i, key.data() + digits_end, frame);
+  if (error != std::errc() || end != key.data() + digits_end) return false;
   name = key.substr(digits_end + 1);
   return !name.empty();
 }

@@ -21,7 +21,7 @@ Result<SurveyManifest> read_survey_manifest(const std::filesystem::path& survey_
   SurveyManifest manifest;
   manifest.path = file;
   if (const toml::node* version = table.get("format_version")) {
-    const auto value = version->value<std::int64_t>();
+    const auto value = version->value_exact<std::int64_t>();
     if (!version->is_integer() || *value < 1 || *value > kSurveyFormatVersion) {
       return Error{fmt::format("{}format_version is {} (this build reads versions 1..{})",
                                detail::location(file, detail::line_of(*version)),

@@ -86,6 +86,20 @@ TEST(Controls, ARefusedCommandChangesNothingAndSaysWhichKeyAndWhy) {
   EXPECT_EQ(controls.version(), 0u);
 }
 
+// Found by fuzz_control_command: a key that is not UTF-8 made the parser's message quote its
+// bytes, and writing that message as JSON threw (type_error 316) out of the handler — a
+// crash of the daemon from one POST /control.
+TEST(Controls, BytesThatAreNotUtf8AreRefusedWithAReplyThatIsValidJson) {
+  Controls controls{RenderCommandOptions{}};
+  const std::string command = "{\"camera\": {\"orbit_d\xb1g\": [15, -5], \"zoom\": 1.2}}";
+  ControlReply reply;
+  ASSERT_NO_THROW(reply = controls.apply(command, framed_camera()));
+  EXPECT_EQ(reply.http_status, 400u);
+  const json body = json::parse(reply.body);  // throws, failing the test, if not valid JSON
+  EXPECT_THAT(body["error"].get<std::string>(), HasSubstr("not JSON"));
+  EXPECT_EQ(controls.version(), 0u);
+}
+
 TEST(Controls, PlanesBackToAutoClearsBothCountAndSpacing) {
   RenderCommandOptions configured;
   configured.settings.sample_spacing_m = 0.5;
@@ -94,7 +108,8 @@ TEST(Controls, PlanesBackToAutoClearsBothCountAndSpacing) {
   auto taken = controls.newer_than(0);
   EXPECT_EQ(taken->settings.planes, 64u);
   EXPECT_FALSE(taken->settings.sample_spacing_m);  // the last way set wins
-  ASSERT_EQ(controls.apply(R"({"set": {"render.planes": "auto"}})", std::nullopt).http_status, 200u);
+  ASSERT_EQ(controls.apply(R"({"set": {"render.planes": "auto"}})", std::nullopt).http_status,
+            200u);
   taken = controls.newer_than(1);
   EXPECT_FALSE(taken->settings.planes);
   EXPECT_FALSE(taken->settings.sample_spacing_m);

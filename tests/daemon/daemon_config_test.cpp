@@ -131,6 +131,18 @@ TEST(DaemonConfig, OverridesReachDaemonAndRenderKeysAlike) {
   EXPECT_EQ(std::get<TcpListenSource>(config.sources[0].settings).address, "::1");
 }
 
+// Found by fuzz_daemon_config: an integer key given a float beyond int64 (4e70) was converted
+// to an integer before its type was checked — undefined behaviour (UBSan) in toml++.
+TEST(DaemonConfig, AHugeFloatWhereAnIntegerBelongsIsRefusedNotConverted) {
+  DaemonConfig config = default_daemon_config();
+  for (const char* assignment :
+       {"render.width=4e70", "http.max_clients=-4e70", "render.skip=1e19"}) {
+    EXPECT_THAT(error_of([&] { apply_daemon_override(assignment, config); }),
+                ::testing::HasSubstr("must be an integer"))
+        << assignment;
+  }
+}
+
 TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   TempDir dir;
   DaemonConfig config = default_daemon_config();

@@ -368,6 +368,22 @@ TEST(PlusSequence, HeaderProblemsNameTheFileAndWhatIsAccepted) {
   EXPECT_THAT(xml.error().message, HasSubstr("bad.xml: no <CoordinateDefinitions><Transform"));
 }
 
+// Found by fuzz_plus_sequence: a frame number longer than a size holds threw out of the
+// reader (std::stoul's out_of_range) and would have ended a replaying daemon.
+TEST(PlusSequence, AFrameNumberTooLongForASizeIsAPlainFieldNotACrash) {
+  TempDir dir;
+  write_file(dir / "long.mha",
+             "ObjectType = Image\nNDims = 3\nBinaryData = True\n"
+             "BinaryDataByteOrderMSB = False\nCompressedData = False\n"
+             "DimSize = 4 3 3\nElementType = MET_UCHAR\n" +
+                 frame_fields(" = ") +
+                 "Seq_Frame123456789012345678901234567890_ImageStatus = OK\n"
+                 "ElementDataFile = LOCAL\n" +
+                 pixels_of_three_frames());
+  const auto reader = open_or_die(dir / "long.mha", write_calibration(dir, ""));
+  EXPECT_EQ(reader.frame_count(), 3u);  // the three real frames, nothing for the long one
+}
+
 TEST(Recording, OpensEachKindOfInputByWhatItIs) {
   ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);
   RecordingOptions options;

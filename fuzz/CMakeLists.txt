@@ -1,0 +1,20 @@
+# libFuzzer targets (issue 10): clang only, with -DECHOSLICE_FUZZ=ON, which also builds every
+# echoslice library with -fsanitize=fuzzer-no-link,address,undefined (EchosliceTargetDefaults).
+# scripts/fuzz.sh builds them, seeds their corpora and runs each for a given time.
+function(echoslice_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  echoslice_target_defaults(${name})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+echoslice_fuzzer(fuzz_wire_decoder echoslice::io)
+echoslice_fuzzer(fuzz_plus_sequence echoslice::io)
+echoslice_fuzzer(fuzz_kmall echoslice::io)
+echoslice_fuzzer(fuzz_control_command echoslice::daemon)
+echoslice_fuzzer(fuzz_daemon_config echoslice::daemon)
+
+add_executable(write_seeds write_seeds.cpp)
+target_include_directories(write_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(write_seeds PRIVATE echoslice::io)
+echoslice_target_defaults(write_seeds)
