@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "frame_stream_client.hpp"
+#include "pattern_frame.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::daemon {
@@ -35,27 +36,9 @@ constexpr std::uint32_t kHeight = 24;
 constexpr std::uint8_t kJpeg = 1;  // the documented format codes
 constexpr std::uint8_t kRgba = 2;
 
-// A smooth pattern that differs from frame to frame: red across, green down, blue by number,
-// alpha by number too (RGBA8 must carry it; JPEG drops it).
+// The pattern with alpha by number too (RGBA8 must carry it; JPEG drops it).
 std::shared_ptr<const Frame> pattern_frame(std::uint64_t number) {
-  auto frame = std::make_shared<Frame>();
-  frame->number = number;
-  frame->image.width = kWidth;
-  frame->image.height = kHeight;
-  frame->image.pixels.resize(std::size_t{4} * kWidth * kHeight);
-  for (std::uint32_t y = 0; y < kHeight; ++y) {
-    for (std::uint32_t x = 0; x < kWidth; ++x) {
-      std::uint8_t* p = frame->image.at(x, y);
-      p[0] = static_cast<std::uint8_t>(x * 255 / (kWidth - 1));
-      p[1] = static_cast<std::uint8_t>(y * 255 / (kHeight - 1));
-      p[2] = static_cast<std::uint8_t>((number * 40) % 256);
-      p[3] = static_cast<std::uint8_t>(255 - number);
-    }
-  }
-  frame->oldest_scan_time_s = 10.25;
-  frame->newest_scan_time_s = 10.25 + static_cast<double>(number);
-  frame->scans = static_cast<std::uint32_t>(number) + 2;
-  return frame;
+  return testing::pattern_frame(number, {kWidth, kHeight, true, 10.25});
 }
 
 // Noise, so that a frame (12 MB as RGBA8) is more than the socket buffers on the way hold.

@@ -4,20 +4,21 @@
 
 #include "echoslice/daemon/http_server.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <algorithm>
 #include <fstream>
 #include <optional>
 #include <thread>
 #include <vector>
 
+#include <OpenImageIO/imagebuf.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <OpenImageIO/imagebuf.h>
 
 #include "http_client.hpp"
+#include "pattern_frame.hpp"
 #include "temp_dir.hpp"
 
 namespace echoslice::daemon {
@@ -31,25 +32,8 @@ using namespace std::chrono_literals;
 constexpr std::uint32_t kWidth = 40;
 constexpr std::uint32_t kHeight = 24;
 
-// A smooth pattern that differs from frame to frame: red across, green down, blue by number.
 std::shared_ptr<const Frame> pattern_frame(std::uint64_t number) {
-  auto frame = std::make_shared<Frame>();
-  frame->number = number;
-  frame->image.width = kWidth;
-  frame->image.height = kHeight;
-  frame->image.pixels.resize(std::size_t{4} * kWidth * kHeight);
-  for (std::uint32_t y = 0; y < kHeight; ++y) {
-    for (std::uint32_t x = 0; x < kWidth; ++x) {
-      std::uint8_t* p = frame->image.at(x, y);
-      p[0] = static_cast<std::uint8_t>(x * 255 / (kWidth - 1));
-      p[1] = static_cast<std::uint8_t>(y * 255 / (kHeight - 1));
-      p[2] = static_cast<std::uint8_t>((number * 40) % 256);
-      p[3] = 255;
-    }
-  }
-  frame->oldest_scan_time_s = 10.0;
-  frame->newest_scan_time_s = 10.0 + static_cast<double>(number);
-  return frame;
+  return testing::pattern_frame(number, {kWidth, kHeight});
 }
 
 // The 8-bit channels OpenImageIO decodes from `bytes` (written to a file as a client would).
@@ -65,7 +49,8 @@ std::optional<std::vector<std::uint8_t>> decode(const TempDir& dir, const std::s
   EXPECT_EQ(image.spec().width, static_cast<int>(kWidth));
   EXPECT_EQ(image.spec().height, static_cast<int>(kHeight));
   channels = image.spec().nchannels;
-  std::vector<std::uint8_t> pixels(std::size_t{kWidth} * kHeight * static_cast<std::size_t>(channels));
+  std::vector<std::uint8_t> pixels(std::size_t{kWidth} * kHeight *
+                                   static_cast<std::size_t>(channels));
   image.get_pixels(image.roi(), OIIO::TypeDesc::UINT8, pixels.data());
   return pixels;
 }
@@ -155,7 +140,8 @@ TEST(HttpServer, EncodesEachFrameOnceForEveryStreamClientAndSendsEachTheNewest) 
   }
   EXPECT_EQ(server.status().stream_clients, 4u);
   clients.clear();
-  for (int i = 0; i < 200 && server.status().stream_clients > 0; ++i) std::this_thread::sleep_for(10ms);
+  for (int i = 0; i < 200 && server.status().stream_clients > 0; ++i)
+    std::this_thread::sleep_for(10ms);
   EXPECT_EQ(server.status().stream_clients, 0u);
   EXPECT_EQ(server.status().clients, 0u);
 }
@@ -226,8 +212,10 @@ TEST(HttpServer, RefusesClientsOverTheLimitAndServesStatusAndMetrics) {
   auto metrics = second.get("/metrics");
   ASSERT_EQ(metrics.status, 200u);
   // The label value quoted as the exposition format says: \" for a double quote.
-  EXPECT_THAT(metrics.body,
-              HasSubstr(R"(echoslice_source_accepted_total{index="0",source="tcp listen 127.0.0.1:5600 \"quoted\""} 7)"));
+  EXPECT_THAT(
+      metrics.body,
+      HasSubstr(
+          R"(echoslice_source_accepted_total{index="0",source="tcp listen 127.0.0.1:5600 \"quoted\""} 7)"));
   EXPECT_THAT(metrics.body, HasSubstr("# TYPE echoslice_http_clients gauge\necho"
                                       "slice_http_clients 2\n"));
 }
@@ -241,8 +229,8 @@ TEST(HttpServer, APortInUseIsAStartUpErrorNamingTheKeyAndAddress) {
     HttpServer second(same, frames, one_source);
     ADD_FAILURE() << "a second server on port " << same.port;
   } catch (const std::runtime_error& error) {
-    EXPECT_THAT(error.what(), HasSubstr("http.listen: cannot listen on 127.0.0.1:" +
-                                        std::to_string(same.port)));
+    EXPECT_THAT(error.what(),
+                HasSubstr("http.listen: cannot listen on 127.0.0.1:" + std::to_string(same.port)));
   }
 }
 
