@@ -409,6 +409,17 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
         "{}: image size has {} dimensions (accepted: width height [frames], one channel)",
         file.string(), sizes.size())};
   }
+  // Sizes are read as numbers: one beyond what the integers below hold is refused here, not
+  // converted (found by fuzz_plus_sequence: a DimSize of 1e66).
+  constexpr double kLargestSide = 1 << 20;
+  constexpr double kMostFrames = 1e8;
+  if (sizes[0] > kLargestSide || sizes[1] > kLargestSide ||
+      (sizes.size() == 3 && sizes[2] > kMostFrames)) {
+    return Error{fmt::format("{}: DimSize {} {}{} is beyond {} pixels a side or {} frames",
+                             file.string(), sizes[0], sizes[1],
+                             sizes.size() == 3 ? fmt::format(" {}", sizes[2]) : std::string(),
+                             kLargestSide, kMostFrames)};
+  }
   reader.width_ = static_cast<std::uint32_t>(sizes[0]);
   reader.height_ = static_cast<std::uint32_t>(sizes[1]);
   const std::size_t frame_count = sizes.size() == 3 ? static_cast<std::size_t>(sizes[2]) : 1;

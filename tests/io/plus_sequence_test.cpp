@@ -384,6 +384,18 @@ TEST(PlusSequence, AFrameNumberTooLongForASizeIsAPlainFieldNotACrash) {
   EXPECT_EQ(reader.frame_count(), 3u);  // the three real frames, nothing for the long one
 }
 
+// Found by fuzz_plus_sequence: a DimSize beyond 32 bits was converted to the image size
+// (undefined behaviour); it is an error naming the size.
+TEST(PlusSequence, ADimSizeBeyondWhatASideHoldsIsAnError) {
+  TempDir dir;
+  write_file(dir / "huge.mha",
+             "ObjectType = Image\nNDims = 3\nDimSize = 1e66 3 3\nElementType = MET_UCHAR\n"
+             "ElementDataFile = LOCAL\n");
+  const auto huge = PlusSequenceReader::open(dir / "huge.mha");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_THAT(huge.error().message, HasSubstr("huge.mha: DimSize 1e+66 3 3 is beyond"));
+}
+
 TEST(Recording, OpensEachKindOfInputByWhatItIs) {
   ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);
   RecordingOptions options;
