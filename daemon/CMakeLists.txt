@@ -48,30 +48,15 @@ set(web_files
   ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.js
   ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.css
 )
-set(embedded_web ${CMAKE_CURRENT_BINARY_DIR}/embedded_web.cpp)
-string(REPLACE ";" "|" web_list "${web_files}")
-add_custom_command(OUTPUT ${embedded_web}
-  COMMAND ${CMAKE_COMMAND} "-DFILES=${web_list}" -DOUTPUT=${embedded_web}
-          -DNAMESPACE=echoslice::daemon::detail -DFUNCTION=web_file
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
-  DEPENDS ${web_files} ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
-  COMMENT "Embedding the browser viewer"
-  VERBATIM)
-target_sources(echoslice_daemon PRIVATE src/web_assets.cpp ${embedded_web})
+include(EmbedTextFiles)
+echoslice_embed_text_files(echoslice_daemon FUNCTION web_file FILES ${web_files})
+target_sources(echoslice_daemon PRIVATE src/web_assets.cpp)
 
 # The control API; its transfer-function presets are config/transfer/*.toml, embedded so that
 # a remote command names a preset and never a file.
 file(GLOB transfer_presets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/transfer/*.toml)
-set(embedded_presets ${CMAKE_CURRENT_BINARY_DIR}/embedded_transfer_presets.cpp)
-string(REPLACE ";" "|" preset_list "${transfer_presets}")
-add_custom_command(OUTPUT ${embedded_presets}
-  COMMAND ${CMAKE_COMMAND} "-DFILES=${preset_list}" -DOUTPUT=${embedded_presets}
-          -DNAMESPACE=echoslice::daemon::detail -DFUNCTION=transfer_preset_text
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
-  DEPENDS ${transfer_presets} ${PROJECT_SOURCE_DIR}/cmake/embed_text_files.cmake
-  COMMENT "Embedding transfer-function presets"
-  VERBATIM)
-target_sources(echoslice_daemon PRIVATE src/controls.cpp ${embedded_presets})
+echoslice_embed_text_files(echoslice_daemon FUNCTION transfer_preset_text FILES ${transfer_presets})
+target_sources(echoslice_daemon PRIVATE src/controls.cpp)
 
 # The live daemon (issue 7).
 add_executable(echosliced src/echosliced_main.cpp)

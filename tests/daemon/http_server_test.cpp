@@ -146,20 +146,7 @@ TEST(HttpServer, EncodesEachFrameOnceForEveryStreamClientAndSendsEachTheNewest) 
   EXPECT_EQ(server.status().clients, 0u);
 }
 
-// Noise, so that its JPEG (about 4 MB) is more than the socket buffers on the way hold.
-std::shared_ptr<const Frame> noise_frame(std::uint64_t number) {
-  auto frame = std::make_shared<Frame>();
-  frame->number = number;
-  frame->image.width = 2048;
-  frame->image.height = 1536;
-  frame->image.pixels.resize(std::size_t{4} * 2048 * 1536);
-  std::uint32_t state = static_cast<std::uint32_t>(number) * 2654435761u + 1u;
-  for (std::uint8_t& byte : frame->image.pixels) {
-    state = state * 1664525u + 1013904223u;
-    byte = static_cast<std::uint8_t>(state >> 24);
-  }
-  return frame;
-}
+using testing::noise_frame;
 
 TEST(HttpServer, ASlowStreamClientSkipsFramesAndDoesNotHoldAFastOne) {
   LatestFrame frames;

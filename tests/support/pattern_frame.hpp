@@ -39,4 +39,20 @@ inline std::shared_ptr<const daemon::Frame> pattern_frame(std::uint64_t number,
   return frame;
 }
 
+// Noise, so that a frame (12 MB as RGBA8, 2048 × 1536) is more than the socket buffers on the
+// way hold and JPEG cannot shrink it much: a client that does not read blocks its writer.
+inline std::shared_ptr<const daemon::Frame> noise_frame(std::uint64_t number) {
+  auto frame = std::make_shared<daemon::Frame>();
+  frame->number = number;
+  frame->image.width = 2048;
+  frame->image.height = 1536;
+  frame->image.pixels.resize(std::size_t{4} * 2048 * 1536);
+  std::uint32_t state = static_cast<std::uint32_t>(number) * 2654435761u + 1u;
+  for (std::uint8_t& byte : frame->image.pixels) {
+    state = state * 1664525u + 1013904223u;
+    byte = static_cast<std::uint8_t>(state >> 24);
+  }
+  return frame;
+}
+
 }  // namespace echoslice::testing
