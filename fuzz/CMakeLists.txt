@@ -11,6 +11,8 @@ endfunction()
 echoslice_fuzzer(fuzz_wire_decoder echoslice::io)
 echoslice_fuzzer(fuzz_plus_sequence echoslice::io)
 echoslice_fuzzer(fuzz_kmall echoslice::io)
+echoslice_fuzzer(fuzz_survey_header echoslice::io)
+target_include_directories(fuzz_survey_header PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 echoslice_fuzzer(fuzz_control_command echoslice::daemon)
 echoslice_fuzzer(fuzz_daemon_config echoslice::daemon)
 

@@ -3,7 +3,7 @@
 # corpora and runs each for SECONDS (default 600: issue 10's ten minutes), or for N inputs
 # with a fixed seed (--runs N: the same inputs every time, as CI runs it). A crash, leak or
 # timeout stops that fuzzer, leaves its reproducer in build-fuzz/findings/NAME/ and makes the
-# script fail. Usage: scripts/fuzz.sh [SECONDS | --runs N]
+# script fail. ECHOSLICE_FUZZERS="a b" runs only those. Usage: scripts/fuzz.sh [SECONDS | --runs N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 limit=(-max_total_time="${1:-600}")
@@ -17,12 +17,13 @@ data=../shared/data
 
 CC=clang CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DECHOSLICE_FUZZ=ON -DECHOSLICE_BUILD_TESTS=OFF -DECHOSLICE_WERROR=OFF >/dev/null
-fuzzers=(fuzz_wire_decoder fuzz_control_command fuzz_daemon_config fuzz_plus_sequence fuzz_kmall)
+fuzzers=(fuzz_wire_decoder fuzz_survey_header fuzz_control_command fuzz_daemon_config
+  fuzz_plus_sequence fuzz_kmall)
 cmake --build "$build_dir" --parallel "$(nproc)" --target "${fuzzers[@]}" write_seeds
 
 corpus="$build_dir/corpus"
-mkdir -p "$corpus"/{fuzz_wire_decoder,fuzz_control_command,fuzz_daemon_config,fuzz_plus_sequence,fuzz_kmall}
-"$build_dir/fuzz/write_seeds" "$corpus/fuzz_wire_decoder" >/dev/null
+for fuzzer in "${fuzzers[@]}"; do mkdir -p "$corpus/$fuzzer"; done
+"$build_dir/fuzz/write_seeds" "$corpus/fuzz_wire_decoder" "$corpus/fuzz_survey_header" >/dev/null
 cp config/echoslice.toml "$corpus/fuzz_daemon_config/echoslice.toml"
 printf '[render]\nwidth = 64\n[[source]]\ntype = "tcp"\nlisten = "127.0.0.1:0"\nfilter = true\n' \
   >"$corpus/fuzz_daemon_config/source.toml"
@@ -41,7 +42,7 @@ for km in "$data"/sonar/kmall/*.kmall "$data"/sonar/kmall/*.kmwcd; do
 done
 
 failed=0
-for fuzzer in "${fuzzers[@]}"; do
+for fuzzer in ${ECHOSLICE_FUZZERS:-${fuzzers[*]}}; do
   findings="$build_dir/findings/$fuzzer"
   mkdir -p "$findings"
   echo "fuzz: $fuzzer ($what)"
