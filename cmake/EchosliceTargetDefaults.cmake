@@ -16,6 +16,12 @@ function(echoslice_target_defaults target)
       -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
+  if(ECHOSLICE_THREAD_SANITIZER)
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer
+      # GCC 12 warns that it does not model std::atomic_thread_fence (Boost.Asio has some).
+      -Wno-maybe-uninitialized -Wno-tsan)
+    target_link_options(${target} PRIVATE -fsanitize=thread)
+  endif()
   if(ECHOSLICE_FUZZ)
     # Coverage for libFuzzer in every library; the fuzzers link its driver (fuzz/).
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined

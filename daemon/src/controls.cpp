@@ -235,6 +235,16 @@ ControlReply Controls::refuse(unsigned http_status, const std::string& why) {
           json{{"ok", false}, {"error", why}}.dump(-1, ' ', false, json::error_handler_t::replace)};
 }
 
+std::uint64_t Controls::reset(const RenderCommandOptions& configured) {
+  std::lock_guard lock(mutex_);
+  options_ = configured;
+  base_transfer_ = configured.settings.transfer;
+  transfer_name_ = "configured";
+  shadow_name_ = "configured";
+  threshold_ = 0.0;
+  return ++version_;
+}
+
 std::optional<ControlledSettings> Controls::newer_than(std::uint64_t version) const {
   std::lock_guard lock(mutex_);
   if (version_ <= version) return std::nullopt;

@@ -48,6 +48,11 @@ const std::map<std::string, Setter, std::less<>>& setters() {
        }},
       {"daemon.run_for_s", [](const auto& n, const auto& w, auto& c,
                               const auto&) { c.run_for_s = positive_number(n, w); }},
+      {"daemon.render_delay_s",
+       [](const auto& n, const auto& w, auto& c, const auto&) {
+         c.render_delay_s = non_negative_number(n, w);
+         if (c.render_delay_s > 60.0) fail(w, "must be at most 60 (seconds)");
+       }},
       {"ingest.queue_capacity",
        [](const auto& n, const auto& w, auto& c, const auto&) {
          c.queue_capacity = positive_integer(n, w, 1u << 16);

@@ -50,6 +50,10 @@ std::string status_json(const DaemonStatus& status) {
         {"version",
          nlohmann::json::parse(status.controls_json, nullptr, false).value("version", 0)}}},
       {"controls", nlohmann::json::parse(status.controls_json, nullptr, false)},
+      {"reload",
+       {{"applied", status.reloads_applied},
+        {"failed", status.reloads_failed},
+        {"last_error", status.last_reload_error}}},
   };
   if (status.http) {
     const HttpStatus& h = *status.http;
@@ -172,6 +176,10 @@ std::string metrics_text(const DaemonStatus& status) {
              "Control commands, by outcome (refused: invalid, unauthorised or over the rate).");
   out.sample(status.control_accepted, "outcome=\"accepted\"");
   out.sample(status.control_refused, "outcome=\"refused\"");
+  out.family("echoslice_config_reloads_total", "counter",
+             "Configuration reloads (SIGHUP), by outcome (failed: the file was unusable).");
+  out.sample(status.reloads_applied, "outcome=\"applied\"");
+  out.sample(status.reloads_failed, "outcome=\"failed\"");
   if (status.http) {
     const HttpStatus& h = *status.http;
     out.family("echoslice_http_clients", "gauge", "HTTP connections open.");

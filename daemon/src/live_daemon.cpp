@@ -76,6 +76,72 @@ class RejectionLog {
   std::uint64_t suppressed_ = 0;
 };
 
+// What a source listens on or reads from, for telling a reload that changes it.
+std::string source_identity(const SourceConfig& source) {
+  const auto of = [](const SourceSettings& settings) -> std::string {
+    if (const auto* s = std::get_if<TcpListenSource>(&settings))
+      return fmt::format("tcp listen {}:{}", s->address, s->port);
+    if (const auto* s = std::get_if<TcpConnectSource>(&settings))
+      return fmt::format("tcp connect {}:{}", s->options.host, s->options.port);
+    if (const auto* s = std::get_if<UdpListenSource>(&settings))
+      return fmt::format("udp {}:{}", s->address, s->port);
+    if (const auto* s = std::get_if<UsbSourceConfig>(&settings))
+      return fmt::format("usb {:04x}:{:04x} {}", s->options.device.vendor_id,
+                         s->options.device.product_id, s->options.serial);
+    if (const auto* s = std::get_if<IgtlSourceConfig>(&settings))
+      return fmt::format("igtl {}:{} {} {}", s->options.host, s->options.port,
+                         s->options.image_device, s->options.transform_device);
+    if (const auto* s = std::get_if<SyntheticSourceConfig>(&settings))
+      return fmt::format("synthetic {} {}", io::to_string(s->options.kind),
+                         s->options.rate_hz.value_or(0.0));
+    if (const auto* s = std::get_if<ReplaySourceConfig>(&settings))
+      return "replay " + s->path.string();
+    return "watch " + std::get<WatchSourceConfig>(settings).directory.string();
+  };
+  return of(source.settings) + (source.filter ? " filtered" : "");
+}
+
+// The sections a running daemon cannot change, where `next` differs from `running`.
+std::vector<std::string> restart_only_changes(const DaemonConfig& running,
+                                              const DaemonConfig& next) {
+  std::vector<std::string> changed;
+  const auto sources_of = [](const DaemonConfig& c) {
+    std::vector<std::string> ids;
+    for (const SourceConfig& s : c.sources) ids.push_back(source_identity(s));
+    return ids;
+  };
+  if (sources_of(running) != sources_of(next) || running.default_kind != next.default_kind)
+    changed.emplace_back("[[source]]");
+  if (running.queue_capacity != next.queue_capacity ||
+      running.decoder.max_body_bytes != next.decoder.max_body_bytes)
+    changed.emplace_back("[ingest]");
+  if (running.max_frame_rate_hz != next.max_frame_rate_hz ||
+      running.status_interval_s != next.status_interval_s ||
+      running.render_delay_s != next.render_delay_s)
+    changed.emplace_back("[daemon]");
+  const FrameStreamConfig& a = running.frame_stream;
+  const FrameStreamConfig& b = next.frame_stream;
+  if (running.frame_file != next.frame_file ||
+      running.frame_file_interval_s != next.frame_file_interval_s ||
+      running.status_file != next.status_file || a.enabled != b.enabled ||
+      a.address != b.address || a.port != b.port || a.max_clients != b.max_clients ||
+      a.format != b.format)
+    changed.emplace_back("[output]");
+  const HttpConfig& h = running.http;
+  const HttpConfig& n = next.http;
+  if (h.enabled != n.enabled || h.address != n.address || h.port != n.port ||
+      h.max_clients != n.max_clients || h.jpeg_quality != n.jpeg_quality ||
+      h.control_token != n.control_token || h.max_requests_per_s != n.max_requests_per_s)
+    changed.emplace_back("[http]");
+  if (running.render.time_to_live_s != next.render.time_to_live_s ||
+      running.render.tile_grid != next.render.tile_grid ||
+      running.render.limits.max_width != next.render.limits.max_width ||
+      running.render.limits.max_height != next.render.limits.max_height ||
+      running.render.limits.orthonormal_tolerance != next.render.limits.orthonormal_tolerance)
+    changed.emplace_back("store.time_to_live_s, [scan]");
+  return changed;
+}
+
 }  // namespace
 
 struct LiveDaemon::Impl {
@@ -106,6 +172,9 @@ struct LiveDaemon::Impl {
   double newest_scan_time_s = 0.0;
   std::uint64_t rendered_settings_version = 0;
   std::optional<Clock::time_point> last_stored_at;
+  std::uint64_t reloads_applied = 0;
+  std::uint64_t reloads_failed = 0;
+  std::string last_reload_error;
 
   // The status interval's previous counters, for rates.
   std::mutex rates_mutex;
@@ -175,6 +244,29 @@ struct LiveDaemon::Impl {
       }
       frames.publish(std::move(in_flight));
     };
+    // Into the store, counted; returns how many it took.
+    const auto take_into_store = [&](std::vector<io::Scan> batch) -> std::uint64_t {
+      if (batch.empty()) return 0;
+      const std::vector<io::Status> inserted = renderer->insert_batch(batch);
+      std::uint64_t ok = 0;
+      for (const io::Status& status : inserted) {
+        if (status) {
+          ++ok;
+        } else if (refusals_logged++ < 10 || (refusals_logged & (refusals_logged - 1)) == 0) {
+          spdlog::warn("store refused a scan ({} refused so far): {}", refusals_logged,
+                       status.error().message);
+        }
+      }
+      std::lock_guard lock(stats_mutex);
+      stored += ok;
+      refused += inserted.size() - ok;
+      live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
+      if (ok > 0) {
+        newest_scan_time_s = batch.back().timestamp_s;
+        last_stored_at = Clock::now();
+      }
+      return ok;
+    };
     try {
       while (!stopping.load()) {
         if (in_flight && renderer->frame_ready()) publish_in_flight();
@@ -187,31 +279,14 @@ struct LiveDaemon::Impl {
                               ? std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::max(Clock::duration::zero(), next_frame - Clock::now()))
                               : std::chrono::milliseconds(100);
-        std::vector<io::Scan> batch = queue.take_all(std::max(wait, std::chrono::milliseconds(1)));
-        if (!batch.empty()) {
-          const std::vector<io::Status> inserted = renderer->insert_batch(batch);
-          std::uint64_t ok = 0;
-          for (const io::Status& status : inserted) {
-            if (status) {
-              ++ok;
-            } else if (refusals_logged++ < 10 || (refusals_logged & (refusals_logged - 1)) == 0) {
-              spdlog::warn("store refused a scan ({} refused so far): {}", refusals_logged,
-                           status.error().message);
-            }
-          }
-          scans_since_frame += ok;
-          std::lock_guard lock(stats_mutex);
-          stored += ok;
-          refused += inserted.size() - ok;
-          live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
-          if (ok > 0) {
-            newest_scan_time_s = batch.back().timestamp_s;
-            last_stored_at = Clock::now();
-          }
-        }
+        scans_since_frame +=
+            take_into_store(queue.take_all(std::max(wait, std::chrono::milliseconds(1))));
         if (in_flight || (scans_since_frame == 0 && !settings_changed) ||
             Clock::now() < next_frame) {
           continue;
+        }
+        if (config.render_delay_s > 0.0) {  // fault injection: a slow GPU
+          std::this_thread::sleep_for(std::chrono::duration<double>(config.render_delay_s));
         }
         const auto begin = Clock::now();
         auto frame = std::make_shared<Frame>();
@@ -238,6 +313,17 @@ struct LiveDaemon::Impl {
         next_frame = std::max(next_frame + frame_period, begin);
       }
       if (in_flight) publish_in_flight();  // a clean stop publishes the last frame rendered
+      // And keeps every scan a source accepted: what is still queued enters the store (the
+      // status counts it) though no frame shows it. stop() closes the queue before the
+      // sources stop, so once it is closed and empty nothing more can arrive.
+      std::uint64_t drained = 0;
+      for (;;) {
+        const bool closed = queue.closed();
+        const std::uint64_t taken = take_into_store(queue.take_all(std::chrono::milliseconds(10)));
+        drained += taken;
+        if (taken == 0 && closed) break;
+      }
+      if (drained > 0) spdlog::info("stop: {} queued scans entered the store", drained);
     } catch (const std::exception& error) {
       spdlog::error("render thread stopped: {}", error.what());
       render_failed.store(true);
@@ -287,6 +373,9 @@ struct LiveDaemon::Impl {
       s.newest_scan_time_s = newest_scan_time_s;
       s.rendered_settings_version = rendered_settings_version;
       if (last_stored_at) s.newest_scan_age_s = seconds_between(*last_stored_at, Clock::now());
+      s.reloads_applied = reloads_applied;
+      s.reloads_failed = reloads_failed;
+      s.last_reload_error = last_reload_error;
     }
     s.controls_json = controls.state_json();
     s.control_accepted = controls.accepted();
@@ -481,6 +570,35 @@ void LiveDaemon::stop() {
   if (d.render_thread.joinable()) d.render_thread.join();
   d.frames.close();
   if (d.frame_file_thread.joinable()) d.frame_file_thread.join();
+}
+
+std::vector<std::string> LiveDaemon::reload(const DaemonConfig& next, const std::string& origin) {
+  Impl& d = *impl_;
+  std::vector<std::string> kept = restart_only_changes(d.config, next);
+  const std::uint64_t version = d.controls.reset(next.render);
+  {
+    std::lock_guard lock(d.stats_mutex);
+    ++d.reloads_applied;
+  }
+  spdlog::info("reload: {}: render settings applied (settings version {})", origin, version);
+  if (!kept.empty()) {
+    std::string sections;
+    for (const std::string& s : kept) sections += (sections.empty() ? "" : ", ") + s;
+    spdlog::warn("reload: {}: {} changed, which take effect only at a restart; the running "
+                 "values stay",
+                 origin, sections);
+  }
+  return kept;
+}
+
+void LiveDaemon::reload_failed(const std::string& why) {
+  Impl& d = *impl_;
+  {
+    std::lock_guard lock(d.stats_mutex);
+    ++d.reloads_failed;
+    d.last_reload_error = why;
+  }
+  spdlog::error("reload refused, the configuration in force stays: {}", why);
 }
 
 DaemonStatus LiveDaemon::status() { return impl_->status(); }

@@ -24,8 +24,9 @@ using detail::Vec2f;
 
 // The kernels are built twice, for AVX2 and for baseline x86-64, and the loader picks one
 // per machine; both perform the same IEEE operations (no contraction into FMA: ISO C++
-// mode), so results do not depend on the choice.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// mode), so results do not depend on the choice. Not under ThreadSanitizer: the loader runs
+// the clones' resolver before the sanitizer's runtime is set up, and the program crashes.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define ECHOSLICE_FILTER_KERNEL __attribute__((target_clones("avx2", "default")))
 #else
 #define ECHOSLICE_FILTER_KERNEL

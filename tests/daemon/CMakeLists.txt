@@ -37,6 +37,17 @@ echoslice_target_defaults(echosliced_tests)
 gtest_discover_tests(echosliced_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 
+# Fault injection on echosliced (issue 10): a slowed renderer, SIGTERM under load, reloads.
+add_executable(echosliced_faults_tests echosliced_faults_test.cpp)
+target_include_directories(echosliced_faults_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echosliced_faults_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
+  PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+target_compile_definitions(echosliced_faults_tests PRIVATE ECHOSLICED_PATH="$<TARGET_FILE:echosliced>")
+add_dependencies(echosliced_faults_tests echosliced)
+echoslice_target_defaults(echosliced_faults_tests)
+gtest_discover_tests(echosliced_faults_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+
 # echosliced's HTTP endpoints with real clients on loopback (the daemon renders: GL).
 add_executable(echosliced_http_tests echosliced_http_test.cpp)
 target_include_directories(echosliced_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)

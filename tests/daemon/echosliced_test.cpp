@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
+#include "echosliced_status.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 #include "frame_stream_client.hpp"
 #include "igtl_test_server.hpp"
@@ -34,57 +35,13 @@ namespace {
 
 using nlohmann::json;
 using testing::ChildProcess;
+using testing::daemon_args;
+using testing::listening_port;
+using testing::read_status;
+using testing::status_when;
 using ::testing::HasSubstr;
 using testing::run_command;
 using namespace std::chrono_literals;
-
-// Small frames and a quick status: the tests are about the pipeline, not the picture.
-std::vector<std::string> daemon_args(const testing::TempDir& dir, std::vector<std::string> more) {
-  // clang-format off
-  std::vector<std::string> args = {ECHOSLICED_PATH,
-                                   "--set", "render.width=96",
-                                   "--set", "render.height=64",
-                                   "--set", "render.planes=32",
-                                   "--set", "daemon.status_interval_s=0.1",
-                                   "--set", "output.frame_file_interval_s=0",
-                                   "--set", "output.frame_file=" + (dir / "frame.png").string(),
-                                   "--set", "output.status_file=" + (dir / "status.json").string(),
-                                   // Any free port: tests run side by side.
-                                   "--set", "http.listen=127.0.0.1:0"};
-  // clang-format on
-  args.insert(args.end(), more.begin(), more.end());
-  return args;
-}
-
-std::optional<json> read_status(const testing::TempDir& dir) {
-  std::ifstream in(dir / "status.json");
-  if (!in) return std::nullopt;
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error&) {
-    return std::nullopt;  // cannot happen with the atomic rename; fail the wait, not the parse
-  }
-}
-
-// The newest status once `condition` holds for it (up to 30 s: 2 cores, sanitizers).
-template <class F>
-std::optional<json> status_when(const testing::TempDir& dir, ChildProcess& daemon, F&& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (std::chrono::steady_clock::now() < deadline && daemon.running()) {
-    if (auto status = read_status(dir); status && condition(*status)) return status;
-    std::this_thread::sleep_for(20ms);
-  }
-  return std::nullopt;
-}
-
-// The port a `tcp listen 127.0.0.1:0` source was given.
-std::uint16_t listening_port(const json& status) {
-  const std::string description = status["sources"][0]["source"];
-  std::smatch match;
-  EXPECT_TRUE(std::regex_search(description, match, std::regex(R"(127\.0\.0\.1:(\d+))")))
-      << description;
-  return static_cast<std::uint16_t>(std::stoi(match[1]));
-}
 
 // Pixels of the frame file that are not the black background.
 std::size_t lit_pixels(const std::filesystem::path& file, int width, int height) {

@@ -177,6 +177,36 @@ TEST(HttpServer, ASlowStreamClientSkipsFramesAndDoesNotHoldAFastOne) {
   EXPECT_EQ(server.status().jpeg_encoded, 6u);
 }
 
+TEST(HttpServer, AClientKilledMidFrameIsDroppedAndTheOthersKeepStreaming) {
+  LatestFrame frames;
+  HttpServer server(loopback_any_port(), frames, one_source);
+  HttpClient killed(server.port());
+  HttpClient kept(server.port());
+  for (HttpClient* client : {&killed, &kept}) {
+    ASSERT_FALSE(client->send_get("/stream.mjpg"));
+    ASSERT_EQ(client->read_stream_head().status, 200u);
+  }
+  frames.publish(noise_frame(1));  // megabytes of JPEG: the part is still being sent
+  ASSERT_TRUE(killed.read_at_least(1000));
+  killed.reset_connection();
+  for (std::uint64_t number = 1; number <= 4; ++number) {
+    if (number > 1) frames.publish(noise_frame(number));
+    const auto part = kept.read_part("echosliceframe");
+    ASSERT_TRUE(part) << "frame " << number;
+    EXPECT_EQ(part->headers.at("x-frame-number"), std::to_string(number));
+  }
+  // The reset reached the server as a failed write: the connection is gone from its count.
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (server.status().stream_clients != 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(server.status().stream_clients, 1u);
+  EXPECT_EQ(server.status().clients, 1u);
+  // And a new client is served as before.
+  HttpClient later(server.port());
+  const auto reply = later.get("/frame.jpg");
+  EXPECT_EQ(reply.status, 200u) << reply.error;
+}
+
 TEST(HttpServer, RefusesClientsOverTheLimitAndServesStatusAndMetrics) {
   LatestFrame frames;
   HttpServer server(loopback_any_port(2), frames, one_source);

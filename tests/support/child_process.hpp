@@ -50,6 +50,7 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   void signal(int number) { ::kill(pid_, number); }
+  pid_t pid() const { return pid_; }
 
   // The exit status, or none if the child is still running at the deadline (it is then
   // killed). A child ended by a signal gives 128 + the signal, as shells report it.

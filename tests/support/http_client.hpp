@@ -136,6 +136,20 @@ class HttpClient {
 
   void set_timeout(std::chrono::seconds timeout) { timeout_ = timeout; }
 
+  // Reads until at least `bytes` have arrived since the stream head (false: it broke).
+  bool read_at_least(std::size_t bytes) {
+    while (pending().size() < bytes) {
+      if (!fill()) return false;
+    }
+    return true;
+  }
+  // Ends the connection as a killed client's kernel does: a reset, whatever was in flight.
+  void reset_connection() {
+    boost::system::error_code ignored;
+    stream_.socket().set_option(boost::asio::socket_base::linger(true, 0), ignored);
+    stream_.socket().close(ignored);
+  }
+
  private:
   template <class Start>
   boost::system::error_code run(Start&& start) {

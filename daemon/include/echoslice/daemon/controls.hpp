@@ -40,6 +40,9 @@ class Controls {
   ControlReply apply(std::string_view json_text, const std::optional<render::Camera>& framed);
   // A refusal that is not the command's content (no token, too many commands): counted.
   ControlReply refuse(unsigned http_status, const std::string& why);
+  // A reloaded configuration: its settings replace every commanded change (presets and the
+  // threshold back to "configured" and 0) as a new version. Returns that version.
+  std::uint64_t reset(const RenderCommandOptions& configured);
 
   // For the render thread: the settings when a command changed them after `version`.
   std::optional<ControlledSettings> newer_than(std::uint64_t version) const;

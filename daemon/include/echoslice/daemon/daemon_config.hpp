@@ -130,6 +130,9 @@ struct DaemonConfig {
   double max_frame_rate_hz = 10.0;  // frames at most this often, and only when scans arrived
   double status_interval_s = 10.0;  // a status line in the log this often (0: never)
   std::optional<double> run_for_s;  // stop by itself after this long (tests, demos)
+  // Fault injection (tests, capacity planning): the render thread sleeps this long before
+  // each frame, as a slow GPU would. 0 in service.
+  double render_delay_s = 0.0;
 
   // [output]
   std::filesystem::path frame_file = "echosliced-latest.png";  // empty: none

@@ -87,6 +87,10 @@ struct DaemonStatus {
   std::uint64_t control_accepted = 0;
   std::uint64_t control_refused = 0;
   std::uint64_t rendered_settings_version = 0;
+  // Configuration reloads (SIGHUP): applied, refused (the file unusable), the last refusal.
+  std::uint64_t reloads_applied = 0;
+  std::uint64_t reloads_failed = 0;
+  std::string last_reload_error;
   std::optional<HttpStatus> http;  // none: no HTTP server
   std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
 };
@@ -110,6 +114,14 @@ class LiveDaemon {
   int run(const std::function<bool()>& should_stop);
   // Stops the sources, then the render thread, then the consumers; idempotent.
   void stop();
+
+  // The configuration read again (SIGHUP, `origin` names the file): its render settings and
+  // store capacity replace those in force, commanded changes included, from the next frame;
+  // the rest keeps its running values until a restart. Returns the restart-only sections in
+  // which `next` differs from the configuration running (also logged).
+  std::vector<std::string> reload(const DaemonConfig& next, const std::string& origin);
+  // A reload whose file could not be used: the configuration in force stays; logged, counted.
+  void reload_failed(const std::string& why);
 
   // The counters now, with the rates of the last status interval; unlike status(), it
   // leaves the rates' interval alone (for the HTTP /status and /metrics).
