@@ -40,6 +40,15 @@ using testing::status_when;
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
+// The sanitizers change what the slowed-renderer test bounds: AddressSanitizer keeps freed
+// memory in quarantine (256 MB), ThreadSanitizer adds shadow memory and slows decoding several
+// times. Its bounds on time and memory are checked in the plain build; the accounting in all.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kInstrumented = true;
+#else
+constexpr bool kInstrumented = false;
+#endif
+
 const char* const kTcpSource = R"({type = "tcp", listen = "127.0.0.1:0"})";
 
 TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounded) {
@@ -80,7 +89,10 @@ TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounde
   EXPECT_EQ(status["sources"][0]["accepted"], kScans);
   EXPECT_EQ(status["sources"][0]["rejected"], 0);
   // The sender was never held back for long: the queue took what arrived during each delay.
-  EXPECT_LT(send_s, static_cast<double>(kScans) / kRateHz + 3.0) << "ingest stalled behind the slow renderer";
+  if (!kInstrumented) {
+    EXPECT_LT(send_s, static_cast<double>(kScans) / kRateHz + 3.0)
+        << "ingest stalled behind the slow renderer";
+  }
   // Frames were skipped instead: at most one a second (plus the one in flight at the end).
   const auto frames = status["frames"]["rendered"].get<std::uint64_t>();
   EXPECT_LE(frames, static_cast<std::uint64_t>(send_s) + 2) << status.dump(2);
@@ -90,8 +102,10 @@ TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounde
   RecordProperty("baseline_mib", static_cast<int>(baseline >> 20));
   RecordProperty("peak_mib", static_cast<int>(peak >> 20));
   EXPECT_GT(baseline, 0u);
-  EXPECT_LT(peak, baseline + 48u * 1024 * 1024)
-      << "baseline " << baseline / 1048576 << " MiB, peak " << peak / 1048576 << " MiB";
+  if (!kInstrumented) {
+    EXPECT_LT(peak, baseline + 48u * 1024 * 1024)
+        << "baseline " << baseline / 1048576 << " MiB, peak " << peak / 1048576 << " MiB";
+  }
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
