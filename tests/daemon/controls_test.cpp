@@ -196,3 +196,40 @@ TEST(Controls, CameraMovesStartFromTheFramedCameraThenFromTheirOwn) {
 
 }  // namespace
 }  // namespace echoslice::daemon
+
+namespace echoslice::daemon {
+namespace {
+
+TEST(Controls, AReloadedConfigurationReplacesCommandedChangesAsANewVersion) {
+  Controls controls{RenderCommandOptions{}};
+  ASSERT_EQ(controls
+                .apply(R"({"set": {"light.tilt": 40, "render.threshold": 0.5,
+                                   "render.transfer_function": "schools"}})",
+                       std::nullopt)
+                .http_status,
+            200u);
+  RenderCommandOptions reloaded;
+  reloaded.settings.light.tilt_deg = 55.0;
+  reloaded.capacity = 96;
+  EXPECT_EQ(controls.reset(reloaded), 2u);
+  const auto taken = controls.newer_than(1);
+  ASSERT_TRUE(taken);
+  EXPECT_EQ(taken->version, 2u);
+  EXPECT_EQ(taken->settings.light.tilt_deg, 55.0);
+  EXPECT_EQ(taken->capacity, 96u);
+  // The configured transfer function, not the commanded preset cut at 0.5.
+  EXPECT_EQ(taken->settings.transfer.points().size(),
+            reloaded.settings.transfer.points().size());
+  const json state = json::parse(controls.state_json());
+  EXPECT_EQ(state["render.threshold"], 0.0);
+  EXPECT_EQ(state["render.transfer_function"], "configured");
+  EXPECT_EQ(state["light.tilt"], 55.0);
+  // Reloads are not commands: the command counters stay.
+  EXPECT_EQ(controls.accepted(), 1u);
+  // A command afterwards changes the reloaded settings, not the commanded ones before.
+  ASSERT_EQ(controls.apply(R"({"set": {"light.azimuth": 10}})", std::nullopt).http_status, 200u);
+  EXPECT_EQ(controls.newer_than(2)->settings.light.tilt_deg, 55.0);
+}
+
+}  // namespace
+}  // namespace echoslice::daemon

@@ -182,6 +182,12 @@ TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
               HasSubstr("--source tcp: not a TOML inline table"));
   EXPECT_THAT(error_of([&] { apply_daemon_override("daemon.max_frame_rate_hz=-1", config); }),
               HasSubstr("--set: daemon.max_frame_rate_hz: must be a positive number"));
+  // The fault-injection delay: off in the shipped file, bounded when set.
+  EXPECT_EQ(config.render_delay_s, 0.0);
+  apply_daemon_override("daemon.render_delay_s=0.25", config);
+  EXPECT_EQ(config.render_delay_s, 0.25);
+  EXPECT_THAT(error_of([&] { apply_daemon_override("daemon.render_delay_s=61", config); }),
+              HasSubstr("--set: daemon.render_delay_s: must be at most 60 (seconds)"));
   EXPECT_THAT(
       error_of([&] { add_daemon_source(R"({type = "synthetic", kind = "radar"})", config); }),
       HasSubstr("must be \"sonar\" or \"ultrasound\""));
