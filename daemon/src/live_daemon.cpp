@@ -313,9 +313,9 @@ struct LiveDaemon::Impl {
         next_frame = std::max(next_frame + frame_period, begin);
       }
       if (in_flight) publish_in_flight();  // a clean stop publishes the last frame rendered
-      // And keeps every scan a source accepted: what is still queued enters the store (the
-      // status counts it) though no frame shows it. stop() closes the queue before the
-      // sources stop, so once it is closed and empty nothing more can arrive.
+      // And keeps every scan a source accepted: what is queued until stop() has stopped the
+      // sources and closes the queue enters the store (the status counts it), though no frame
+      // shows it. Once the queue is closed and empty nothing more can arrive.
       std::uint64_t drained = 0;
       for (;;) {
         const bool closed = queue.closed();
@@ -327,6 +327,7 @@ struct LiveDaemon::Impl {
     } catch (const std::exception& error) {
       spdlog::error("render thread stopped: {}", error.what());
       render_failed.store(true);
+      queue.close();  // nothing takes scans now: producers must not wait for room
     }
   }
 
@@ -558,15 +559,23 @@ void LiveDaemon::stop() {
   if (d.stopping.exchange(true)) return;
   if (d.http) d.http->stop();
   if (d.frame_stream) d.frame_stream->stop();
-  // The queues first: a source or stage blocked handing over a scan must return to see its stop.
-  d.queue.close();
-  for (auto& stage : d.stages) {
-    if (stage) stage->input().close();
+  if (d.render_failed.load()) {
+    // Nothing takes scans any more: the queues first, so that a source or stage blocked
+    // handing one over returns to see its stop.
+    d.queue.close();
+    for (auto& stage : d.stages) {
+      if (stage) stage->input().close();
+    }
   }
+  // Otherwise every scan a source accepted is kept: the render thread takes what is queued
+  // into the store until the queue closes (render_loop), so a source waiting for room gets
+  // it and stops, then each filter stage hands over what it holds; only then does the queue
+  // close. A render thread that fails meanwhile closes the queue itself.
   for (auto& source : d.sources) source->stop();
   for (auto& stage : d.stages) {
     if (stage) stage->stop();
   }
+  d.queue.close();
   if (d.render_thread.joinable()) d.render_thread.join();
   d.frames.close();
   if (d.frame_file_thread.joinable()) d.frame_file_thread.join();
