@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
     const int status = live.run([&] {
       const timespec now{0, 0};
       while ((received = sigtimedwait(&signals, nullptr, &now)) == SIGHUP) {
-        spdlog::info("SIGHUP: reading {} again", from.config_file.empty() ? std::string("the command line") : from.config_file);
+        spdlog::info("SIGHUP: reading {} again",
+                     from.config_file.empty() ? std::string("the command line") : from.config_file);
         reload(live, from);
       }
       return received > 0;

@@ -123,9 +123,8 @@ std::vector<std::string> restart_only_changes(const DaemonConfig& running,
   const FrameStreamConfig& b = next.frame_stream;
   if (running.frame_file != next.frame_file ||
       running.frame_file_interval_s != next.frame_file_interval_s ||
-      running.status_file != next.status_file || a.enabled != b.enabled ||
-      a.address != b.address || a.port != b.port || a.max_clients != b.max_clients ||
-      a.format != b.format)
+      running.status_file != next.status_file || a.enabled != b.enabled || a.address != b.address ||
+      a.port != b.port || a.max_clients != b.max_clients || a.format != b.format)
     changed.emplace_back("[output]");
   const HttpConfig& h = running.http;
   const HttpConfig& n = next.http;
@@ -593,9 +592,10 @@ std::vector<std::string> LiveDaemon::reload(const DaemonConfig& next, const std:
   if (!kept.empty()) {
     std::string sections;
     for (const std::string& s : kept) sections += (sections.empty() ? "" : ", ") + s;
-    spdlog::warn("reload: {}: {} changed, which take effect only at a restart; the running "
-                 "values stay",
-                 origin, sections);
+    spdlog::warn(
+        "reload: {}: {} changed, which take effect only at a restart; the running "
+        "values stay",
+        origin, sections);
   }
   return kept;
 }

@@ -218,8 +218,7 @@ TEST(Controls, AReloadedConfigurationReplacesCommandedChangesAsANewVersion) {
   EXPECT_EQ(taken->settings.light.tilt_deg, 55.0);
   EXPECT_EQ(taken->capacity, 96u);
   // The configured transfer function, not the commanded preset cut at 0.5.
-  EXPECT_EQ(taken->settings.transfer.points().size(),
-            reloaded.settings.transfer.points().size());
+  EXPECT_EQ(taken->settings.transfer.points().size(), reloaded.settings.transfer.points().size());
   const json state = json::parse(controls.state_json());
   EXPECT_EQ(state["render.threshold"], 0.0);
   EXPECT_EQ(state["render.transfer_function"], "configured");

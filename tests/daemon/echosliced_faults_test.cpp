@@ -32,12 +32,12 @@ namespace {
 using nlohmann::json;
 using testing::ChildProcess;
 using testing::daemon_args;
+using ::testing::HasSubstr;
 using testing::listening_port;
 using testing::read_status;
 using testing::resident_bytes;
 using testing::ScanSender;
 using testing::status_when;
-using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
 // The sanitizers change what the slowed-renderer test bounds: AddressSanitizer keeps freed
@@ -54,10 +54,10 @@ const char* const kTcpSource = R"({type = "tcp", listen = "127.0.0.1:0"})";
 TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounded) {
   testing::TempDir dir;
   // Each frame waits 1 s first, ten times the frame period: the renderer lags the scans.
-  ChildProcess daemon(daemon_args(dir, {"--source", kTcpSource, "--set", "daemon.render_delay_s=1",
-                                        "--set", "store.capacity=32", "--set",
-                                        "ingest.queue_capacity=256"}),
-                      dir / "log.txt");
+  ChildProcess daemon(
+      daemon_args(dir, {"--source", kTcpSource, "--set", "daemon.render_delay_s=1", "--set",
+                        "store.capacity=32", "--set", "ingest.queue_capacity=256"}),
+      dir / "log.txt");
   const auto listening = status_when(dir, daemon, [](const json&) { return true; });
   ASSERT_TRUE(listening) << daemon.output();
   constexpr std::uint64_t kScans = 600;
@@ -75,7 +75,8 @@ TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounde
     if (baseline != 0) peak = std::max(peak, rss);
     std::this_thread::sleep_for(50ms);
   }
-  const double send_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const double send_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   ASSERT_EQ(sender.sent(), kScans) << daemon.output();
   // Every scan stored, and shown: in a frame of its own or in a later one.
   const auto all_in = status_when(dir, daemon, [](const json& s) {

@@ -22,8 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
-#include "echosliced_status.hpp"
 #include "echoslice/io/wire_protocol.hpp"
+#include "echosliced_status.hpp"
 #include "frame_stream_client.hpp"
 #include "igtl_test_server.hpp"
 #include "run_command.hpp"
@@ -36,11 +36,11 @@ namespace {
 using nlohmann::json;
 using testing::ChildProcess;
 using testing::daemon_args;
+using ::testing::HasSubstr;
 using testing::listening_port;
 using testing::read_status;
-using testing::status_when;
-using ::testing::HasSubstr;
 using testing::run_command;
+using testing::status_when;
 using namespace std::chrono_literals;
 
 // Pixels of the frame file that are not the black background.
@@ -306,8 +306,8 @@ TEST(Echosliced, TakesPlusServerFramesOverOpenIgtLinkIntoTheStore) {
   testing::TempDir dir;
   TestServer server;  // a PlusServer stand-in on loopback
   ASSERT_TRUE(server.ok());
-  const std::string source = "{type = \"igtl\", connect = \"127.0.0.1:" +
-                             std::to_string(server.port()) + "\"}";
+  const std::string source =
+      "{type = \"igtl\", connect = \"127.0.0.1:" + std::to_string(server.port()) + "\"}";
   ChildProcess daemon(daemon_args(dir, {"--source", source}), dir / "log.txt");
   igtl::ClientSocket::Pointer client = server.accept();
   ASSERT_TRUE(client) << daemon.output();

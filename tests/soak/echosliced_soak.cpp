@@ -143,7 +143,8 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (!status || !status->contains("http")) {
-    std::fprintf(stderr, "echosliced_soak: the daemon did not start:\n%s\n", daemon.output().c_str());
+    std::fprintf(stderr, "echosliced_soak: the daemon did not start:\n%s\n",
+                 daemon.output().c_str());
     return 1;
   }
   std::smatch match;
@@ -207,16 +208,19 @@ int main(int argc, char** argv) {
     fewest_parts = std::min(fewest_parts, client.parts.load());
     broken += client.broke.load() ? 1 : 0;
   }
-  const double drift = rss_after_warm_up > 0 ? static_cast<double>(rss_last) /
-                                                       static_cast<double>(rss_after_warm_up) -
-                                                   1.0
-                                             : 1.0;
+  const double drift =
+      rss_after_warm_up > 0
+          ? static_cast<double>(rss_last) / static_cast<double>(rss_after_warm_up) - 1.0
+          : 1.0;
   const double max_gap_s = kMaxGapPeriods / kFrameRateHz;
-  const std::uint64_t accepted = status ? (*status)["sources"][0]["accepted"].get<std::uint64_t>() : 0;
+  const std::uint64_t accepted =
+      status ? (*status)["sources"][0]["accepted"].get<std::uint64_t>() : 0;
   const std::uint64_t stored = status ? (*status)["store"]["stored"].get<std::uint64_t>() : 0;
-  const std::uint64_t rejected = status ? (*status)["sources"][0]["rejected"].get<std::uint64_t>() : 0;
+  const std::uint64_t rejected =
+      status ? (*status)["sources"][0]["rejected"].get<std::uint64_t>() : 0;
   const std::uint64_t frames = status ? (*status)["frames"]["rendered"].get<std::uint64_t>() : 0;
-  const std::uint64_t later = status ? (*status)["frames"]["scans_without_own_frame"].get<std::uint64_t>() : 0;
+  const std::uint64_t later =
+      status ? (*status)["frames"]["scans_without_own_frame"].get<std::uint64_t>() : 0;
 
   std::vector<std::string> failures;
   if (exit_status != 0) failures.push_back("the daemon's exit status was not 0");
@@ -239,10 +243,9 @@ int main(int argc, char** argv) {
       send_s, kScanRateHz, kClients, kFrameRateHz, static_cast<unsigned long long>(sender.sent()),
       static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(stored),
       static_cast<unsigned long long>(rejected), static_cast<unsigned long long>(frames),
-      static_cast<unsigned long long>(later), mib(rss_after_warm_up), warm_up_s,
-      mib(rss_last), 100 * drift, 100 * kMaxDrift, mib(rss_peak),
-      1e3 * longest_gap_s, 1e3 * max_gap_s, static_cast<unsigned long long>(fewest_parts),
-      exit_status.value_or(-1));
+      static_cast<unsigned long long>(later), mib(rss_after_warm_up), warm_up_s, mib(rss_last),
+      100 * drift, 100 * kMaxDrift, mib(rss_peak), 1e3 * longest_gap_s, 1e3 * max_gap_s,
+      static_cast<unsigned long long>(fewest_parts), exit_status.value_or(-1));
   for (const std::string& failure : failures) std::printf("soak FAILED: %s\n", failure.c_str());
   if (!json_file.empty()) {
     std::ofstream(json_file) << json{{"duration_s", send_s},
@@ -261,8 +264,8 @@ int main(int argc, char** argv) {
                                      {"longest_gap_ms", 1e3 * longest_gap_s},
                                      {"exit_status", exit_status.value_or(-1)},
                                      {"failures", failures}}
-                                         .dump(2)
-                              << "\n";
+                                    .dump(2)
+                             << "\n";
   }
   if (!failures.empty()) {
     std::printf("daemon log (last lines):\n");

@@ -47,7 +47,8 @@ class HttpClient {
   // Sends bytes as they are (malformed requests too).
   boost::system::error_code send(std::string bytes) {
     request_ = std::move(bytes);
-    return run([&](auto done) { boost::asio::async_write(stream_, boost::asio::buffer(request_), done); });
+    return run(
+        [&](auto done) { boost::asio::async_write(stream_, boost::asio::buffer(request_), done); });
   }
   boost::system::error_code send_get(std::string_view target) {
     return send("GET " + std::string(target) + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
@@ -65,7 +66,8 @@ class HttpClient {
     }
     const auto& message = parser.get();
     reply.status = message.result_int();
-    for (const auto& field : message) reply.headers[lower(field.name_string())] = std::string(field.value());
+    for (const auto& field : message)
+      reply.headers[lower(field.name_string())] = std::string(field.value());
     reply.body = message.body();
     return reply;
   }
@@ -76,10 +78,11 @@ class HttpClient {
   }
 
   // POST with a JSON body; `extra_headers` are whole lines ("Authorization: Bearer …").
-  HttpReply post(std::string_view target, std::string_view body, std::string_view extra_headers = {}) {
-    std::string request = "POST " + std::string(target) + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" +
-                          "Content-Type: application/json\r\nContent-Length: " +
-                          std::to_string(body.size()) + "\r\n";
+  HttpReply post(std::string_view target, std::string_view body,
+                 std::string_view extra_headers = {}) {
+    std::string request =
+        "POST " + std::string(target) + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" +
+        "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) + "\r\n";
     if (!extra_headers.empty()) request += std::string(extra_headers) + "\r\n";
     request += "\r\n" + std::string(body);
     if (const auto ec = send(std::move(request))) return HttpReply{0, {}, {}, ec.message()};
@@ -91,13 +94,15 @@ class HttpClient {
     namespace http = boost::beast::http;
     head_parser_.emplace();
     HttpReply reply;
-    if (const auto ec = run([&](auto done) { http::async_read_header(stream_, buffer_, *head_parser_, done); })) {
+    if (const auto ec = run(
+            [&](auto done) { http::async_read_header(stream_, buffer_, *head_parser_, done); })) {
       reply.error = ec.message();
       return reply;
     }
     const auto& message = head_parser_->get();
     reply.status = message.result_int();
-    for (const auto& field : message) reply.headers[lower(field.name_string())] = std::string(field.value());
+    for (const auto& field : message)
+      reply.headers[lower(field.name_string())] = std::string(field.value());
     return reply;
   }
 
@@ -118,7 +123,8 @@ class HttpClient {
       const std::string line = head.substr(at, end - at);
       const std::size_t colon = line.find(':');
       if (colon != std::string::npos) {
-        part.headers[lower(line.substr(0, colon))] = line.substr(line.find_first_not_of(' ', colon + 1));
+        part.headers[lower(line.substr(0, colon))] =
+            line.substr(line.find_first_not_of(' ', colon + 1));
       }
       at = end + 2;
     }

@@ -54,8 +54,9 @@ class ScanSender {
     const auto start = std::chrono::steady_clock::now();
     for (std::uint64_t n = 0; !ec && n < count && !stop_.load(); ++n) {
       if (rate_hz > 0.0) {
-        std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                  std::chrono::duration<double>(static_cast<double>(n) / rate_hz)));
+        std::this_thread::sleep_until(
+            start + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::duration<double>(static_cast<double>(n) / rate_hz)));
       }
       const std::vector<std::uint8_t> frame = io::encode_scan(numbered_scan(n));
       asio::write(socket, asio::buffer(frame), ec);

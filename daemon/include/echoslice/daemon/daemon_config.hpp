@@ -82,7 +82,8 @@ struct WatchSourceConfig {
 };
 
 using SourceSettings =
-    std::variant<TcpListenSource, TcpConnectSource, UdpListenSource, UsbSourceConfig, IgtlSourceConfig, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
+    std::variant<TcpListenSource, TcpConnectSource, UdpListenSource, UsbSourceConfig,
+                 IgtlSourceConfig, SyntheticSourceConfig, ReplaySourceConfig, WatchSourceConfig>;
 
 struct SourceConfig {
   std::string origin;  // "FILE:LINE" or "--source": where errors about this source point
@@ -118,7 +119,7 @@ struct FrameStreamConfig {
 };
 
 struct DaemonConfig {
-  RenderCommandOptions render;  // settings, store capacity, validation limits
+  RenderCommandOptions render;        // settings, store capacity, validation limits
   std::vector<SourceConfig> sources;  // none: one synthetic source (`ingest.default_source`)
 
   // [ingest]

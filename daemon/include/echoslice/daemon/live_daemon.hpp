@@ -31,13 +31,13 @@ struct SourceStatus {
   std::uint64_t rejected_total = 0;
   double accepted_per_s = 0.0;  // over the last status interval
   double megabytes_per_s = 0.0;
-  std::uint64_t filtered = 0;   // through the source's filter stage (none: 0)
+  std::uint64_t filtered = 0;  // through the source's filter stage (none: 0)
   double mean_filter_ms = 0.0;
 };
 
 // The HTTP server's side (http_server.hpp).
 struct HttpStatus {
-  std::string url;  // "http://ADDRESS:PORT/" with the port actually bound
+  std::string url;                   // "http://ADDRESS:PORT/" with the port actually bound
   std::uint32_t clients = 0;         // connections open now
   std::uint32_t stream_clients = 0;  // of them, on /stream.mjpg
   std::uint64_t requests = 0;
@@ -91,7 +91,7 @@ struct DaemonStatus {
   std::uint64_t reloads_applied = 0;
   std::uint64_t reloads_failed = 0;
   std::string last_reload_error;
-  std::optional<HttpStatus> http;  // none: no HTTP server
+  std::optional<HttpStatus> http;                 // none: no HTTP server
   std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
 };
 
