@@ -318,9 +318,9 @@ struct LiveDaemon::Impl {
       std::uint64_t drained = 0;
       for (;;) {
         const bool closed = queue.closed();
-        const std::uint64_t taken = take_into_store(queue.take_all(std::chrono::milliseconds(10)));
-        drained += taken;
-        if (taken == 0 && closed) break;
+        std::vector<io::Scan> rest = queue.take_all(std::chrono::milliseconds(10));
+        if (rest.empty() && closed) break;
+        drained += take_into_store(std::move(rest));
       }
       if (drained > 0) spdlog::info("stop: {} queued scans entered the store", drained);
     } catch (const std::exception& error) {
