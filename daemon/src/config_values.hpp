@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 
 #include "echoslice/daemon/render_config.hpp"
+#include "echoslice/io/toml_number.hpp"
 
 namespace echoslice::daemon::config {
 
@@ -40,10 +41,10 @@ inline std::uint32_t positive_integer(const toml::node& node, const Where& where
 }
 
 inline double positive_number(const toml::node& node, const Where& where) {
-  if (!node.is_number() || !(node.value<double>().value() > 0.0)) {
+  if (!node.is_number() || !(io::toml_number(node) > 0.0)) {
     fail(where, "must be a positive number");
   }
-  return node.value<double>().value();
+  return io::toml_number(node);
 }
 
 inline glm::dvec3 vector3(const toml::node& node, const Where& where) {
@@ -53,7 +54,7 @@ inline glm::dvec3 vector3(const toml::node& node, const Where& where) {
   for (std::size_t i = 0; i < 3; ++i) {
     const toml::node* element = array->get(i);
     if (element == nullptr || !element->is_number()) fail(where, "must be an array of 3 numbers");
-    v[static_cast<int>(i)] = element->value<double>().value();
+    v[static_cast<int>(i)] = io::toml_number(*element);
   }
   return v;
 }
@@ -64,10 +65,10 @@ inline std::string text(const toml::node& node, const Where& where, const char* 
 }
 
 inline double finite_number(const toml::node& node, const Where& where) {
-  if (!node.is_number() || !std::isfinite(node.value<double>().value())) {
+  if (!node.is_number() || !std::isfinite(io::toml_number(node))) {
     fail(where, "must be a number");
   }
-  return node.value<double>().value();
+  return io::toml_number(node);
 }
 
 inline bool boolean(const toml::node& node, const Where& where) {

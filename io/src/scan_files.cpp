@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "bitmap_file.hpp"
+#include "echoslice/io/toml_number.hpp"
 #include "toml_support.hpp"
 
 namespace echoslice::io {
@@ -119,7 +120,7 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
                                location(file, element ? line_of(*element) : line_of(*pose_node)),
                                i)};
     }
-    set_pose_element(scan.pose, i, element->value<double>().value());
+    set_pose_element(scan.pose, i, toml_number(*element));
   }
 
   scan.sequence = files.number;

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "echoslice/io/toml_number.hpp"
+
 namespace echoslice::io::detail {
 
 namespace {
@@ -62,7 +64,7 @@ Result<std::vector<double>> number_array(const toml::table& table, std::string_v
       return Error{fmt::format("{}{}[{}] is {} (must be a number)",
                                location(file, line_of(element)), field, i, type_name(element))};
     }
-    values.push_back(element.value<double>().value());
+    values.push_back(toml_number(element));
   }
   return values;
 }
@@ -105,7 +107,7 @@ Result<double> number_at(const toml::table& table, std::string_view key,
     return Error{fmt::format("{}{} is {} (must be {})", location(file, line_of(*node)), field,
                              type_name(*node), accepted)};
   }
-  return node->value<double>().value();
+  return toml_number(*node);
 }
 
 void warn_unknown_keys(const toml::table& table, std::initializer_list<std::string_view> known,

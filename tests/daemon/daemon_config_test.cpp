@@ -143,6 +143,21 @@ TEST(DaemonConfig, AHugeFloatWhereAnIntegerBelongsIsRefusedNotConverted) {
   }
 }
 
+// Found by fuzz_daemon_config: an integer a double cannot hold exactly (beyond 2^53) where a
+// real number belongs threw std::bad_optional_access instead of being checked.
+TEST(DaemonConfig, AnIntegerBeyondWhatADoubleHoldsExactlyIsCheckedAsANumber) {
+  TempDir dir;
+  DaemonConfig config = default_daemon_config();
+  const auto file = dir / "big.toml";
+  write_file(file, "[light]\ntilt = 8666660000000000000\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(file, config); }),
+              HasSubstr("big.toml:2: light.tilt:"));
+  write_file(file, "[camera]\neye = [9007199254740993, 0, 0]\ntarget = [0, 0, 0]\n");
+  apply_daemon_config_file(file, config);
+  ASSERT_TRUE(config.render.settings.camera);
+  EXPECT_EQ(config.render.settings.camera->eye.x, 9007199254740992.0);
+}
+
 TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {
   TempDir dir;
   DaemonConfig config = default_daemon_config();

@@ -159,3 +159,26 @@ TEST(PartialFailure, UnusableSurveyDirectoryIsAnError) {
 
 }  // namespace
 }  // namespace echoslice::io
+
+namespace echoslice::io {
+namespace {
+
+// toml++ gives no double for an integer beyond 2^53; the reader threw bad_optional_access
+// (found by fuzz_daemon_config in the configuration's number reader, which this shares). The
+// integer is taken as the nearest double, here the translation of a valid pose.
+TEST(PartialFailure, AnIntegerBeyondWhatADoubleHoldsExactlyIsTakenNotThrown) {
+  TempDir dir;
+  write_survey_toml(dir, kFanGeometry);
+  write_grey_u8(dir / "scans/000000.png", 45, 10);
+  write_file(dir / "scans/000000.toml",
+             "timestamp = 9007199254740993\n"
+             "pose = [1, 0, 0, 9007199254740993,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n");
+  auto survey = load_survey(dir.path());
+  ASSERT_TRUE(survey.ok()) << survey.error().message;
+  ASSERT_EQ(survey->scans.size(), 1u) << ::testing::PrintToString(survey->problems);
+  EXPECT_EQ(survey->scans[0].timestamp_s, 9007199254740992.0);
+  EXPECT_EQ(survey->scans[0].pose[3][0], 9007199254740992.0);
+}
+
+}  // namespace
+}  // namespace echoslice::io
