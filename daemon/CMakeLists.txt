@@ -9,6 +9,7 @@ add_library(echoslice_daemon
   src/send_command.cpp
   src/bench_command.cpp
   src/render_config.cpp
+  src/config_changes.cpp
   src/daemon_config.cpp
   src/source_factory.cpp
   src/latest_frame.cpp

@@ -13,7 +13,7 @@ echoslice_target_defaults(echoslice_cli_tests)
 gtest_discover_tests(echoslice_cli_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 
-add_executable(echoslice_daemon_tests render_config_test.cpp daemon_config_test.cpp
+add_executable(echoslice_daemon_tests render_config_test.cpp daemon_config_test.cpp config_changes_test.cpp
   controls_test.cpp)
 target_include_directories(echoslice_daemon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_daemon_tests PRIVATE echoslice::daemon GTest::gmock GTest::gtest_main)
