@@ -197,7 +197,7 @@ struct LiveDaemon::Impl {
       refused += inserted.size() - ok;
       live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
       if (ok > 0) {
-        newest_scan_time_s = batch.back().timestamp_s;
+        newest_scan_time_s = renderer->store().newest().timestamp_s;  // a refused one is not
         last_stored_at = Clock::now();
       }
       return ok;

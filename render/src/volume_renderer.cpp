@@ -519,10 +519,27 @@ io::Status fits_texture(const io::Scan& scan, std::uint32_t side) {
   return io::Success{};
 }
 
+// The store is a time-ordered queue (pairing joins each scan to the one before it). Each
+// stream's own order is its source's business (io::TimestampOrder); this is the last line
+// for scans from several sources, or a sender whose clock stepped back.
+io::Status in_time_order(const reconstruction::ScanStore& store, const io::Scan& scan) {
+  if (store.empty() || scan.timestamp_s > store.newest().timestamp_s) return io::Success{};
+  return io::Error{fmt::format(
+      "scan {}: timestamp {} s is not later than {} s of the newest stored scan {} (scans "
+      "enter the store in time order); not stored",
+      scan.sequence, scan.timestamp_s, store.newest().timestamp_s, store.newest().sequence)};
+}
+
+io::Status storable(const reconstruction::ScanStore& store, const io::Scan& scan,
+                    std::uint32_t side) {
+  if (io::Status fits = fits_texture(scan, side); !fits) return fits;
+  return in_time_order(store, scan);
+}
+
 }  // namespace
 
 io::Status VolumeRenderer::insert(const io::Scan& scan) {
-  if (io::Status fits = fits_texture(scan, largest_scan_side()); !fits) return fits;
+  if (io::Status ok = storable(impl_->store, scan, largest_scan_side()); !ok) return ok;
   const reconstruction::LayerUpload upload = impl_->store.insert(scan);
   impl_->store_gl.upload(scan, upload, impl_->store);
   return io::Success{};
@@ -537,7 +554,7 @@ std::vector<io::Status> VolumeRenderer::insert_batch(const std::vector<io::Scan>
   std::vector<std::pair<std::size_t, reconstruction::LayerUpload>> finals;
   std::vector<std::size_t> final_of_layer;
   for (std::size_t i = 0; i < scans.size(); ++i) {
-    statuses.push_back(fits_texture(scans[i], side));
+    statuses.push_back(storable(impl_->store, scans[i], side));
     if (!statuses.back()) continue;
     const reconstruction::LayerUpload upload = impl_->store.insert(scans[i]);
     if (final_of_layer.size() <= upload.layer) final_of_layer.resize(upload.layer + 1, SIZE_MAX);

@@ -163,6 +163,36 @@ TEST(EchoslicedFaults, SigtermUnderLoadExitsCleanlyAndLeavesOnlyWholeFiles) {
   }
 }
 
+TEST(EchoslicedFaults, ScansOutOfTimeOrderAreRefusedByTheStoreAndTheDaemonGoesOn) {
+  // A second sender replaying what the first sent, a clock stepped back: each scan that is
+  // not later than the newest stored is refused with its reason and counted; the scans around
+  // them are stored. (This reached an assertion in the store and aborted the daemon.)
+  testing::TempDir dir;
+  ChildProcess daemon(daemon_args(dir, {"--source", kTcpSource}), dir / "log.txt");
+  const auto listening = status_when(dir, daemon, [](const json& s) { return s.contains("http"); });
+  ASSERT_TRUE(listening) << daemon.output();
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::tcp::socket socket(io);
+  socket.connect({asio::ip::make_address("127.0.0.1"), listening_port(*listening)});
+  for (std::uint64_t n : {0, 1, 2, 1, 2, 3, 4}) {
+    asio::write(socket, asio::buffer(io::encode_scan(testing::numbered_scan(n))));
+  }
+  const auto done = status_when(dir, daemon, [](const json& s) {
+    return s["store"]["stored"].get<int>() + s["store"]["refused"].get<int>() == 7;
+  });
+  ASSERT_TRUE(done) << daemon.output();
+  EXPECT_EQ((*done)["sources"][0]["accepted"], 7);
+  EXPECT_EQ((*done)["store"]["stored"], 5);
+  EXPECT_EQ((*done)["store"]["refused"], 2);
+  EXPECT_TRUE(daemon.running());
+  EXPECT_THAT(daemon.output(),
+              HasSubstr("scan 1: timestamp 10.01 s is not later than 10.02 s of the newest "
+                        "stored scan 2"));
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(20s), 0) << daemon.output();
+}
+
 void write_file(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file, std::ios::trunc) << text;
 }

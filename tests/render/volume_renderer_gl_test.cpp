@@ -496,5 +496,39 @@ TEST_F(VolumeRendererGL, ABatchRendersAsItsScansInsertedOneByOne) {
   EXPECT_EQ(refusing.store().size(), 1u);
 }
 
+TEST_F(VolumeRendererGL, RefusesAScanNotLaterThanTheNewestStoredAndKeepsTheRest) {
+  // Two senders, or one whose clock stepped back: the store stays in time order, the
+  // daemon keeps running (this was an assertion in the store, reached from the network).
+  io::Scan first = testing::make_scan(8, 6);
+  first.sequence = 1;
+  first.timestamp_s = 10.0;
+  io::Scan repeated = first;
+  repeated.sequence = 2;
+  io::Scan earlier = first;
+  earlier.sequence = 3;
+  earlier.timestamp_s = 9.5;
+  io::Scan later = first;
+  later.sequence = 4;
+  later.timestamp_s = 10.5;
+  VolumeRenderer renderer(4);
+  ASSERT_TRUE(renderer.insert(first).ok());
+  const io::Status refused = renderer.insert(repeated);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(
+                "scan 2: timestamp 10 s is not later than 10 s of the newest stored scan 1"),
+            std::string::npos)
+      << refused.error().message;
+  // Within a batch too: each scan against the newest stored before it.
+  const auto statuses = renderer.insert_batch({earlier, later, repeated});
+  ASSERT_EQ(statuses.size(), 3u);
+  EXPECT_FALSE(statuses[0].ok());
+  EXPECT_TRUE(statuses[1].ok());
+  EXPECT_FALSE(statuses[2].ok());
+  EXPECT_NE(statuses[2].error().message.find("newest stored scan 4"), std::string::npos)
+      << statuses[2].error().message;
+  ASSERT_EQ(renderer.store().size(), 2u);
+  EXPECT_EQ(renderer.store().newest().sequence, 4u);
+}
+
 }  // namespace
 }  // namespace echoslice::render

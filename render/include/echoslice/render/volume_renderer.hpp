@@ -31,8 +31,9 @@ class VolumeRenderer {
   VolumeRenderer(const VolumeRenderer&) = delete;
   VolumeRenderer& operator=(const VolumeRenderer&) = delete;
 
-  // Stores a validated scan (timestamps increasing): one layer upload, two into layer 0.
-  // A scan larger than the GL's largest 3D texture side is refused, with the reason.
+  // Stores a validated scan: one layer upload, two into layer 0. Refused, with the reason:
+  // a scan larger than the GL's largest 3D texture side, or one whose timestamp is not later
+  // than the newest stored scan's (the store is in time order).
   io::Status insert(const io::Scan& scan);
   // Stores scans in order, as insert() would one by one, but writes each texture layer once,
   // with the last of them that lands there: the ones before it would be evicted before any
