@@ -8,6 +8,7 @@ add_library(echoslice_daemon
   src/convert_command.cpp
   src/send_command.cpp
   src/bench_command.cpp
+  src/bench_ingest_command.cpp
   src/render_config.cpp
   src/config_changes.cpp
   src/daemon_config.cpp

@@ -6,17 +6,12 @@
 #include <fstream>
 #include <stdexcept>
 #include <thread>
-#include <utility>  // boost 1.74 asio needs std::exchange before it
 #include <vector>
-
-#include <boost/asio.hpp>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "echoslice/io/synthetic_survey.hpp"
-#include "echoslice/io/tcp_scan_server.hpp"
-#include "echoslice/io/wire_protocol.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
 
@@ -279,84 +274,6 @@ int run_bench_render(const BenchRenderOptions& options) {
     return 0;
   } catch (const std::exception& error) {
     fmt::print(stderr, "echoslice bench: {}\n", error.what());
-    return 1;
-  }
-}
-
-int run_bench_ingest(const BenchIngestOptions& options) {
-  try {
-    auto context = render::HeadlessContext::create();
-    io::SyntheticOptions synthetic;
-    synthetic.kind = io::SyntheticKind::Sonar;
-    synthetic.pings = 16;
-    synthetic.width = options.width;
-    synthetic.height = options.height;
-    synthetic.seed = 1;
-    const io::SyntheticSurvey survey(synthetic);
-    // Frames encoded beforehand (16 distinct scans, renumbered and re-timed), so the sender
-    // measures the link and the receiver, not the synthesis.
-    std::vector<io::Scan> distinct;
-    for (std::uint32_t i = 0; i < 16; ++i) distinct.push_back(survey.scan(i));
-    std::vector<std::vector<std::uint8_t>> frames;
-    for (std::uint32_t i = 0; i < options.scans; ++i) {
-      io::Scan scan = distinct[i % 16];
-      scan.sequence = i;
-      scan.timestamp_s = 1000.0 + 0.01 * i;
-      frames.push_back(io::encode_scan(scan));
-    }
-    io::ScanQueue queue(options.queue);
-    io::TcpScanServer server("127.0.0.1", 0, queue);
-    render::VolumeRenderer renderer(128);
-    render::RenderSettings settings;
-    settings.width = 384;
-    settings.height = 204;
-    settings.planes = 128;
-
-    std::uint64_t bytes = 0;
-    for (const auto& f : frames) bytes += f.size();
-    const auto start = std::chrono::steady_clock::now();
-    std::thread sender([&] {
-      boost::asio::io_context io;
-      boost::asio::ip::tcp::socket socket(io);
-      socket.connect({boost::asio::ip::make_address("127.0.0.1"), server.port()});
-      for (const auto& f : frames) boost::asio::write(socket, boost::asio::buffer(f));
-      socket.close();
-    });
-    // The render thread: every queued scan into the store, a frame at most every interval.
-    std::uint64_t inserted = 0, rendered = 0;
-    auto last_frame = std::chrono::steady_clock::now();
-    while (inserted < options.scans &&
-           std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
-      const std::vector<io::Scan> batch = queue.take_all(std::chrono::milliseconds(20));
-      for (const io::Status& ok : renderer.insert_batch(batch)) {
-        if (!ok) throw std::runtime_error(ok.error().message);
-        ++inserted;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last_frame).count() >= options.frame_interval_s &&
-          !renderer.store().empty()) {
-        (void)renderer.render(settings);
-        ++rendered;
-        last_frame = std::chrono::steady_clock::now();
-      }
-    }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    sender.join();
-    const std::uint64_t accepted = server.counters().accepted.load();
-    fmt::print(
-        "echoslice bench ingest — {} scans of {}×{} u8 over loopback TCP, {} (render thread: "
-        "store of 128, a {}×{} frame every {:g} s)\n",
-        options.scans, options.width, options.height, context->renderer(), settings.width,
-        settings.height, options.frame_interval_s);
-    fmt::print(
-        "accepted {} of {} ({} lost), {:.0f} scans/s, {:.0f} MB/s; {} frames rendered "
-        "meanwhile\n",
-        accepted, options.scans, options.scans - accepted, static_cast<double>(inserted) / seconds,
-        static_cast<double>(bytes) / 1e6 / seconds, rendered);
-    return accepted == options.scans && inserted == options.scans ? 0 : 1;
-  } catch (const std::exception& error) {
-    fmt::print(stderr, "echoslice bench ingest: {}\n", error.what());
     return 1;
   }
 }

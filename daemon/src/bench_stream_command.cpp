@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include "bench_support.hpp"
 #include "echoslice/daemon/daemon_config.hpp"
 #include "echoslice/daemon/frame_encoder.hpp"
 #include "echoslice/daemon/frame_stream_protocol.hpp"
@@ -310,15 +311,6 @@ Latency latency_of(const std::string& name, const std::vector<double>& sent_s,
   l.p99_ms = percentile(ms, 99);
   l.max_ms = ms.empty() ? 0.0 : ms.back();
   return l;
-}
-
-std::uint16_t port_after_colon(const std::string& text) {
-  const auto colon = text.rfind(':');
-  std::string digits;
-  for (std::size_t i = colon + 1;
-       i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); ++i)
-    digits += text[i];
-  return static_cast<std::uint16_t>(std::stoi(digits));
 }
 
 // Render-thread time per frame, synchronous readback against the pixel buffer objects, side

@@ -35,6 +35,7 @@ std::string status_json(const DaemonStatus& status) {
       {"store",
        {{"stored", status.stored},
         {"refused", status.refused},
+        {"superseded", status.superseded},
         {"live_scans", status.live_scans},
         {"newest_scan_time_s", status.newest_scan_time_s},
         {"newest_scan_age_s", status.newest_scan_age_s}}},
@@ -163,6 +164,10 @@ std::string metrics_text(const DaemonStatus& status) {
   out.family("echoslice_store_refused_total", "counter",
              "Scans the store refused (out of time order, too large).");
   out.sample(status.refused);
+  out.family("echoslice_store_superseded_total", "counter",
+             "Scans stored but evicted while still queued: a store's worth of newer scans "
+             "arrived during one frame (counted in stored, never shown).");
+  out.sample(status.superseded);
   out.family("echoslice_store_live_scans", "gauge", "Live scans in the store.");
   out.sample(status.live_scans);
   out.family("echoslice_frames_rendered_total", "counter", "Frames rendered.");

@@ -326,10 +326,19 @@ int main(int argc, char** argv) {
   daemon::BenchIngestOptions bench_ingest;
   auto* bench_ingest_cmd = bench_cmd->add_subcommand(
       "ingest",
-      "Scans/s accepted over loopback TCP (434×343 u8) while a render thread stores and "
-      "renders them; the loss must be zero");
+      "Scans/s accepted over loopback TCP (434×343 u8) by echosliced's pipeline in process "
+      "while its render thread stores and renders them; the loss must be zero");
   bench_ingest_cmd->add_option("--scans", bench_ingest.scans, "Scans to send")
       ->check(CLI::Range(1u, 1000000u))
+      ->capture_default_str();
+  bench_ingest_cmd
+      ->add_option("--queue", bench_ingest.queue, "Scans the queue holds (ingest.queue_capacity)")
+      ->check(CLI::Range(1u, 65536u))
+      ->capture_default_str();
+  bench_ingest_cmd
+      ->add_option("--frame-rate", bench_ingest.max_frame_rate_hz,
+                   "Frames a second at most (daemon.max_frame_rate_hz)")
+      ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
 
   daemon::BenchStreamOptions bench_stream;
@@ -345,27 +354,34 @@ int main(int argc, char** argv) {
   bench_stream_cmd->add_option("--height", bench_stream.height, "Frame height")
       ->check(CLI::Range(16u, 8192u))
       ->capture_default_str();
-  bench_stream_cmd->add_option("--planes", bench_stream.planes, "Planes of the latency phase's frames")
+  bench_stream_cmd
+      ->add_option("--planes", bench_stream.planes, "Planes of the latency phase's frames")
       ->check(CLI::Range(1u, 8192u))
       ->capture_default_str();
-  bench_stream_cmd->add_option("--clients", bench_stream.many_clients, "Clients of the many-client cases")
+  bench_stream_cmd
+      ->add_option("--clients", bench_stream.many_clients, "Clients of the many-client cases")
       ->check(CLI::Range(1u, 1000u))
       ->capture_default_str();
   bench_stream_cmd->add_option("--delivery-s", bench_stream.delivery_s, "Seconds per delivery case")
       ->check(CLI::Range(0.5, 600.0))
       ->capture_default_str();
-  bench_stream_cmd->add_option("--offered-hz", bench_stream.offered_hz,
-                               "Frames published per second in the delivery cases")
+  bench_stream_cmd
+      ->add_option("--offered-hz", bench_stream.offered_hz,
+                   "Frames published per second in the delivery cases")
       ->check(CLI::Range(1.0, 100000.0))
       ->capture_default_str();
-  bench_stream_cmd->add_option("--latency-s", bench_stream.latency_s, "Seconds of scans in the latency phase")
+  bench_stream_cmd
+      ->add_option("--latency-s", bench_stream.latency_s, "Seconds of scans in the latency phase")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
-  bench_stream_cmd->add_option("--scan-rate", bench_stream.scan_rate_hz, "Scans per second in the latency phase")
+  bench_stream_cmd
+      ->add_option("--scan-rate", bench_stream.scan_rate_hz,
+                   "Scans per second in the latency phase")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
-  bench_stream_cmd->add_option("--frame-rate", bench_stream.max_frame_rate_hz,
-                               "daemon.max_frame_rate_hz in the latency phase")
+  bench_stream_cmd
+      ->add_option("--frame-rate", bench_stream.max_frame_rate_hz,
+                   "daemon.max_frame_rate_hz in the latency phase")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
   bench_stream_cmd->add_option("--json", bench_stream_json, "Write the JSON report to this file");
@@ -426,7 +442,7 @@ int main(int argc, char** argv) {
       "the fast and the plain per-pixel implementation side by side, the speed-up, and edge "
       "displacement and noise reduction beside 3×3 median, 3×3 mean and bilateral filters");
   bench_filter_cmd->add_option("--scans", bench_filter_options.scans, "Scans for the fast timing")
-      ->check(CLI::Range(1u, 100000u))
+      ->check(CLI::Range(1u, 65536u))
       ->capture_default_str();
   bench_filter_cmd
       ->add_option("--plain-scans", bench_filter_options.plain_scans, "Scans for the plain timing")

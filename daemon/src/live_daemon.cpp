@@ -1,5 +1,6 @@
 #include "echoslice/daemon/live_daemon.hpp"
 
+#include <atomic>
 #include <exception>
 #include <fstream>
 #include <future>
@@ -15,6 +16,7 @@
 #include "echoslice/daemon/http_server.hpp"
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/scan_queue.hpp"
+#include "echoslice/reconstruction/store_admission.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
 #include "source_factory.hpp"
@@ -98,8 +100,9 @@ struct LiveDaemon::Impl {
   // Written by the render thread, read for status.
   mutable std::mutex stats_mutex;
   std::string renderer_name;
-  std::uint64_t stored = 0;
+  std::uint64_t stored = 0;  // superseded ones included
   std::uint64_t refused = 0;
+  std::uint64_t superseded = 0;  // stored and evicted in the queue, before any frame
   std::uint32_t live_scans = 0;
   std::uint64_t frame_count = 0;
   std::uint64_t scans_without_own_frame = 0;
@@ -110,6 +113,9 @@ struct LiveDaemon::Impl {
   std::uint64_t reloads_applied = 0;
   std::uint64_t reloads_failed = 0;
   std::string last_reload_error;
+
+  // Refused by the store's rule as they arrived (on the IO threads, under the queue's lock).
+  std::atomic<std::uint64_t> refused_on_arrival{0};
 
   // The status interval's previous counters, for rates.
   std::mutex rates_mutex;
@@ -134,6 +140,7 @@ struct LiveDaemon::Impl {
     if (newer->capacity != current.capacity) {
       try {
         renderer.set_capacity(newer->capacity);
+        queue.set_superseding_keep(newer->capacity);
         spdlog::info("control: store capacity {} → {} scans", current.capacity, newer->capacity);
       } catch (const std::exception& error) {
         spdlog::error("control: store.capacity {} refused: {}", newer->capacity, error.what());
@@ -157,6 +164,23 @@ struct LiveDaemon::Impl {
       ready.set_exception(std::current_exception());
       return;
     }
+    // The store's rule judges each scan as it is queued, so the queue knows which scans the
+    // store will keep and lets go of those it would evict unseen while a frame renders (on
+    // llvmpipe a frame holds this thread for all of its time): a slow frame costs frames,
+    // never ingest speed, and the queue holds at most a store's worth.
+    queue.supersede_beyond(capacity, [this, admission = reconstruction::StoreAdmission(
+                                                render::VolumeRenderer::largest_scan_side())](
+                                         const io::Scan& scan) mutable {
+      const io::Status admitted = admission.admit(scan);
+      if (!admitted) {
+        const std::uint64_t n = refused_on_arrival.fetch_add(1) + 1;
+        if (n <= 10 || (n & (n - 1)) == 0) {
+          spdlog::warn("store refused a scan ({} refused on arrival so far): {}", n,
+                       admitted.error().message);
+        }
+      }
+      return static_cast<bool>(admitted);
+    });
     ready.set_value();
     const auto frame_period = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(1.0 / config.max_frame_rate_hz));
@@ -179,9 +203,16 @@ struct LiveDaemon::Impl {
       }
       frames.publish(std::move(in_flight));
     };
-    // Into the store, counted; returns how many it took.
-    const auto take_into_store = [&](std::vector<io::Scan> batch) -> std::uint64_t {
-      if (batch.empty()) return 0;
+    // What is queued into the store, counted (the superseded too); returns how many.
+    const auto take_queued = [&](std::chrono::milliseconds wait) -> std::uint64_t {
+      const std::vector<io::Scan> batch = queue.take_all(wait);
+      const std::uint64_t let_go = queue.take_superseded();
+      if (let_go > 0) {
+        std::lock_guard lock(stats_mutex);
+        stored += let_go;
+        superseded += let_go;
+      }
+      if (batch.empty()) return let_go;
       const std::vector<io::Status> inserted = renderer->insert_batch(batch);
       std::uint64_t ok = 0;
       for (const io::Status& status : inserted) {
@@ -200,7 +231,7 @@ struct LiveDaemon::Impl {
         newest_scan_time_s = renderer->store().newest().timestamp_s;  // a refused one is not
         last_stored_at = Clock::now();
       }
-      return ok;
+      return let_go + ok;
     };
     try {
       while (!stopping.load()) {
@@ -214,8 +245,7 @@ struct LiveDaemon::Impl {
                               ? std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::max(Clock::duration::zero(), next_frame - Clock::now()))
                               : std::chrono::milliseconds(100);
-        scans_since_frame +=
-            take_into_store(queue.take_all(std::max(wait, std::chrono::milliseconds(1))));
+        scans_since_frame += take_queued(std::max(wait, std::chrono::milliseconds(1)));
         if (in_flight || (scans_since_frame == 0 && !settings_changed) ||
             Clock::now() < next_frame) {
           continue;
@@ -254,9 +284,9 @@ struct LiveDaemon::Impl {
       std::uint64_t drained = 0;
       for (;;) {
         const bool closed = queue.closed();
-        std::vector<io::Scan> rest = queue.take_all(std::chrono::milliseconds(10));
-        if (rest.empty() && closed) break;
-        drained += take_into_store(std::move(rest));
+        const std::uint64_t taken = take_queued(std::chrono::milliseconds(10));
+        if (taken == 0 && closed && queue.size() == 0) break;
+        drained += taken;
       }
       if (drained > 0) spdlog::info("stop: {} queued scans entered the store", drained);
     } catch (const std::exception& error) {
@@ -301,7 +331,8 @@ struct LiveDaemon::Impl {
       std::lock_guard lock(stats_mutex);
       s.renderer = renderer_name;
       s.stored = stored;
-      s.refused = refused;
+      s.refused = refused + refused_on_arrival.load();
+      s.superseded = superseded;
       s.live_scans = live_scans;
       s.frames = frame_count;
       s.scans_without_own_frame = scans_without_own_frame;

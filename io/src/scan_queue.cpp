@@ -1,5 +1,7 @@
 #include "echoslice/io/scan_queue.hpp"
 
+#include <utility>
+
 #include "echoslice/io/assert.hpp"
 
 namespace echoslice::io {
@@ -8,24 +10,70 @@ ScanQueue::ScanQueue(std::size_t capacity) : capacity_(capacity) {
   ECHOSLICE_ASSERT(capacity_ > 0, "a queue holds at least one scan");
 }
 
+bool ScanQueue::has_room() const {
+  // With superseding, a queue holding `keep` scans can always take one more: its oldest
+  // then has `keep` behind it.
+  return scans_.size() < capacity_ || (keep_ > 0 && scans_.size() >= keep_);
+}
+
+bool ScanQueue::admit_and_make_room(const Scan& scan) {
+  if (keep_ == 0) return true;
+  if (!admit_(scan)) return false;  // refused: reported by the rule, never queued
+  while (!scans_.empty() && scans_.size() >= keep_) {
+    scans_.pop_front();
+    ++superseded_;
+  }
+  return true;
+}
+
 bool ScanQueue::push(Scan&& scan) {
   std::unique_lock lock(mutex_);
-  not_full_.wait(lock, [&] { return closed_ || scans_.size() < capacity_; });
+  not_full_.wait(lock, [&] { return closed_ || has_room(); });
   if (closed_) return false;
-  scans_.push_back(std::move(scan));
-  not_empty_.notify_one();
+  if (admit_and_make_room(scan)) {
+    scans_.push_back(std::move(scan));
+    not_empty_.notify_one();
+  }
   return true;
 }
 
 PushResult ScanQueue::try_push_for(Scan&& scan, std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
-  if (!not_full_.wait_for(lock, timeout, [&] { return closed_ || scans_.size() < capacity_; })) {
+  if (!not_full_.wait_for(lock, timeout, [&] { return closed_ || has_room(); })) {
     return PushResult::Full;
   }
   if (closed_) return PushResult::Closed;
-  scans_.push_back(std::move(scan));
-  not_empty_.notify_one();
+  if (admit_and_make_room(scan)) {
+    scans_.push_back(std::move(scan));
+    not_empty_.notify_one();
+  }
   return PushResult::Pushed;
+}
+
+void ScanQueue::supersede_beyond(std::size_t keep, std::function<bool(const Scan&)> admit) {
+  ECHOSLICE_ASSERT(keep > 0 && admit, "superseding needs a store size and its admission rule");
+  std::lock_guard lock(mutex_);
+  // Scans queued before the rule was in force were not admitted by it: none may be.
+  ECHOSLICE_ASSERT(scans_.empty(), "superseding is set up before the producers start");
+  keep_ = keep;
+  admit_ = std::move(admit);
+}
+
+void ScanQueue::set_superseding_keep(std::size_t keep) {
+  ECHOSLICE_ASSERT(keep > 0, "a store holds at least one scan");
+  std::lock_guard lock(mutex_);
+  if (keep_ == 0) return;
+  keep_ = keep;
+  while (scans_.size() > keep_) {
+    scans_.pop_front();
+    ++superseded_;
+  }
+  not_full_.notify_all();
+}
+
+std::uint64_t ScanQueue::take_superseded() {
+  std::lock_guard lock(mutex_);
+  return std::exchange(superseded_, 0);
 }
 
 std::vector<Scan> ScanQueue::take_all(std::chrono::milliseconds timeout) {

@@ -17,6 +17,7 @@
 #include "echoslice/io/assert.hpp"
 #include "echoslice/reconstruction/hexahedron.hpp"
 #include "echoslice/reconstruction/scan_pairing.hpp"
+#include "echoslice/reconstruction/store_admission.hpp"
 #include "echoslice/render/measures.hpp"
 #include "scan_store_gl.hpp"
 #include "shader_program.hpp"
@@ -509,31 +510,11 @@ VolumeRenderer::~VolumeRenderer() = default;
 
 namespace {
 
-io::Status fits_texture(const io::Scan& scan, std::uint32_t side) {
-  if (scan.width > side || scan.height > side) {
-    return io::Error{
-        fmt::format("scan {}: {}×{} pixels exceed this OpenGL's largest 3D texture side, {} "
-                    "(GL_MAX_3D_TEXTURE_SIZE); not rendered",
-                    scan.sequence, scan.width, scan.height, side)};
-  }
-  return io::Success{};
-}
-
-// The store is a time-ordered queue (pairing joins each scan to the one before it). Each
-// stream's own order is its source's business (io::TimestampOrder); this is the last line
-// for scans from several sources, or a sender whose clock stepped back.
-io::Status in_time_order(const reconstruction::ScanStore& store, const io::Scan& scan) {
-  if (store.empty() || scan.timestamp_s > store.newest().timestamp_s) return io::Success{};
-  return io::Error{fmt::format(
-      "scan {}: timestamp {} s is not later than {} s of the newest stored scan {} (scans "
-      "enter the store in time order); not stored",
-      scan.sequence, scan.timestamp_s, store.newest().timestamp_s, store.newest().sequence)};
-}
-
 io::Status storable(const reconstruction::ScanStore& store, const io::Scan& scan,
                     std::uint32_t side) {
-  if (io::Status fits = fits_texture(scan, side); !fits) return fits;
-  return in_time_order(store, scan);
+  std::optional<reconstruction::NewestScan> newest;
+  if (!store.empty()) newest = {store.newest().sequence, store.newest().timestamp_s};
+  return reconstruction::admissible(scan, side, newest);
 }
 
 }  // namespace

@@ -97,9 +97,12 @@ TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounde
   // Frames were skipped instead: at most one a second (plus the one in flight at the end).
   const auto frames = status["frames"]["rendered"].get<std::uint64_t>();
   EXPECT_LE(frames, static_cast<std::uint64_t>(send_s) + 2) << status.dump(2);
+  // ~100 scans arrive during each delay, more than the store's 32: the older ones were let go
+  // in the queue (superseded), counted as stored.
+  EXPECT_GT(status["store"]["superseded"].get<std::uint64_t>(), 0u) << status.dump(2);
   // Bounded memory: the scans sent after the baseline would take 67 MB if they were kept; the
-  // daemon holds at most the queue (256 scans, 38 MB) and a store of 32 layers it already had.
-  // The bound leaves room for the queue filling during a delay, not for keeping every scan.
+  // daemon holds at most a store's worth in the queue (32 scans, 5 MB; the queue's own bound
+  // is 256) and a store of 32 layers it already had.
   RecordProperty("baseline_mib", static_cast<int>(baseline >> 20));
   RecordProperty("peak_mib", static_cast<int>(peak >> 20));
   EXPECT_GT(baseline, 0u);
@@ -107,6 +110,36 @@ TEST(EchoslicedFaults, ASlowedRendererSkipsFramesNotScansAndItsMemoryStaysBounde
     EXPECT_LT(peak, baseline + 48u * 1024 * 1024)
         << "baseline " << baseline / 1048576 << " MiB, peak " << peak / 1048576 << " MiB";
   }
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
+TEST(EchoslicedFaults, NewerScansSupersedeQueuedOnesInsteadOfHoldingTheSenderBack) {
+  // A queue of 16 in front of a store of 8 and a renderer that takes 0.5 s a frame: held back
+  // by a full queue, 300 scans would need 19 frames (9 s) to get in. The store's rule judges
+  // each scan on arrival, so a queued scan with 8 newer ones behind it is let go at once —
+  // the store would evict it before any frame could show it — and the sender runs free.
+  testing::TempDir dir;
+  ChildProcess daemon(
+      daemon_args(dir, {"--source", kTcpSource, "--set", "daemon.render_delay_s=0.5", "--set",
+                        "store.capacity=8", "--set", "ingest.queue_capacity=16"}),
+      dir / "log.txt");
+  const auto listening = status_when(dir, daemon, [](const json&) { return true; });
+  ASSERT_TRUE(listening) << daemon.output();
+  constexpr std::uint64_t kScans = 300;
+  ScanSender sender(listening_port(*listening), kScans, 0.0);
+  const auto all_in = status_when(dir, daemon, [](const json& s) {
+    return s["store"]["stored"].get<std::uint64_t>() == kScans;
+  });
+  ASSERT_TRUE(all_in) << daemon.output();
+  const json& status = *all_in;
+  EXPECT_EQ(status["sources"][0]["accepted"], kScans);
+  EXPECT_EQ(status["store"]["refused"], 0);
+  // All of them in while only a few frames rendered: the queue never held the sender back.
+  EXPECT_LE(status["frames"]["rendered"].get<std::uint64_t>(), 6u) << status.dump(2);
+  // Of 300, at least all but the last frame's store's worth were superseded.
+  EXPECT_GE(status["store"]["superseded"].get<std::uint64_t>(), kScans - 6 * 8) << status.dump(2);
+  EXPECT_LE(status["queue"]["queued"].get<std::uint64_t>(), 8u);
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }

@@ -1,5 +1,6 @@
 # GPU-free tests of the io module.
 add_executable(echoslice_io_tests
+  scan_queue_test.cpp
   scan_validator_test.cpp
   timestamp_order_test.cpp
   scan_geometry_test.cpp

@@ -72,6 +72,9 @@ struct DaemonStatus {
   std::size_t queued = 0;
   std::uint64_t stored = 0;   // scans that entered the store
   std::uint64_t refused = 0;  // scans the store refused (out of time order, too large)
+  // Of the stored, those evicted while still queued: a store's worth of newer scans arrived
+  // while one frame rendered, so no frame could have shown them (ScanQueue superseding).
+  std::uint64_t superseded = 0;
   std::uint32_t live_scans = 0;
   std::uint64_t frames = 0;
   std::uint64_t scans_without_own_frame = 0;  // frames skipped because the renderer lagged
