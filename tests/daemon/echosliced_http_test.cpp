@@ -179,6 +179,7 @@ TEST_F(EchoslicedHttp, ServesHealthStatusAndMetricsAndSaysItsUrl) {
   EXPECT_GE(metrics.at("echoslice_frames_rendered_total"), 2.0);
   EXPECT_GE(metrics.at("echoslice_store_stored_total"), 2.0);
   EXPECT_TRUE(metrics.count("echoslice_store_refused_total"));
+  EXPECT_EQ(metrics.at("echoslice_store_superseded_total"), 0.0);  // the renderer keeps up
   EXPECT_TRUE(metrics.count("echoslice_store_live_scans"));
   EXPECT_TRUE(metrics.count("echoslice_scans_without_own_frame_total"));
   EXPECT_GT(metrics.at("echoslice_last_render_ms"), 0.0);
