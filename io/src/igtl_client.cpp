@@ -112,6 +112,7 @@ struct IgtlScanClient::Impl {
   std::atomic<std::uint64_t> skipped{0};
   std::atomic<bool> is_connected{false};
   std::atomic<bool> stopping{false};
+  std::stop_source push_stop;  // ends a push blocked on a full queue (which others may share)
 
   mutable std::mutex mutex;  // guards fd and last_error; wake waits on it
   std::condition_variable wake;
@@ -454,7 +455,7 @@ struct IgtlScanClient::Impl {
     scan.sequence = sequence;
     // Counted before the hand-over, so whoever takes the scan sees it counted.
     counters.accepted.fetch_add(1);
-    if (queue.push(std::move(scan))) {
+    if (queue.push(std::move(scan), push_stop.get_token())) {
       ++sequence;
     } else {
       counters.accepted.fetch_sub(1);  // shutting down: not handed over
@@ -475,7 +476,7 @@ IgtlScanClient::~IgtlScanClient() { stop(); }
 void IgtlScanClient::stop() {
   if (!impl_->thread.joinable()) return;
   impl_->stopping.store(true);
-  impl_->queue.close();  // a push() blocked on a full queue must return for the thread to end
+  impl_->push_stop.request_stop();  // a push() blocked on a full queue must return
   {
     std::lock_guard lock(impl_->mutex);
     if (impl_->fd >= 0) ::shutdown(impl_->fd, SHUT_RDWR);  // wakes a blocked recv or connect

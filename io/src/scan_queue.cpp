@@ -26,9 +26,9 @@ bool ScanQueue::admit_and_make_room(const Scan& scan) {
   return true;
 }
 
-bool ScanQueue::push(Scan&& scan) {
+bool ScanQueue::push(Scan&& scan, std::stop_token stop) {
   std::unique_lock lock(mutex_);
-  not_full_.wait(lock, [&] { return closed_ || has_room(); });
+  if (!not_full_.wait(lock, stop, [&] { return closed_ || has_room(); })) return false;
   if (closed_) return false;
   if (admit_and_make_room(scan)) {
     scans_.push_back(std::move(scan));

@@ -12,13 +12,13 @@ void reject(const Rejected& r, SourceCounters& counters, const RejectionReport& 
 }  // namespace
 
 bool ingest_bytes(FrameDecoder& decoder, std::span<const std::uint8_t> bytes, ScanQueue& queue,
-                  SourceCounters& counters, const RejectionReport& report) {
+                  SourceCounters& counters, const RejectionReport& report, std::stop_token stop) {
   counters.bytes.fetch_add(bytes.size());
   decoder.feed(bytes);
   while (auto event = decoder.next()) {
     if (auto* scan = std::get_if<DecodedScan>(&*event)) {
       counters.accepted.fetch_add(1);
-      if (!queue.push(std::move(scan->scan))) {
+      if (!queue.push(std::move(scan->scan), stop)) {
         counters.accepted.fetch_sub(1);  // shutting down: not handed over
         return false;
       }

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <span>
+#include <stop_token>
 
 #include "echoslice/io/scan_queue.hpp"
 #include "echoslice/io/scan_source.hpp"
@@ -14,9 +15,11 @@ namespace echoslice::io::detail {
 
 using RejectionReport = std::function<void(const Rejected&)>;
 
-// False when the queue closed (shutting down) before every scan was handed over.
+// False when the queue closed or `stop` was requested (shutting down) before every scan was
+// handed over.
 bool ingest_bytes(FrameDecoder& decoder, std::span<const std::uint8_t> bytes, ScanQueue& queue,
-                  SourceCounters& counters, const RejectionReport& report);
+                  SourceCounters& counters, const RejectionReport& report,
+                  std::stop_token stop = {});
 // The stream ended: what was cut short is reported and counted.
 void end_stream(FrameDecoder& decoder, SourceCounters& counters, const RejectionReport& report);
 

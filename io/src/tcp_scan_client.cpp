@@ -29,6 +29,7 @@ struct TcpScanClient::Impl {
   std::atomic<bool> is_connected{false};
   mutable std::mutex state_mutex;
   std::string last_error = "not tried yet";
+  std::stop_source stopping;  // ends a push blocked on a full queue (which others may share)
   std::thread thread;
 
   Impl(TcpClientOptions o, ScanQueue& q, std::function<void(const Rejected&)> report)
@@ -72,8 +73,8 @@ struct TcpScanClient::Impl {
     socket.async_read_some(asio::buffer(buffer), [this](boost::system::error_code ec,
                                                         std::size_t n) {
       if (n > 0 && !detail::ingest_bytes(*decoder, std::span(buffer.data(), n), queue, counters,
-                                         on_rejected)) {
-        return;  // the queue closed: shutting down
+                                         on_rejected, stopping.get_token())) {
+        return;  // shutting down
       }
       if (ec) {
         detail::end_stream(*decoder, counters, on_rejected);
@@ -96,7 +97,7 @@ TcpScanClient::~TcpScanClient() { stop(); }
 
 void TcpScanClient::stop() {
   if (!impl_->thread.joinable()) return;
-  impl_->queue.close();
+  impl_->stopping.request_stop();
   impl_->context.stop();
   impl_->thread.join();
 }

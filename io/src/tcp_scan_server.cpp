@@ -21,6 +21,8 @@ struct TcpScanServer::Impl {
   DecoderLimits limits;
   std::function<void(const Rejected&)> on_rejected;
   SourceCounters counters;
+  // Ends a push blocked on a full queue: the queue may be shared by other sources.
+  std::stop_source stopping;
   std::thread thread;
   std::string address;
   std::uint16_t port = 0;
@@ -42,10 +44,11 @@ struct TcpScanServer::Impl {
       auto self = shared_from_this();
       socket.async_read_some(
           asio::buffer(buffer), [self](boost::system::error_code ec, std::size_t n) {
-            if (n > 0 && !detail::ingest_bytes(self->decoder, std::span(self->buffer.data(), n),
-                                               self->impl.queue, self->impl.counters,
-                                               self->impl.on_rejected)) {
-              return;  // the queue closed: shutting down
+            if (n > 0 &&
+                !detail::ingest_bytes(self->decoder, std::span(self->buffer.data(), n),
+                                      self->impl.queue, self->impl.counters, self->impl.on_rejected,
+                                      self->impl.stopping.get_token())) {
+              return;  // shutting down
             }
             if (ec) {  // the peer closed, or the connection broke: what was cut short is counted
               detail::end_stream(self->decoder, self->impl.counters, self->impl.on_rejected);
@@ -91,7 +94,7 @@ TcpScanServer::~TcpScanServer() { stop(); }
 
 void TcpScanServer::stop() {
   if (!impl_->thread.joinable()) return;
-  impl_->queue.close();  // a session blocked in push() must return for the thread to end
+  impl_->stopping.request_stop();  // a session blocked in push() must return for the thread to end
   asio::post(impl_->context, [this] {
     boost::system::error_code ignored;
     impl_->acceptor.close(ignored);

@@ -79,6 +79,7 @@ struct UdpScanReceiver::Impl {
   UdpReceiverOptions options;
   Clock::duration timeout{};
   SourceCounters counters;
+  std::stop_source stopping;  // ends a push blocked on a full queue (which others may share)
   std::thread thread;
   std::string address;
   std::uint16_t port = 0;
@@ -277,7 +278,9 @@ struct UdpScanReceiver::Impl {
       if (auto* scan = std::get_if<DecodedScan>(&*event)) {
         // Counted before the hand-over, so whoever takes the scan sees it counted.
         counters.accepted.fetch_add(1);
-        if (!queue.push(std::move(scan->scan))) counters.accepted.fetch_sub(1);  // shutting down
+        if (!queue.push(std::move(scan->scan), stopping.get_token())) {
+          counters.accepted.fetch_sub(1);  // shutting down
+        }
       } else {
         rejected(std::get<Rejected>(std::move(*event)));
       }
@@ -335,7 +338,7 @@ UdpScanReceiver::~UdpScanReceiver() { stop(); }
 
 void UdpScanReceiver::stop() {
   if (!impl_->thread.joinable()) return;
-  impl_->queue.close();  // the IO thread blocked in push() must return for the thread to end
+  impl_->stopping.request_stop();  // a push blocked on a full queue must return
   asio::post(impl_->context, [this] {
     boost::system::error_code ignored;
     impl_->socket.close(ignored);

@@ -85,17 +85,19 @@ const char* to_string(UsbState state) {
 }
 
 UsbBulkStream::UsbBulkStream(std::string name, ScanQueue& queue, SourceCounters& counters,
-                             DecoderLimits limits, std::function<void(const Rejected&)> on_rejected)
+                             DecoderLimits limits, std::function<void(const Rejected&)> on_rejected,
+                             std::stop_token stop)
     : name_(std::move(name)),
       queue_(queue),
       counters_(counters),
       limits_(limits),
       on_rejected_(std::move(on_rejected)),
+      stop_(std::move(stop)),
       decoder_(limits) {}
 
 void UsbBulkStream::feed(std::span<const std::uint8_t> bytes) {
-  detail::ingest_bytes(decoder_, bytes, queue_, counters_,
-                       [this](const Rejected& r) { report(r); });
+  detail::ingest_bytes(
+      decoder_, bytes, queue_, counters_, [this](const Rejected& r) { report(r); }, stop_);
 }
 
 void UsbBulkStream::end() {
@@ -115,7 +117,8 @@ struct UsbScanSource::Impl {
   UsbSourceOptions options;
   ScanQueue& queue;
   SourceCounters counters;
-  std::string name;  // "usb 1234:abcd", "usb 1234:abcd serial X"
+  std::string name;            // "usb 1234:abcd", "usb 1234:abcd serial X"
+  std::stop_source push_stop;  // ends a push blocked on a full queue (which others may share)
   UsbBulkStream stream;
   Clock::duration poll_interval{};
   libusb_context* context = nullptr;
@@ -142,7 +145,7 @@ struct UsbScanSource::Impl {
         name(options.serial.empty()
                  ? fmt::format("usb {}", to_string(options.device))
                  : fmt::format("usb {} serial {}", to_string(options.device), options.serial)),
-        stream(name, queue, counters, limits, std::move(on_rejected)) {}
+        stream(name, queue, counters, limits, std::move(on_rejected), push_stop.get_token()) {}
 
   std::string waiting_text() const { return fmt::format("waiting for device {}", name.substr(4)); }
 
@@ -378,7 +381,7 @@ UsbScanSource::~UsbScanSource() {
 void UsbScanSource::stop() {
   if (!impl_->thread.joinable()) return;
   impl_->stopping = true;
-  impl_->queue.close();  // the thread blocked in push() must return for it to end
+  impl_->push_stop.request_stop();  // a push blocked on a full queue must return
   libusb_interrupt_event_handler(impl_->context);
   impl_->thread.join();
 }

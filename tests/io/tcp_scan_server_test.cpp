@@ -128,3 +128,34 @@ TEST(TcpScanServer, AnAddressItCannotListenOnIsAStartUpErrorNamingIt) {
 
 }  // namespace
 }  // namespace echoslice::io
+
+namespace echoslice::io {
+namespace {
+
+TEST(TcpScanServer, StoppingOneOfTwoServersOnOneQueueLeavesTheOtherHandingOver) {
+  // Several sources share the daemon's queue: stopping one (while its session waits on the
+  // full queue) must end only its own wait, not close the queue under the others.
+  ScanQueue queue(1);
+  TcpScanServer first("127.0.0.1", 0, queue);
+  TcpScanServer second("127.0.0.1", 0, queue);
+  boost::asio::io_context context;
+  tcp::socket to_first = connect(context, first.port());
+  send_all(to_first, encode_scan(scan_number(1)));
+  send_all(to_first, encode_scan(scan_number(2)));  // waits: the queue holds scan 1
+  ASSERT_TRUE(eventually([&] { return first.counters().accepted.load() == 2; }));
+  first.stop();  // returns: the blocked hand-over ended by the stop request
+  EXPECT_EQ(first.counters().accepted.load(), 1u);  // scan 2 was not handed over
+  EXPECT_FALSE(queue.closed());
+  EXPECT_EQ(take(queue, 1).front().sequence, 1u);
+
+  tcp::socket to_second = connect(context, second.port());
+  for (std::uint64_t n = 3; n <= 5; ++n) send_all(to_second, encode_scan(scan_number(n)));
+  const std::vector<Scan> scans = take(queue, 3);
+  ASSERT_EQ(scans.size(), 3u);
+  EXPECT_EQ(scans[0].sequence, 3u);
+  EXPECT_EQ(scans[2].sequence, 5u);
+  EXPECT_EQ(second.counters().accepted.load(), 3u);
+}
+
+}  // namespace
+}  // namespace echoslice::io

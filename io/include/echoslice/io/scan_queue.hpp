@@ -14,6 +14,7 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <stop_token>
 #include <vector>
 
 #include "echoslice/io/scan.hpp"
@@ -26,8 +27,9 @@ class ScanQueue {
  public:
   explicit ScanQueue(std::size_t capacity);
 
-  // Blocks while the queue is full; false (the scan not taken) once closed.
-  bool push(Scan&& scan);
+  // Blocks while the queue is full; false (the scan not taken) once closed, or once `stop`
+  // is requested: a producer stops without closing a queue that other producers share.
+  bool push(Scan&& scan, std::stop_token stop = {});
   // Like push, but waits at most `timeout` for room: a producer that must stay stoppable
   // (several sources share one queue, so stopping one cannot close it) retries in slices.
   // Unless Pushed, `scan` is left untouched.
@@ -55,7 +57,7 @@ class ScanQueue {
  private:
   const std::size_t capacity_;
   mutable std::mutex mutex_;
-  std::condition_variable not_full_;
+  std::condition_variable_any not_full_;  // _any: a wait a stop request ends
   std::condition_variable not_empty_;
   std::deque<Scan> scans_;
   bool closed_ = false;

@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <span>
+#include <stop_token>
 #include <string>
 #include <string_view>
 
@@ -55,9 +56,10 @@ struct UsbStatus {
 // FrameDecoder, in packets of any size, as a TCP connection's do.
 class UsbBulkStream {
  public:
-  // `name` prefixes messages ("usb 1234:abcd"); queue and counters outlive this.
+  // `name` prefixes messages ("usb 1234:abcd"); queue and counters outlive this. A request on
+  // `stop` ends a hand-over blocked on a full queue (the scan is then not counted).
   UsbBulkStream(std::string name, ScanQueue& queue, SourceCounters& counters, DecoderLimits limits,
-                std::function<void(const Rejected&)> on_rejected);
+                std::function<void(const Rejected&)> on_rejected, std::stop_token stop = {});
 
   // One completed bulk transfer's bytes: counted, decoded, valid scans handed over (this
   // blocks while the queue is full).
@@ -74,6 +76,7 @@ class UsbBulkStream {
   SourceCounters& counters_;
   DecoderLimits limits_;
   std::function<void(const Rejected&)> on_rejected_;
+  std::stop_token stop_;
   FrameDecoder decoder_;
 };
 
