@@ -79,6 +79,10 @@ class RejectionLog {
   std::uint64_t suppressed_ = 0;
 };
 
+// Refusals are logged for the 1st to 10th, then the 16th, 32nd, …: a flood stays readable,
+// the counters have every one.
+bool worth_a_log_line(std::uint64_t nth) { return nth <= 10 || (nth & (nth - 1)) == 0; }
+
 }  // namespace
 
 struct LiveDaemon::Impl {
@@ -174,7 +178,7 @@ struct LiveDaemon::Impl {
       const io::Status admitted = admission.admit(scan);
       if (!admitted) {
         const std::uint64_t n = refused_on_arrival.fetch_add(1) + 1;
-        if (n <= 10 || (n & (n - 1)) == 0) {
+        if (worth_a_log_line(n)) {
           spdlog::warn("store refused a scan ({} refused on arrival so far): {}", n,
                        admitted.error().message);
         }
@@ -218,7 +222,7 @@ struct LiveDaemon::Impl {
       for (const io::Status& status : inserted) {
         if (status) {
           ++ok;
-        } else if (refusals_logged++ < 10 || (refusals_logged & (refusals_logged - 1)) == 0) {
+        } else if (worth_a_log_line(++refusals_logged)) {
           spdlog::warn("store refused a scan ({} refused so far): {}", refusals_logged,
                        status.error().message);
         }

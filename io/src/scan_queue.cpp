@@ -16,24 +16,23 @@ bool ScanQueue::has_room() const {
   return scans_.size() < capacity_ || (keep_ > 0 && scans_.size() >= keep_);
 }
 
-bool ScanQueue::admit_and_make_room(const Scan& scan) {
-  if (keep_ == 0) return true;
-  if (!admit_(scan)) return false;  // refused: reported by the rule, never queued
-  while (!scans_.empty() && scans_.size() >= keep_) {
-    scans_.pop_front();
-    ++superseded_;
+void ScanQueue::enqueue(Scan&& scan) {
+  if (keep_ > 0) {
+    if (!admit_(scan)) return;  // refused: reported by the rule, never queued
+    while (!scans_.empty() && scans_.size() >= keep_) {
+      scans_.pop_front();
+      ++superseded_;
+    }
   }
-  return true;
+  scans_.push_back(std::move(scan));
+  not_empty_.notify_one();
 }
 
 bool ScanQueue::push(Scan&& scan, std::stop_token stop) {
   std::unique_lock lock(mutex_);
   if (!not_full_.wait(lock, stop, [&] { return closed_ || has_room(); })) return false;
   if (closed_) return false;
-  if (admit_and_make_room(scan)) {
-    scans_.push_back(std::move(scan));
-    not_empty_.notify_one();
-  }
+  enqueue(std::move(scan));
   return true;
 }
 
@@ -43,10 +42,7 @@ PushResult ScanQueue::try_push_for(Scan&& scan, std::chrono::milliseconds timeou
     return PushResult::Full;
   }
   if (closed_) return PushResult::Closed;
-  if (admit_and_make_room(scan)) {
-    scans_.push_back(std::move(scan));
-    not_empty_.notify_one();
-  }
+  enqueue(std::move(scan));
   return PushResult::Pushed;
 }
 

@@ -64,8 +64,9 @@ class ScanQueue {
   std::size_t keep_ = 0;  // 0: no superseding
   std::function<bool(const Scan&)> admit_;
   std::uint64_t superseded_ = 0;
-  // Under the lock: the scan admitted (or not, with superseding on) and room made for it.
-  bool admit_and_make_room(const Scan& scan);
+  // Under the lock, with room: queues the scan (with superseding on, if the rule admits it,
+  // letting go of the oldest that then has `keep` behind it).
+  void enqueue(Scan&& scan);
   bool has_room() const;
 };
 
