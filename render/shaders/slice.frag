@@ -1,6 +1,8 @@
 // Samples the reconstruction at the fragment, classifies it with the transfer function and
 // corrects its opacity for the path length through the slab (docs/rendering.md). Output is
 // premultiplied; the framebuffer blends front to back (under operator).
+// Without MIXED_FACES every drawn pair joins alike faces (same geometry, size and valid
+// extent): the renderer picks the variant per frame.
 in vec4 g_planes;
 in float g_w;
 flat in ivec4 g_info;
@@ -8,9 +10,11 @@ flat in vec4 g_tile;
 flat in vec4 g_older_geometry;
 flat in vec4 g_older_valid;
 flat in ivec4 g_older_kind;
+#ifdef MIXED_FACES
 flat in vec4 g_newer_geometry;
 flat in vec4 g_newer_valid;
 flat in ivec4 g_newer_kind;
+#endif
 
 uniform sampler3D u_volume;      // n + 1 layers; the parity layer n duplicates layer 0
 uniform sampler1D u_transfer;    // RGBA at intensities i / (size − 1)
@@ -88,17 +92,8 @@ void main() {
   int older_r = info.x;
   int newer_r = info.y;
   float value;
-  if (info.z != 0) {
-    // Alike layers: one trilinear tap, interpolating r across the pair (and any skipped
-    // layers between its faces) in hardware.
-    vec2 pixel, unclamped;
-    if (!pixel_of(g_older_geometry, g_older_valid, g_older_kind, mix(g_planes.xy, g_planes.zw, g_w),
-                  pixel, unclamped) ||
-        !owned(tile, unclamped)) {
-      discard;
-    }
-    value = tap(pixel, mix(float(older_r), float(newer_r), g_w));
-  } else {
+#ifdef MIXED_FACES
+  if (info.z == 0) {
     // Faces of different geometry or size: each sampled in its own coordinates, then mixed.
     vec2 older_pixel, newer_pixel, unclamped, unused;
     if (!pixel_of(g_older_geometry, g_older_valid, g_older_kind, g_planes.xy, older_pixel,
@@ -109,6 +104,18 @@ void main() {
       discard;
     }
     value = mix(tap(older_pixel, float(older_r)), tap(newer_pixel, float(newer_r)), g_w);
+  } else
+#endif
+  {
+    // Alike layers: one trilinear tap, interpolating r across the pair (and any skipped
+    // layers between its faces) in hardware.
+    vec2 pixel, unclamped;
+    if (!pixel_of(g_older_geometry, g_older_valid, g_older_kind, mix(g_planes.xy, g_planes.zw, g_w),
+                  pixel, unclamped) ||
+        !owned(tile, unclamped)) {
+      discard;
+    }
+    value = tap(pixel, mix(float(older_r), float(newer_r), g_w));
   }
   vec4 classified =
       texture(u_transfer, (clamp(value, 0.0, 1.0) * (kTransferSize - 1.0) + 0.5) / kTransferSize);

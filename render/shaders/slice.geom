@@ -25,9 +25,11 @@ flat out vec4 g_tile;
 flat out vec4 g_older_geometry;
 flat out vec4 g_older_valid;
 flat out ivec4 g_older_kind;
+#ifdef MIXED_FACES
 flat out vec4 g_newer_geometry;
 flat out vec4 g_newer_valid;
 flat out ivec4 g_newer_kind;
+#endif
 
 uniform int u_layers;
 
@@ -116,7 +118,9 @@ void main() {
   if (size < 3) return;
 
   Layer older = layers[h.info.x % u_layers];
+#ifdef MIXED_FACES
   Layer newer = layers[h.info.y % u_layers];
+#endif
 
   // The depth value decreases in drawing order, one step per plane: with GL_LESS the first
   // (newest) polygon of a plane wins there, and every later plane passes (overwrite).
@@ -147,9 +151,11 @@ void main() {
     g_older_geometry = older.geometry;
     g_older_valid = older.valid;
     g_older_kind = older.kind;
+#ifdef MIXED_FACES
     g_newer_geometry = newer.geometry;
     g_newer_valid = newer.valid;
     g_newer_kind = newer.kind;
+#endif
     EmitVertex();
   }
   EndPrimitive();

@@ -95,6 +95,9 @@ struct VolumeRenderer::Impl {
   double table_spacing = 0.0;
   GLTexture transfer = create_texture(GL_TEXTURE_1D);
   GLsizei drawn = 0;
+  // Drawn hexahedra joining faces of different geometry or size: only where there are any
+  // is the slice variant with both faces' sampling (MIXED_FACES) needed.
+  std::uint32_t drawn_mixed_faces = 0;
   std::uint32_t transparent = 0;
   bool cull_valid = false;
   bool culled = false;
@@ -106,8 +109,9 @@ struct VolumeRenderer::Impl {
   GLBuffer work_list;
   std::vector<std::array<std::uint32_t, 2>> work;
 
-  // Slice programs by variant: bit 0 SHADOWS, bit 1 OUTLINES; built on first use.
-  std::array<GLProgram, 4> slice_programs;
+  // Slice programs by variant: bit 0 SHADOWS, bit 1 OUTLINES, bit 2 MIXED_FACES; built on
+  // first use.
+  std::array<GLProgram, 8> slice_programs;
   GLProgram composite_program;
   GLProgram floor_program;
   GLVertexArray empty_vao = create_vertex_array();
@@ -176,7 +180,7 @@ struct VolumeRenderer::Impl {
 
   Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
       : store(capacity, ttl, tile_grid) {
-    (void)slice_program_for(false, false);
+    (void)slice_program_for(false, false, false);
     composite_program = build_program(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "composite.frag"}});
     floor_program =
@@ -240,6 +244,7 @@ struct VolumeRenderer::Impl {
     records.reserve(built.size());
     visible_corners.clear();
     transparent = 0;
+    drawn_mixed_faces = 0;
     for (auto it = built.rbegin(); it != built.rend(); ++it) {
       const reconstruction::Hexahedron& h = *it;
       if (cull && transfer_function.transparent_over(h.min_intensity, h.max_intensity) &&
@@ -263,6 +268,7 @@ struct VolumeRenderer::Impl {
       const bool same = alike(store.layer(h.pair.older_layer), store.layer(h.pair.newer_layer));
       record.info = {static_cast<std::int32_t>(h.pair.older_r),
                      static_cast<std::int32_t>(h.pair.newer_r), same ? 1 : 0, 0};
+      if (!same) ++drawn_mixed_faces;
       // Open at the valid extent's far edges, which the valid test already closes.
       const io::PixelRect& valid = store.layer(h.pair.older_layer).valid;
       const io::PixelRect& t = h.older_tile;
@@ -309,12 +315,17 @@ struct VolumeRenderer::Impl {
     fbo_height = height;
   }
 
-  GLuint slice_program_for(bool shadows, bool outlines) {
-    GLProgram& program = slice_programs[(shadows ? 1 : 0) | (outlines ? 2 : 0)];
+  // llvmpipe runs both sides of a branch, masked, even where every fragment takes one: the
+  // two-face sampling, compiled in only when a drawn pair needs it, would otherwise cost
+  // every frame ~40 % (docs/performance.md).
+  GLuint slice_program_for(bool shadows, bool outlines, bool mixed_faces) {
+    GLProgram& program =
+        slice_programs[(shadows ? 1 : 0) | (outlines ? 2 : 0) | (mixed_faces ? 4 : 0)];
     if (!program) {
       std::vector<std::string> defines;
       if (shadows) defines.push_back("SHADOWS");
       if (outlines) defines.push_back("OUTLINES");
+      if (mixed_faces) defines.push_back("MIXED_FACES");
       program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
                                {GL_GEOMETRY_SHADER, "slice.geom"},
                                {GL_FRAGMENT_SHADER, "slice.frag"}},
@@ -662,6 +673,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   m.stats = {
       planes,         spacing,         static_cast<std::uint32_t>(m.drawn),      m.transparent,
       m.built_prisms, m.built_unsplit, static_cast<std::uint32_t>(m.work.size())};
+  m.stats.mixed_face_hexahedra = m.drawn_mixed_faces;
 
   const glm::dmat4 projection = projection_matrix(camera, aspect, std::max(near_clip * 0.5, 1e-6),
                                                   std::max(far_depth * 1.5, near_clip + 1e-3));
@@ -773,7 +785,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   };
 
   if (!shaded) {
-    set_slice_uniforms(m.slice_program_for(false, outlined));
+    set_slice_uniforms(m.slice_program_for(false, outlined, m.drawn_mixed_faces > 0));
     set_slice_state();
     // One draw call for the frame, in compositing order.
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m.work.size()));
@@ -897,7 +909,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   glUniform2f(glGetUniformLocation(accumulate, "u_grid_origin"), static_cast<float>(grid_origin.x),
               static_cast<float>(grid_origin.y));
   glUniform1f(glGetUniformLocation(accumulate, "u_grid_texel"), static_cast<float>(texel));
-  GLuint slice = m.slice_program_for(true, outlined);
+  GLuint slice = m.slice_program_for(true, outlined, m.drawn_mixed_faces > 0);
   set_slice_uniforms(slice);
   glUniform1i(glGetUniformLocation(slice, "u_occlusion"), 2);
   glUniform1i(glGetUniformLocation(slice, "u_shadow_transfer"), 3);

@@ -2,6 +2,7 @@
 // the CPU reference of docs/rendering.md ("Shading") and against the geometry of shadows:
 // where they fall, and how their penumbra grows.
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -203,6 +204,18 @@ TEST_F(ShadingGL, ShadingWithZeroBlendIsExactlyTheUnshadedImage) {
     expect_images_close("zero_blend_tilt_" + std::to_string(int(tilt)), render(scans, shaded),
                         render(scans, unshaded), 1, 0.0, 0.02);
   }
+  // The same with a pair of different faces (the wall's scans at half the resolution), which
+  // the shaded slice variant then samples face by face.
+  auto mixed = scans;
+  for (std::size_t i = mixed.size() - 2; i < mixed.size(); ++i) {
+    io::Scan coarse = testing::make_scan(kSide / 2, kSide / 2);
+    std::fill(coarse.pixels.begin(), coarse.pixels.end(), std::uint8_t{170});
+    testing::place_in_vertical_plane(coarse, mixed[i].pose[3].y, mixed[i].timestamp_s);
+    coarse.geometry = io::CartesianGeometry{{2.0, 2.0}, {0.0, 0.0}};
+    mixed[i] = std::move(coarse);
+  }
+  expect_images_close("zero_blend_mixed_faces", render(mixed, shaded), render(mixed, unshaded), 1,
+                      0.0, 0.02);
 }
 
 TEST_F(ShadingGL, AgreesWithTheCpuReference) {

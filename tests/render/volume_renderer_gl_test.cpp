@@ -286,6 +286,42 @@ TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
                            kResolvedBlocks);
 }
 
+TEST_F(VolumeRendererGL, OneRendererFollowsTheStreamIntoAndOutOfMixedFaces) {
+  // The slice variant follows the drawn pairs: alike faces only, then the range change's
+  // pair of different faces, then (once it has left the store) alike faces again. Each
+  // frame must equal a fresh renderer's frame of the same live scans, which
+  // RangeChangeWithinTheStreamMatchesTheCpuReference checks against the CPU reference.
+  auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
+  for (std::size_t i = 5; i < scans.size(); ++i) {
+    io::Scan& scan = scans[i];
+    std::vector<std::uint8_t> longer(45 * 80, 0);
+    std::memcpy(longer.data(), scan.pixels.data(), scan.pixels.size());
+    scan.pixels = std::move(longer);
+    scan.height = 80;
+    std::get<io::FanGeometry>(scan.geometry).range_stop_m = 125.0;
+  }
+  RenderSettings settings = unshaded();
+  settings.width = 96;
+  settings.height = 72;
+  constexpr std::uint32_t kCapacity = 4;
+  VolumeRenderer live(kCapacity);
+  auto fresh_frame = [&](std::size_t end) {
+    VolumeRenderer fresh(kCapacity);
+    for (std::size_t i = end - kCapacity; i < end; ++i) EXPECT_TRUE(fresh.insert(scans[i]).ok());
+    return fresh.render(settings);
+  };
+  std::size_t inserted = 0;
+  for (std::size_t end : {5u, 7u, 12u}) {
+    for (; inserted < end; ++inserted) ASSERT_TRUE(live.insert(scans[inserted]).ok());
+    const io::RgbaImage frame = live.render(settings);
+    // Live scans 1–4 are alike; 3–6 hold the change (the pair 4–5); 8–11 are alike again.
+    EXPECT_EQ(live.last_frame().mixed_face_hexahedra, end == 7 ? 1u : 0u) << "after " << end;
+    // The stores hold the scans in different layers: only float rounding of r may differ.
+    expect_images_close("variant_after_" + std::to_string(end), frame, fresh_frame(end), 1, 0.0,
+                        0.05);
+  }
+}
+
 TEST_F(VolumeRendererGL, WrappedStoreRendersAsAFreshStoreOfTheSameScans) {
   // Capacity 5 after 8 scans: E = 3, the pair (layer 4, layer 0) uses the parity layer.
   const auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Turn, 8, 45, 64);
