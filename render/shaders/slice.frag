@@ -1,8 +1,9 @@
 // Samples the reconstruction at the fragment, classifies it with the transfer function and
 // corrects its opacity for the path length through the slab (docs/rendering.md). Output is
 // premultiplied; the framebuffer blends front to back (under operator).
-// Without MIXED_FACES every drawn pair joins alike faces (same geometry, size and valid
-// extent): the renderer picks the variant per frame.
+// The renderer compiles in only what the frame's hexahedra need (llvmpipe runs untaken
+// branches): MIXED_FACES where a pair joins faces of different geometry, size or valid
+// extent, FAN_FACES and CARTESIAN_FACES for the pixel mappings that occur.
 in vec4 g_planes;
 in float g_w;
 flat in ivec4 g_info;
@@ -62,13 +63,20 @@ const float kTransferSize = 1024.0;
 bool pixel_of(vec4 geometry, vec4 valid, ivec4 kind, vec2 plane, out vec2 pixel,
               out vec2 unclamped) {
   vec2 size = vec2(kind.yz);
-  if (kind.x == 0) {
-    pixel = (plane - geometry.zw) / geometry.xy;
-  } else {
+#if defined(FAN_FACES) && defined(CARTESIAN_FACES)
+  bool fan = kind.x != 0;
+#elif defined(FAN_FACES)
+  const bool fan = true;
+#else
+  const bool fan = false;
+#endif
+  if (fan) {
     float phi = atan(plane.x, plane.y);  // φ from +y towards +x
     float rho = length(plane);
     pixel = vec2((phi - geometry.x) / (geometry.y - geometry.x),
                  (rho - geometry.z) / (geometry.w - geometry.z)) * size;
+  } else {
+    pixel = (plane - geometry.zw) / geometry.xy;
   }
   unclamped = pixel;
   if (any(lessThan(pixel, valid.xy)) || any(greaterThan(pixel, valid.zw))) return false;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <variant>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -54,6 +55,33 @@ bool alike(const reconstruction::StoredScan& a, const reconstruction::StoredScan
          a.valid == b.valid;
 }
 
+// The slice shaders' compile-time features (#defines). llvmpipe runs both sides of a
+// branch, masked, even where every fragment takes the same side, so code a frame cannot
+// reach is left out rather than branched around: the two-face sampling alone cost ~40 % of
+// every frame (docs/performance.md).
+struct SliceVariant {
+  static constexpr std::size_t kCount = 32;
+  bool shadows = false;
+  bool outlines = false;
+  bool mixed_faces = false;      // a drawn pair joins faces of different geometry or size
+  bool fan_faces = false;        // a drawn face is a fan
+  bool cartesian_faces = false;  // a drawn face is Cartesian
+
+  std::size_t index() const {
+    return (shadows ? 1u : 0u) | (outlines ? 2u : 0u) | (mixed_faces ? 4u : 0u) |
+           (fan_faces ? 8u : 0u) | (cartesian_faces ? 16u : 0u);
+  }
+  std::vector<std::string> defines() const {
+    std::vector<std::string> defines;
+    if (shadows) defines.push_back("SHADOWS");
+    if (outlines) defines.push_back("OUTLINES");
+    if (mixed_faces) defines.push_back("MIXED_FACES");
+    if (fan_faces) defines.push_back("FAN_FACES");
+    if (cartesian_faces) defines.push_back("CARTESIAN_FACES");
+    return defines;
+  }
+};
+
 // The finest in-plane sample spacing of a scan: the default distance between planes.
 double resolution_m(const reconstruction::StoredScan& scan) {
   if (const auto* g = std::get_if<io::CartesianGeometry>(&scan.geometry)) {
@@ -95,9 +123,11 @@ struct VolumeRenderer::Impl {
   double table_spacing = 0.0;
   GLTexture transfer = create_texture(GL_TEXTURE_1D);
   GLsizei drawn = 0;
-  // Drawn hexahedra joining faces of different geometry or size: only where there are any
-  // is the slice variant with both faces' sampling (MIXED_FACES) needed.
+  // What the drawn hexahedra need of the slice shaders: two-face sampling for pairs of
+  // different faces (their count is a frame statistic), and which pixel mappings occur.
   std::uint32_t drawn_mixed_faces = 0;
+  bool drawn_fan_faces = false;
+  bool drawn_cartesian_faces = false;
   std::uint32_t transparent = 0;
   bool cull_valid = false;
   bool culled = false;
@@ -109,9 +139,8 @@ struct VolumeRenderer::Impl {
   GLBuffer work_list;
   std::vector<std::array<std::uint32_t, 2>> work;
 
-  // Slice programs by variant: bit 0 SHADOWS, bit 1 OUTLINES, bit 2 MIXED_FACES; built on
-  // first use.
-  std::array<GLProgram, 8> slice_programs;
+  // Slice programs by SliceVariant::index(), built on first use.
+  std::array<GLProgram, SliceVariant::kCount> slice_programs;
   GLProgram composite_program;
   GLProgram floor_program;
   GLVertexArray empty_vao = create_vertex_array();
@@ -180,7 +209,6 @@ struct VolumeRenderer::Impl {
 
   Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
       : store(capacity, ttl, tile_grid) {
-    (void)slice_program_for(false, false, false);
     composite_program = build_program(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "composite.frag"}});
     floor_program =
@@ -245,6 +273,8 @@ struct VolumeRenderer::Impl {
     visible_corners.clear();
     transparent = 0;
     drawn_mixed_faces = 0;
+    drawn_fan_faces = false;
+    drawn_cartesian_faces = false;
     for (auto it = built.rbegin(); it != built.rend(); ++it) {
       const reconstruction::Hexahedron& h = *it;
       if (cull && transfer_function.transparent_over(h.min_intensity, h.max_intensity) &&
@@ -269,6 +299,11 @@ struct VolumeRenderer::Impl {
       record.info = {static_cast<std::int32_t>(h.pair.older_r),
                      static_cast<std::int32_t>(h.pair.newer_r), same ? 1 : 0, 0};
       if (!same) ++drawn_mixed_faces;
+      for (std::uint32_t layer : {h.pair.older_layer, h.pair.newer_layer}) {
+        const bool fan = std::holds_alternative<io::FanGeometry>(store.layer(layer).geometry);
+        drawn_fan_faces = drawn_fan_faces || fan;
+        drawn_cartesian_faces = drawn_cartesian_faces || !fan;
+      }
       // Open at the valid extent's far edges, which the valid test already closes.
       const io::PixelRect& valid = store.layer(h.pair.older_layer).valid;
       const io::PixelRect& t = h.older_tile;
@@ -315,21 +350,18 @@ struct VolumeRenderer::Impl {
     fbo_height = height;
   }
 
-  // llvmpipe runs both sides of a branch, masked, even where every fragment takes one: the
-  // two-face sampling, compiled in only when a drawn pair needs it, would otherwise cost
-  // every frame ~40 % (docs/performance.md).
-  GLuint slice_program_for(bool shadows, bool outlines, bool mixed_faces) {
-    GLProgram& program =
-        slice_programs[(shadows ? 1 : 0) | (outlines ? 2 : 0) | (mixed_faces ? 4 : 0)];
+  // The variant the drawn hexahedra need, with or without shadows and outlines.
+  SliceVariant slice_variant(bool shadows, bool outlines) const {
+    return {shadows, outlines, drawn_mixed_faces > 0, drawn_fan_faces, drawn_cartesian_faces};
+  }
+
+  GLuint slice_program_for(const SliceVariant& variant) {
+    GLProgram& program = slice_programs[variant.index()];
     if (!program) {
-      std::vector<std::string> defines;
-      if (shadows) defines.push_back("SHADOWS");
-      if (outlines) defines.push_back("OUTLINES");
-      if (mixed_faces) defines.push_back("MIXED_FACES");
       program = build_program({{GL_VERTEX_SHADER, "slice.vert"},
                                {GL_GEOMETRY_SHADER, "slice.geom"},
                                {GL_FRAGMENT_SHADER, "slice.frag"}},
-                              defines);
+                              variant.defines());
     }
     return program.get();
   }
@@ -785,7 +817,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   };
 
   if (!shaded) {
-    set_slice_uniforms(m.slice_program_for(false, outlined, m.drawn_mixed_faces > 0));
+    set_slice_uniforms(m.slice_program_for(m.slice_variant(false, outlined)));
     set_slice_state();
     // One draw call for the frame, in compositing order.
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m.work.size()));
@@ -909,7 +941,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   glUniform2f(glGetUniformLocation(accumulate, "u_grid_origin"), static_cast<float>(grid_origin.x),
               static_cast<float>(grid_origin.y));
   glUniform1f(glGetUniformLocation(accumulate, "u_grid_texel"), static_cast<float>(texel));
-  GLuint slice = m.slice_program_for(true, outlined, m.drawn_mixed_faces > 0);
+  GLuint slice = m.slice_program_for(m.slice_variant(true, outlined));
   set_slice_uniforms(slice);
   glUniform1i(glGetUniformLocation(slice, "u_occlusion"), 2);
   glUniform1i(glGetUniformLocation(slice, "u_shadow_transfer"), 3);

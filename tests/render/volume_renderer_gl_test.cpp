@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -283,6 +284,23 @@ TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
   settings.height = 96;
   settings.skip = 2;
   expect_matches_reference("sonar_range_change", scans, 16, settings, kResolvedFull,
+                           kResolvedBlocks);
+}
+
+TEST_F(VolumeRendererGL, CartesianAndFanScansInOneStoreMatchTheCpuReference) {
+  // The first pings as Cartesian images over the fan's bounding rectangle (x ±94 m, y 0 to
+  // 100 m of the plane), the rest as fans: both pixel mappings in one frame, and the pair
+  // between them of different faces.
+  auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 10, 45, 64);
+  const double half_width = 100.0 * std::sin(70.0 * std::numbers::pi / 180.0);
+  for (std::size_t i = 0; i < 4; ++i) {
+    scans[i].geometry = io::CartesianGeometry{{2.0 * half_width / 45.0, 100.0 / 64.0},
+                                              {-half_width, 0.0}};
+  }
+  RenderSettings settings = unshaded();
+  settings.width = 128;
+  settings.height = 96;
+  expect_matches_reference("cartesian_then_fan", scans, 16, settings, kResolvedFull,
                            kResolvedBlocks);
 }
 
