@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <array>
-#include <variant>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <deque>
 #include <stdexcept>
+#include <variant>
 
 #include <fmt/format.h>
 

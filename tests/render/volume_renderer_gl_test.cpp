@@ -294,8 +294,8 @@ TEST_F(VolumeRendererGL, CartesianAndFanScansInOneStoreMatchTheCpuReference) {
   auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 10, 45, 64);
   const double half_width = 100.0 * std::sin(70.0 * std::numbers::pi / 180.0);
   for (std::size_t i = 0; i < 4; ++i) {
-    scans[i].geometry = io::CartesianGeometry{{2.0 * half_width / 45.0, 100.0 / 64.0},
-                                              {-half_width, 0.0}};
+    scans[i].geometry =
+        io::CartesianGeometry{{2.0 * half_width / 45.0, 100.0 / 64.0}, {-half_width, 0.0}};
   }
   RenderSettings settings = unshaded();
   settings.width = 128;
