@@ -268,9 +268,11 @@ TEST_F(VolumeRendererGL, UltrasoundSweepMatchesTheCpuReference) {
   expect_matches_reference("ultrasound_sweep", scans, 12, settings, kResolvedFull, kResolvedBlocks);
 }
 
-TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
-  // The operator lengthens the range after scan 4: more samples, a longer fan.
-  auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 10, 45, 64);
+// A straight sonar survey of 45 × 64 fans whose operator lengthens the range after scan 4:
+// more samples (80 rows), a longer fan (125 m instead of 100 m).
+std::vector<io::Scan> range_change_scans(std::uint32_t pings) {
+  auto scans =
+      synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, pings, 45, 64);
   for (std::size_t i = 5; i < scans.size(); ++i) {
     io::Scan& scan = scans[i];
     std::vector<std::uint8_t> longer(45 * 80, 0);
@@ -279,6 +281,11 @@ TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
     scan.height = 80;
     std::get<io::FanGeometry>(scan.geometry).range_stop_m = 125.0;
   }
+  return scans;
+}
+
+TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
+  const auto scans = range_change_scans(10);
   RenderSettings settings = unshaded();
   settings.width = 128;
   settings.height = 96;
@@ -309,15 +316,7 @@ TEST_F(VolumeRendererGL, OneRendererFollowsTheStreamIntoAndOutOfMixedFaces) {
   // pair of different faces, then (once it has left the store) alike faces again. Each
   // frame must equal a fresh renderer's frame of the same live scans, which
   // RangeChangeWithinTheStreamMatchesTheCpuReference checks against the CPU reference.
-  auto scans = synthetic_scans(io::SyntheticKind::Sonar, io::SyntheticTrack::Straight, 12, 45, 64);
-  for (std::size_t i = 5; i < scans.size(); ++i) {
-    io::Scan& scan = scans[i];
-    std::vector<std::uint8_t> longer(45 * 80, 0);
-    std::memcpy(longer.data(), scan.pixels.data(), scan.pixels.size());
-    scan.pixels = std::move(longer);
-    scan.height = 80;
-    std::get<io::FanGeometry>(scan.geometry).range_stop_m = 125.0;
-  }
+  const auto scans = range_change_scans(12);
   RenderSettings settings = unshaded();
   settings.width = 96;
   settings.height = 72;
