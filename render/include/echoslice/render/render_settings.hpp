@@ -81,8 +81,9 @@ struct FrameStats {
   std::uint32_t planes_per_step = 0;
   std::uint32_t shadow_grid_width = 0;  // occlusion grid, texels
   std::uint32_t shadow_grid_height = 0;
-  // Drawn hexahedra whose faces differ in geometry or size (a range change): the frame used
-  // the slice variant that samples both faces (docs/rendering.md, Sampling).
+  // Drawn hexahedra whose faces differ in geometry, size or valid extent (a range change,
+  // say): the frame used the slice variant that samples both faces (docs/rendering.md,
+  // Sampling).
   std::uint32_t mixed_face_hexahedra = 0;
 };
 
