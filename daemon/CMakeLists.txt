@@ -12,6 +12,7 @@ add_library(echoslice_daemon
   src/render_config.cpp
   src/config_changes.cpp
   src/daemon_config.cpp
+  src/descriptor_budget.cpp
   src/source_factory.cpp
   src/latest_frame.cpp
   src/daemon_status.cpp

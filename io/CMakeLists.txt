@@ -21,12 +21,14 @@ add_library(echoslice_io
   src/synthetic_ultrasound.cpp
   src/wire_protocol.cpp
   src/scan_queue.cpp
+  src/accept_failures.cpp
   src/tcp_scan_server.cpp
   src/tcp_scan_client.cpp
   src/stream_ingest.cpp
   src/synthetic_source.cpp
   src/igtl_client.cpp
   src/udp_fragments.cpp
+  src/udp_reassembly.cpp
   src/udp_scan_receiver.cpp
   src/udp_scan_sender.cpp
   src/usb_scan_source.cpp

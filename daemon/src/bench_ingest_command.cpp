@@ -65,7 +65,7 @@ int run_bench_ingest(const BenchIngestOptions& options) {
     settings.width = 384;
     settings.height = 204;
     settings.planes = 128;
-    config.sources.push_back({"bench ingest", TcpListenSource{"127.0.0.1", 0}, std::nullopt});
+    config.sources.push_back({"bench ingest", TcpListenSource{"127.0.0.1", 0, {}}, std::nullopt});
     config.queue_capacity = options.queue;
     config.max_frame_rate_hz = options.max_frame_rate_hz;
     config.status_interval_s = 0.0;

@@ -402,7 +402,7 @@ int run_bench_stream(const BenchStreamOptions& options) {
     config.render.settings.width = options.width;
     config.render.settings.height = options.height;
     config.render.settings.planes = options.planes;
-    config.sources.push_back({"bench stream", TcpListenSource{"127.0.0.1", 0}, std::nullopt});
+    config.sources.push_back({"bench stream", TcpListenSource{"127.0.0.1", 0, {}}, std::nullopt});
     config.max_frame_rate_hz = options.max_frame_rate_hz;
     config.status_interval_s = 0.0;
     config.frame_file.clear();

@@ -12,11 +12,16 @@ namespace {
 std::string source_identity(const SourceConfig& source) {
   const auto of = [](const SourceSettings& settings) -> std::string {
     if (const auto* s = std::get_if<TcpListenSource>(&settings))
-      return fmt::format("tcp listen {}:{}", s->address, s->port);
+      return fmt::format("tcp listen {}:{} max_connections {} idle_timeout_s {}", s->address,
+                         s->port, s->options.max_connections, s->options.idle_timeout_s);
     if (const auto* s = std::get_if<TcpConnectSource>(&settings))
       return fmt::format("tcp connect {}:{}", s->options.host, s->options.port);
     if (const auto* s = std::get_if<UdpListenSource>(&settings))
-      return fmt::format("udp {}:{}", s->address, s->port);
+      return fmt::format("udp {}:{} reassembly {} s {} scans {} bytes per sender {} in all",
+                         s->address, s->port, s->options.reassembly_timeout_s,
+                         s->options.max_scans_in_reassembly,
+                         s->options.max_reassembly_bytes_per_sender,
+                         s->options.max_reassembly_bytes);
     if (const auto* s = std::get_if<UsbSourceConfig>(&settings))
       return fmt::format("usb {:04x}:{:04x} {}", s->options.device.vendor_id,
                          s->options.device.product_id, s->options.serial);

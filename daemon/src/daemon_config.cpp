@@ -156,18 +156,18 @@ TcpListenSource endpoint(const std::string& value, const Where& where) {
   if (address.size() > 2 && address.front() == '[' && address.back() == ']') {
     address = address.substr(1, address.size() - 2);
   }
-  return {address, port};
+  return {address, port, {}};
 }
 
 // The keys a source's table may hold, by type; every other key is an error.
 const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys() {
   static const std::map<std::string, std::vector<std::string>, std::less<>> kKeys = {
-      {"tcp", {"type", "listen", "connect", "reconnect_s"}},
+      {"tcp", {"type", "listen", "connect", "reconnect_s", "max_connections", "idle_timeout_s"}},
       {"synthetic", {"type", "kind", "scans_per_lap", "seed", "rate_hz", "count"}},
       {"replay", {"type", "path", "speed", "loop", "calibration"}},
       {"udp",
        {"type", "listen", "reassembly_timeout_s", "max_scans_in_reassembly",
-        "receive_buffer_bytes"}},
+        "max_reassembly_bytes_per_sender", "max_reassembly_bytes", "receive_buffer_bytes"}},
       {"usb", {"type", "device", "serial", "interface", "endpoint", "transfer_bytes", "poll_s"}},
       {"igtl",
        {"type", "connect", "image_device", "transform_device", "max_transform_age_s", "reconnect_s",
@@ -270,8 +270,21 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
       if (table.get("reconnect_s") != nullptr) {
         fail(where("reconnect_s"), "only for a source that connects out (connect = ...)");
       }
-      source.settings = endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+      TcpListenSource server =
+          endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
+      if (const toml::node* n = table.get("max_connections")) {
+        server.options.max_connections = positive_integer(*n, where("max_connections"), 65536);
+      }
+      if (const toml::node* n = table.get("idle_timeout_s")) {
+        server.options.idle_timeout_s = non_negative_number(*n, where("idle_timeout_s"));
+      }
+      source.settings = server;
     } else {
+      for (const char* key : {"max_connections", "idle_timeout_s"}) {
+        if (table.get(key) != nullptr) {
+          fail(where(key), "only for a source that listens (listen = ...)");
+        }
+      }
       const TcpListenSource to =
           endpoint(text(*connect, where("connect"), "HOST:PORT"), where("connect"));
       TcpConnectSource client;
@@ -295,6 +308,14 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     if (const toml::node* n = table.get("max_scans_in_reassembly")) {
       udp.options.max_scans_in_reassembly =
           positive_integer(*n, where("max_scans_in_reassembly"), 1024);
+    }
+    if (const toml::node* n = table.get("max_reassembly_bytes_per_sender")) {
+      udp.options.max_reassembly_bytes_per_sender =
+          positive_integer(*n, where("max_reassembly_bytes_per_sender"), 1u << 30);
+    }
+    if (const toml::node* n = table.get("max_reassembly_bytes")) {
+      udp.options.max_reassembly_bytes =
+          positive_integer(*n, where("max_reassembly_bytes"), 0xffffffffu);
     }
     if (const toml::node* n = table.get("receive_buffer_bytes")) {
       udp.options.receive_buffer_bytes =

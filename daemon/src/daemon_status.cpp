@@ -25,6 +25,15 @@ std::string status_json(const DaemonStatus& status) {
                             {"accepted_per_s", s.accepted_per_s},
                             {"megabytes_per_s", s.megabytes_per_s}};
     if (s.filtered > 0) entry["filter"] = {{"filtered", s.filtered}, {"mean_ms", s.mean_filter_ms}};
+    if (s.listens) {
+      entry["connections_open"] = s.connections_open;
+      entry["connections_refused"] = s.connections_refused;
+      entry["connections_idle_closed"] = s.connections_idle_closed;
+      entry["accept_failures"] = s.accept_failures;
+    }
+    if (s.reassembles) {
+      entry["reassembly"] = {{"bytes", s.reassembly_bytes}, {"scans", s.reassembly_scans}};
+    }
     sources.push_back(entry);
   }
   nlohmann::json json = {
@@ -152,6 +161,30 @@ std::string metrics_text(const DaemonStatus& status) {
   out.family("echoslice_source_connections_total", "counter", "Connections a source took.");
   for (std::size_t i = 0; i < status.sources.size(); ++i) {
     out.sample(status.sources[i].connections, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_connections_open", "gauge",
+             "Connections open now to a source that listens.");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    if (status.sources[i].listens)
+      out.sample(status.sources[i].connections_open, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_connections_refused_total", "counter",
+             "Connections a listening source closed as they came, over source.max_connections.");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    if (status.sources[i].listens)
+      out.sample(status.sources[i].connections_refused, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_accept_failures_total", "counter",
+             "Accepts that failed at a listening source (descriptors exhausted, mostly).");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    if (status.sources[i].listens)
+      out.sample(status.sources[i].accept_failures, source(i, status.sources[i]));
+  }
+  out.family("echoslice_source_reassembly_bytes", "gauge",
+             "Bytes a UDP source's reassembly holds now (bounded by source.max_reassembly_bytes).");
+  for (std::size_t i = 0; i < status.sources.size(); ++i) {
+    if (status.sources[i].reassembles)
+      out.sample(status.sources[i].reassembly_bytes, source(i, status.sources[i]));
   }
   out.family("echoslice_source_running", "gauge", "1 while a source runs, 0 once it finished.");
   for (std::size_t i = 0; i < status.sources.size(); ++i) {

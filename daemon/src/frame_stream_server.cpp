@@ -15,6 +15,7 @@
 
 #include "echoslice/daemon/encoded_frames.hpp"
 #include "echoslice/daemon/frame_stream_protocol.hpp"
+#include "echoslice/io/accept_failures.hpp"
 
 namespace echoslice::daemon {
 
@@ -24,6 +25,7 @@ namespace asio = boost::asio;
 namespace beast = boost::beast;
 using asio::ip::tcp;
 using boost::system::error_code;
+using Clock = std::chrono::steady_clock;
 
 // A frame must be taken within this, or the client is taken to be gone (as for HTTP parts).
 constexpr auto kWriteTimeout = std::chrono::seconds(30);
@@ -41,6 +43,7 @@ struct FrameStreamServer::Impl {
   // Declared before the io_context: the sessions it still owns when destroyed count
   // themselves out here.
   std::atomic<std::uint32_t> clients{0};
+  std::atomic<std::uint32_t> refusing{0};  // refusals still being written or drained
   std::atomic<std::uint64_t> refused_clients{0};
   std::atomic<std::uint64_t> bad_commands{0};
   std::atomic<std::uint64_t> frames_sent{0};
@@ -49,6 +52,10 @@ struct FrameStreamServer::Impl {
 
   asio::io_context context{kThreads};
   tcp::acceptor acceptor{asio::make_strand(context)};
+  asio::steady_timer accept_pause{acceptor.get_executor()};
+  io::AcceptFailures accept_failures{"frame stream", {}, [](const std::string& line) {
+                                       spdlog::warn("{}", line);
+                                     }};
   std::thread thread;
   // After the io_context: their waiting handlers own sessions, whose sockets need it. Each
   // encodes only while some client waits for its format.
@@ -74,13 +81,18 @@ struct FrameStreamServer::Impl {
         : server_(server),
           stream_(std::move(socket)),
           counted_(counted),
+          refusing_(!counted),
           format_(server.config.format) {
       if (counted_) server_.clients.fetch_add(1);
+      if (refusing_) server_.refusing.fetch_add(1);
       error_code ec;
       peer_ = stream_.socket().remote_endpoint(ec);
       stream_.socket().set_option(tcp::no_delay(true), ec);
     }
-    ~Session() { end(); }
+    ~Session() {
+      end();
+      if (refusing_) server_.refusing.fetch_sub(1);
+    }
 
     void start() {
       asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
@@ -254,6 +266,7 @@ struct FrameStreamServer::Impl {
     beast::tcp_stream stream_;
     tcp::endpoint peer_;
     bool counted_;
+    const bool refusing_;  // over the limit: an error, then the close
     bool open_ = true;
     FramePixelFormat format_;
     bool writing_ = false;
@@ -272,10 +285,26 @@ struct FrameStreamServer::Impl {
     acceptor.async_accept(asio::make_strand(context), [this](error_code ec, tcp::socket socket) {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopping
       if (ec) {
-        spdlog::warn("frame stream: accept failed: {}", ec.message());
-      } else if (clients.load() >= config.max_clients) {
+        // Out of descriptors the connection stays in the backlog: pause, do not spin.
+        const auto pause = accept_failures.failed(ec.value(), ec.message(), Clock::now());
+        if (pause == Clock::duration::zero()) return accept();
+        accept_pause.expires_after(pause);
+        accept_pause.async_wait([this](error_code wait) {
+          if (!wait && acceptor.is_open()) accept();
+        });
+        return;
+      }
+      accept_failures.accepted();
+      if (clients.load() >= config.max_clients) {
         refused_clients.fetch_add(1);
-        std::make_shared<Session>(*this, std::move(socket), false)->refuse();
+        // A refusal says why and then drains the client's bytes for a while; a flood of
+        // refusals beyond max_clients of them is closed at once, holding no descriptor.
+        if (refusing.load() >= config.max_clients) {
+          error_code ignored;
+          socket.close(ignored);
+        } else {
+          std::make_shared<Session>(*this, std::move(socket), false)->refuse();
+        }
       } else {
         std::make_shared<Session>(*this, std::move(socket), true)->start();
       }
@@ -315,6 +344,7 @@ void FrameStreamServer::stop() {
   asio::post(d.acceptor.get_executor(), [&d] {
     error_code ignored;
     d.acceptor.close(ignored);
+    d.accept_pause.cancel();
   });
   d.context.stop();
   d.thread.join();

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "echoslice/daemon/encoded_frames.hpp"
+#include "echoslice/io/accept_failures.hpp"
 #include "web_assets.hpp"
 
 namespace echoslice::daemon {
@@ -32,6 +33,7 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 using asio::ip::tcp;
 using boost::system::error_code;
+using Clock = std::chrono::steady_clock;
 
 constexpr std::uint32_t kMaxHeaderBytes = 8 * 1024;
 constexpr std::uint32_t kMaxBodyBytes = 16 * 1024;  // a control command; a WebSocket message
@@ -105,6 +107,7 @@ struct HttpServer::Impl {
   // Declared before the io_context: the sessions it still owns when it is destroyed count
   // themselves out here.
   std::atomic<std::uint32_t> clients{0};
+  std::atomic<std::uint32_t> refusing{0};  // 503 answers still being written
   std::atomic<std::uint32_t> stream_clients{0};
   std::atomic<std::uint64_t> requests{0};
   std::atomic<std::uint64_t> refused_clients{0};
@@ -118,6 +121,10 @@ struct HttpServer::Impl {
 
   asio::io_context context{kThreads};
   tcp::acceptor acceptor{asio::make_strand(context)};  // accepts and the close, in turn
+  asio::steady_timer accept_pause{acceptor.get_executor()};
+  io::AcceptFailures accept_failures{"http", {}, [](const std::string& line) {
+                                       spdlog::warn("{}", line);
+                                     }};
   std::vector<std::thread> threads;
   // Declared after the io_context: their waiting handlers own sessions, whose sockets need it.
   EncodedFrames jpeg;
@@ -201,12 +208,17 @@ struct HttpServer::Impl {
         : server_(server),
           stream_(std::move(socket)),
           counted_(counted),
+          refusing_(!counted),
           rate_(server.config.max_requests_per_s) {
       if (counted_) server_.clients.fetch_add(1);
+      if (refusing_) server_.refusing.fetch_add(1);
       error_code ec;
       peer_ = stream_.socket().remote_endpoint(ec);
     }
-    ~Session() { end_stream(); }
+    ~Session() {
+      end_stream();
+      if (refusing_) server_.refusing.fetch_sub(1);
+    }
 
     void start() {
       asio::dispatch(stream_.get_executor(),
@@ -536,6 +548,7 @@ struct HttpServer::Impl {
     beast::tcp_stream stream_;
     tcp::endpoint peer_;
     bool counted_;
+    const bool refusing_;  // over the limit: a 503, then the close
     beast::flat_buffer buffer_;
     std::optional<http::request_parser<http::string_body>> parser_;
     RateLimit rate_;
@@ -747,10 +760,26 @@ struct HttpServer::Impl {
     acceptor.async_accept(asio::make_strand(context), [this](error_code ec, tcp::socket socket) {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopping
       if (ec) {
-        spdlog::warn("http: accept failed: {}", ec.message());
-      } else if (clients.load() >= config.max_clients) {
+        // Out of descriptors the connection stays in the backlog: pause, do not spin.
+        const auto pause = accept_failures.failed(ec.value(), ec.message(), Clock::now());
+        if (pause == Clock::duration::zero()) return accept();
+        accept_pause.expires_after(pause);
+        accept_pause.async_wait([this](error_code wait) {
+          if (!wait && acceptor.is_open()) accept();
+        });
+        return;
+      }
+      accept_failures.accepted();
+      if (clients.load() >= config.max_clients) {
         refused_clients.fetch_add(1);
-        std::make_shared<Session>(*this, std::move(socket), false)->refuse();
+        // A flood of refusals beyond max_clients of them is closed at once, holding no
+        // descriptor.
+        if (refusing.load() >= config.max_clients) {
+          error_code ignored;
+          socket.close(ignored);
+        } else {
+          std::make_shared<Session>(*this, std::move(socket), false)->refuse();
+        }
       } else {
         std::make_shared<Session>(*this, std::move(socket), true)->start();
       }
@@ -817,6 +846,7 @@ void HttpServer::stop() {
   asio::post(d.acceptor.get_executor(), [&d] {
     error_code ignored;
     d.acceptor.close(ignored);
+    d.accept_pause.cancel();
   });
   d.context.stop();
   for (std::thread& thread : d.threads) thread.join();

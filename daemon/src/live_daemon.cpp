@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "echoslice/daemon/config_changes.hpp"
+#include "echoslice/daemon/descriptor_budget.hpp"
 #include "echoslice/daemon/frame_stream_server.hpp"
 #include "echoslice/daemon/http_server.hpp"
 #include "echoslice/filter/filter_stage.hpp"
@@ -362,6 +363,14 @@ struct LiveDaemon::Impl {
       for (std::size_t r = 0; r < source.rejected.size(); ++r)
         source.rejected[r] = c.rejected[r].load();
       source.rejected_total = c.rejected_total();
+      source.listens = c.listens;
+      source.connections_open = c.connections_open.load();
+      source.connections_refused = c.connections_refused.load();
+      source.connections_idle_closed = c.connections_idle_closed.load();
+      source.accept_failures = c.accept_failures.load();
+      source.reassembles = c.reassembles;
+      source.reassembly_bytes = c.reassembly_bytes.load();
+      source.reassembly_scans = c.reassembly_scans.load();
       if (stages[i]) {
         source.filtered = stages[i]->filtered();
         source.mean_filter_ms = stages[i]->mean_filter_ms();
@@ -428,6 +437,8 @@ struct LiveDaemon::Impl {
 
 LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {
   Impl& d = *impl_;
+  // Before anything opens: a configuration whose connection limits cannot fit is refused.
+  fit_descriptor_limit(descriptor_budget(d.config));
   std::promise<void> ready;
   auto started = ready.get_future();
   d.render_thread = std::thread([&d, &ready] { d.render_loop(ready); });

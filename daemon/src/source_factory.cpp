@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "echoslice/io/igtl_client.hpp"
 #include "echoslice/io/replay_source.hpp"
@@ -33,9 +34,11 @@ std::unique_ptr<io::ScanSource> make_source(const SourceConfig& source, const Da
         Overloaded{
             [&](const TcpListenSource& tcp) -> std::unique_ptr<io::ScanSource> {
               const std::string name = fmt::format("tcp {}:{}", tcp.address, tcp.port);
+              io::TcpServerOptions options = tcp.options;
+              options.log = [](const std::string& line) { spdlog::warn("{}", line); };
               return std::make_unique<io::TcpScanServer>(
                   tcp.address, tcp.port, queue, config.decoder,
-                  [report, name](const io::Rejected& r) { report(name, r); });
+                  [report, name](const io::Rejected& r) { report(name, r); }, options);
             },
             [&](const TcpConnectSource& tcp) -> std::unique_ptr<io::ScanSource> {
               const std::string name = fmt::format("tcp {}:{}", tcp.options.host, tcp.options.port);

@@ -6,10 +6,6 @@
 #include <array>
 #include <chrono>
 #include <climits>
-#include <cmath>
-#include <deque>
-#include <map>
-#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
@@ -18,7 +14,7 @@
 #include <fmt/format.h>
 #include <boost/asio.hpp>
 
-#include "echoslice/io/udp_fragments.hpp"
+#include "echoslice/io/udp_reassembly.hpp"
 
 namespace echoslice::io {
 
@@ -28,44 +24,20 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// Scan ids of a sender completed or dropped lately: fragments of them that come after
-// (duplicates, stragglers) are ignored rather than opening a scan that could only be lost.
-constexpr std::size_t kFinishedIdsKept = 64;
-// A sender with nothing in reassembly silent this long is forgotten, so that a flood of
-// senders (or spoofed source ports) cannot grow the table without bound.
-constexpr auto kSenderForgotten = std::chrono::seconds(60);
-
-// Serial-number order (RFC 1982): ids keep their order across the u32 wrap.
-bool older(std::uint32_t a, std::uint32_t b) { return static_cast<std::int32_t>(a - b) < 0; }
-
 std::string endpoint_text(const udp::endpoint& e) {
   if (e.address().is_v6()) return fmt::format("[{}]:{}", e.address().to_string(), e.port());
   return fmt::format("{}:{}", e.address().to_string(), e.port());
 }
 
-struct Fragment {
-  std::uint32_t offset = 0;
-  std::vector<std::uint8_t> bytes;
-};
-
-struct Assembly {
-  std::uint32_t scan_id = 0;
-  std::uint32_t count = 0;
-  std::uint32_t frame_bytes = 0;
-  std::map<std::uint32_t, Fragment> fragments;  // by index
-  std::uint64_t received_bytes = 0;
-  std::uint64_t stream_offset = 0;  // the sender's datagram bytes before its first fragment
-  Clock::time_point last_fragment;
-};
-
-struct Sender {
-  std::string name;                  // "127.0.0.1:40312", for messages
-  std::vector<Assembly> assemblies;  // in the order their first fragments came
-  std::deque<std::uint32_t> finished;
-  std::optional<std::uint32_t> newest_completed;
-  std::uint64_t bytes = 0;
-  Clock::time_point last_heard;
-};
+UdpReassemblyOptions reassembly_options(const UdpReceiverOptions& o, const DecoderLimits& limits) {
+  UdpReassemblyOptions r;
+  r.timeout_s = o.reassembly_timeout_s;
+  r.max_scans_per_sender = o.max_scans_in_reassembly;
+  r.max_bytes_per_sender = o.max_reassembly_bytes_per_sender;
+  r.max_bytes = o.max_reassembly_bytes;
+  r.max_body_bytes = limits.max_body_bytes;
+  return r;
+}
 
 }  // namespace
 
@@ -77,7 +49,7 @@ struct UdpScanReceiver::Impl {
   DecoderLimits limits;
   std::function<void(const Rejected&)> on_rejected;
   UdpReceiverOptions options;
-  Clock::duration timeout{};
+  UdpReassembly reassembly;
   SourceCounters counters;
   std::stop_source stopping;  // ends a push blocked on a full queue (which others may share)
   std::thread thread;
@@ -86,11 +58,18 @@ struct UdpScanReceiver::Impl {
   std::size_t receive_buffer = 0;
   std::array<std::uint8_t, 65536> buffer{};  // above the largest UDP payload
   udp::endpoint from;
-  std::map<udp::endpoint, Sender> senders;
+  udp::endpoint named;  // the sender `from_name` names, so that a datagram is named once
+  std::string from_name;
 
   Impl(ScanQueue& q, DecoderLimits l, std::function<void(const Rejected&)> report,
        UdpReceiverOptions o)
-      : queue(q), limits(l), on_rejected(std::move(report)), options(o) {}
+      : queue(q),
+        limits(l),
+        on_rejected(std::move(report)),
+        options(o),
+        reassembly(reassembly_options(o, l)) {
+    counters.reassembles = true;
+  }
 
   void reject(const Rejected& r) {
     if (on_rejected) on_rejected(r);  // reported before counted: a counter seen, its report made
@@ -114,163 +93,46 @@ struct UdpScanReceiver::Impl {
 
   // Checks the reassembly timeout a few times per timeout.
   void tick() {
-    const auto period = std::clamp<Clock::duration>(timeout / 4, std::chrono::milliseconds(5),
-                                                    std::chrono::milliseconds(250));
+    const auto period = std::clamp<Clock::duration>(
+        std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(options.reassembly_timeout_s / 4)),
+        std::chrono::milliseconds(5), std::chrono::milliseconds(250));
     timer.expires_after(period);
     timer.async_wait([this](boost::system::error_code ec) {
       if (ec) return;  // stopped
-      expire(Clock::now());
+      handle(reassembly.expire(Clock::now()));
       tick();
     });
   }
 
-  void mark_finished(Sender& s, std::uint32_t scan_id) {
-    s.finished.push_back(scan_id);
-    if (s.finished.size() > kFinishedIdsKept) s.finished.pop_front();
-  }
-
-  void lose(Sender& s, const Assembly& a, const std::string& why) {
-    reject({FrameRejection::FragmentLost,
-            fmt::format("udp {}: scan {}: {} of {} fragments ({} of {} bytes) arrived; {}; scan "
-                        "dropped",
-                        s.name, a.scan_id, a.fragments.size(), a.count, a.received_bytes,
-                        a.frame_bytes, why),
-            a.stream_offset, a.received_bytes});
-    mark_finished(s, a.scan_id);
-  }
-
-  void expire(Clock::time_point now) {
-    for (auto it = senders.begin(); it != senders.end();) {
-      Sender& s = it->second;
-      for (auto a = s.assemblies.begin(); a != s.assemblies.end();) {
-        if (now - a->last_fragment >= timeout) {
-          lose(s, *a,
-               fmt::format("no fragment for {} s (ingest.udp_reassembly_timeout_s)",
-                           options.reassembly_timeout_s));
-          a = s.assemblies.erase(a);
-        } else {
-          ++a;
-        }
-      }
-      if (s.assemblies.empty() && now - s.last_heard > kSenderForgotten) {
-        it = senders.erase(it);
-      } else {
-        ++it;
-      }
-    }
-  }
-
   void on_datagram(std::span<const std::uint8_t> bytes) {
-    const Clock::time_point now = Clock::now();
-    auto [it, added] = senders.try_emplace(from);
-    Sender& s = it->second;
-    if (added) {
-      s.name = endpoint_text(from);
-      counters.connections.fetch_add(1);
+    if (from_name.empty() || from != named) {
+      named = from;
+      from_name = endpoint_text(from);
     }
-    const std::uint64_t offset = s.bytes;
-    s.bytes += bytes.size();
-    s.last_heard = now;
-    auto parsed = parse_fragment(bytes, limits.max_body_bytes);
-    if (const auto* problem = std::get_if<FragmentProblem>(&parsed)) {
-      reject({problem->reason,
-              fmt::format("udp {}: {}; datagram dropped", s.name, problem->message), offset,
-              bytes.size()});
-      return;
-    }
-    const UdpFragment& f = std::get<UdpFragment>(parsed);
-    if (std::find(s.finished.begin(), s.finished.end(), f.scan_id) != s.finished.end()) {
-      return;  // a duplicate of a scan handed over, or a straggler of one counted as lost
-    }
-    auto a = std::find_if(s.assemblies.begin(), s.assemblies.end(),
-                          [&](const Assembly& x) { return x.scan_id == f.scan_id; });
-    if (a == s.assemblies.end() && s.newest_completed && older(f.scan_id, *s.newest_completed) &&
-        *s.newest_completed - f.scan_id <= kFinishedIdsKept) {
-      // Overtaken: handing it over now would put it after a newer scan.
-      reject({FrameRejection::FragmentLost,
-              fmt::format("udp {}: scan {}: its first fragment came after scan {} completed; "
-                          "scan dropped",
-                          s.name, f.scan_id, *s.newest_completed),
-              offset, bytes.size()});
-      mark_finished(s, f.scan_id);
-      return;
-    }
-    if (a == s.assemblies.end()) {
-      if (s.assemblies.size() >= options.max_scans_in_reassembly) {
-        lose(s, s.assemblies.front(),
-             fmt::format("more than {} of the sender's scans in reassembly "
-                         "(ingest.udp_max_scans_in_reassembly)",
-                         options.max_scans_in_reassembly));
-        s.assemblies.erase(s.assemblies.begin());
-      }
-      Assembly opened;
-      opened.scan_id = f.scan_id;
-      opened.count = f.count;
-      opened.frame_bytes = f.frame_bytes;
-      opened.stream_offset = offset;
-      s.assemblies.push_back(std::move(opened));
-      a = s.assemblies.end() - 1;
-    } else if (a->count != f.count || a->frame_bytes != f.frame_bytes) {
-      reject({FrameRejection::Malformed,
-              fmt::format("udp {}: scan {} fragment {}: {} fragments of a {}-byte frame, earlier "
-                          "fragments said {} of {} bytes; datagram dropped",
-                          s.name, f.scan_id, f.index, f.count, f.frame_bytes, a->count,
-                          a->frame_bytes),
-              offset, bytes.size()});
-      return;
-    }
-    a->last_fragment = now;
-    if (a->fragments.contains(f.index)) return;  // a duplicate
-    a->fragments.emplace(
-        f.index, Fragment{f.offset, std::vector<std::uint8_t>(f.payload.begin(), f.payload.end())});
-    a->received_bytes += f.payload.size();
-    if (a->fragments.size() < a->count) return;
-    Assembly done = std::move(*a);
-    s.assemblies.erase(a);
-    complete(s, std::move(done));
+    handle(reassembly.on_datagram(from_name, bytes, Clock::now()));
   }
 
-  void complete(Sender& s, Assembly done) {
-    // One sender's datagrams mostly arrive in order: an older scan still open when a newer one
-    // completes has lost a fragment, and waiting for it would hand scans over out of order.
-    for (auto a = s.assemblies.begin(); a != s.assemblies.end();) {
-      if (older(a->scan_id, done.scan_id)) {
-        lose(s, *a, fmt::format("scan {} completed after it", done.scan_id));
-        a = s.assemblies.erase(a);
+  void handle(std::vector<ReassemblyEvent> events) {
+    counters.connections.store(reassembly.senders_heard());
+    counters.reassembly_bytes.store(reassembly.bytes_held());
+    counters.reassembly_scans.store(reassembly.scans_held());
+    for (ReassemblyEvent& event : events) {
+      if (auto* frame = std::get_if<ReassembledFrame>(&event)) {
+        decode(*frame);
       } else {
-        ++a;
+        reject(std::get<Rejected>(event));
       }
     }
-    mark_finished(s, done.scan_id);
-    if (!s.newest_completed || older(*s.newest_completed, done.scan_id)) {
-      s.newest_completed = done.scan_id;
-    }
-    const auto malformed = [&](const std::string& why) {
-      reject({FrameRejection::Malformed,
-              fmt::format("udp {}: scan {}: {}; scan dropped", s.name, done.scan_id, why),
-              done.stream_offset, done.received_bytes});
-    };
-    std::vector<std::uint8_t> frame;
-    frame.reserve(done.frame_bytes);
-    for (const auto& [index, fragment] : done.fragments) {
-      if (fragment.offset != frame.size()) {
-        return malformed(
-            fmt::format("fragment {} starts at frame byte {}, the fragments before "
-                        "it end at {} (fragments must tile the frame)",
-                        index, fragment.offset, frame.size()));
-      }
-      frame.insert(frame.end(), fragment.bytes.begin(), fragment.bytes.end());
-    }
-    if (frame.size() != done.frame_bytes) {
-      return malformed(fmt::format("the fragments hold {} bytes of the {}-byte frame", frame.size(),
-                                   done.frame_bytes));
-    }
-    // The frame decodes as a stream of its own: whatever is wrong with it stays in this scan.
+  }
+
+  // The frame decodes as a stream of its own: whatever is wrong with it stays in this scan.
+  void decode(const ReassembledFrame& done) {
     FrameDecoder decoder(limits);
-    decoder.feed(frame);
+    decoder.feed(done.frame());
     const auto rejected = [&](Rejected r) {
       if (r.message.starts_with("stream byte ")) r.message.replace(0, 6, "frame");
-      r.message = fmt::format("udp {}: scan {}: {}", s.name, done.scan_id, r.message);
+      r.message = fmt::format("udp {}: scan {}: {}", done.sender, done.scan_id, r.message);
       r.stream_offset = done.stream_offset;  // frame bytes and datagram bytes differ
       reject(r);
     };
@@ -294,19 +156,9 @@ UdpScanReceiver::UdpScanReceiver(const std::string& address, std::uint16_t port,
                                  std::function<void(const Rejected&)> on_rejected,
                                  UdpReceiverOptions options)
     : impl_(std::make_unique<Impl>(queue, limits, std::move(on_rejected), options)) {
-  if (!std::isfinite(options.reassembly_timeout_s) || options.reassembly_timeout_s <= 0.0) {
-    throw std::invalid_argument(
-        fmt::format("ingest.udp_reassembly_timeout_s = {}: must be a positive number of seconds",
-                    options.reassembly_timeout_s));
-  }
-  if (options.max_scans_in_reassembly == 0) {
-    throw std::invalid_argument("ingest.udp_max_scans_in_reassembly = 0: must be at least 1");
-  }
-  impl_->timeout = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(options.reassembly_timeout_s));
   boost::system::error_code ec;
   const auto ip = asio::ip::make_address(address, ec);
-  if (ec) throw std::runtime_error(fmt::format("ingest.udp_address {}: {}", address, ec.message()));
+  if (ec) throw std::runtime_error(fmt::format("udp listen {}: {}", address, ec.message()));
   const udp::endpoint endpoint(ip, port);
   impl_->socket.open(endpoint.protocol(), ec);
   if (!ec) impl_->socket.bind(endpoint, ec);

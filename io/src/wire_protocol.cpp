@@ -16,9 +16,6 @@ namespace {
 static_assert(std::endian::native == std::endian::little,
               "the wire protocol is little-endian; a big-endian build needs byte swaps here");
 
-constexpr std::uint8_t kCartesian = 0;
-constexpr std::uint8_t kFan = 1;
-
 class Writer {
  public:
   template <class T>
@@ -74,6 +71,31 @@ std::uint32_t u32_at(const std::uint8_t* p) {
 
 }  // namespace
 
+std::uint8_t wire_pixel_format(PixelFormat format) {
+  switch (format) {
+    case PixelFormat::U8:
+      return kWireU8;
+    case PixelFormat::U16:
+      return kWireU16;
+    case PixelFormat::F32:
+      return kWireF32;
+  }
+  return 0xff;  // not a documented code: the receiver rejects the frame as malformed
+}
+
+std::optional<PixelFormat> pixel_format_from_wire(std::uint8_t code) {
+  switch (code) {
+    case kWireU8:
+      return PixelFormat::U8;
+    case kWireU16:
+      return PixelFormat::U16;
+    case kWireF32:
+      return PixelFormat::F32;
+    default:
+      return std::nullopt;
+  }
+}
+
 const char* to_string(FrameRejection reason) {
   switch (reason) {
     case FrameRejection::Garbage:
@@ -105,9 +127,9 @@ std::vector<std::uint8_t> encode_scan(const Scan& scan) {
   body.put<std::uint64_t>(scan.sequence);
   body.put<double>(scan.timestamp_s);
   for (int i = 0; i < 16; ++i) body.put<double>(pose_element(scan.pose, i));
-  body.put<std::uint8_t>(static_cast<std::uint8_t>(scan.pixel_format));
+  body.put<std::uint8_t>(wire_pixel_format(scan.pixel_format));
   const bool fan = std::holds_alternative<FanGeometry>(scan.geometry);
-  body.put<std::uint8_t>(fan ? kFan : kCartesian);
+  body.put<std::uint8_t>(fan ? kWireFan : kWireCartesian);
   body.put<std::uint16_t>(0);
   body.put<std::uint32_t>(scan.width);
   body.put<std::uint32_t>(scan.height);
@@ -245,12 +267,24 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
       !in.get(valid.height)) {
     return malformed("cut short in the image description");
   }
-  if (format > static_cast<std::uint8_t>(PixelFormat::F32)) {
+  const std::optional<PixelFormat> pixel_format = pixel_format_from_wire(format);
+  if (!pixel_format) {
     return malformed(fmt::format("pixel format {} (0 u8, 1 u16, 2 f32)", format));
   }
-  scan.pixel_format = static_cast<PixelFormat>(format);
-  if (valid.width != 0 || valid.height != 0) scan.valid_extent = valid;
-  if (geometry == kFan) {
+  scan.pixel_format = *pixel_format;
+  if (reserved != 0) {
+    return malformed(fmt::format("reserved field {:#06x} after the geometry byte (must be 0)",
+                                 reserved));
+  }
+  // All four zero: the whole image. A rectangle needs both sides; one zero side is neither.
+  const bool whole_image = valid.x == 0 && valid.y == 0 && valid.width == 0 && valid.height == 0;
+  if (!whole_image && (valid.width == 0 || valid.height == 0)) {
+    return malformed(fmt::format("valid extent {}×{} at ({}, {}): a rectangle needs a width and a "
+                                 "height of at least 1 (0×0 at (0, 0): the whole image)",
+                                 valid.width, valid.height, valid.x, valid.y));
+  }
+  if (!whole_image) scan.valid_extent = valid;
+  if (geometry == kWireFan) {
     FanGeometry f;
     std::uint32_t beams = 0;
     if (!in.get(f.angle_start_deg) || !in.get(f.angle_stop_deg) || !in.get(f.range_start_m) ||
@@ -263,7 +297,7 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
     f.beam_angles_deg.resize(beams);
     for (double& a : f.beam_angles_deg) in.get(a);
     scan.geometry = f;
-  } else if (geometry == kCartesian) {
+  } else if (geometry == kWireCartesian) {
     CartesianGeometry c;
     if (!in.get(c.spacing_m[0]) || !in.get(c.spacing_m[1]) || !in.get(c.origin_m[0]) ||
         !in.get(c.origin_m[1])) {

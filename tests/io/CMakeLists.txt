@@ -12,12 +12,15 @@ add_executable(echoslice_io_tests
   plus_sequence_test.cpp
   kmall_reader_test.cpp
   wire_protocol_test.cpp
+  wire_conformance_test.cpp
   tcp_scan_server_test.cpp
+  tcp_server_limits_test.cpp
   tcp_scan_client_test.cpp
   replay_source_test.cpp
   watched_directory_source_test.cpp
   igtl_client_test.cpp
   udp_scan_receiver_test.cpp
+  udp_reassembly_test.cpp
   usb_scan_source_test.cpp
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)

@@ -231,7 +231,7 @@ TEST(UdpScanReceiver, AScanWhoseFragmentsStopIsLostAfterTheTimeout) {
   const auto rejected = reports.get();
   ASSERT_EQ(rejected.size(), 1u);
   EXPECT_THAT(rejected[0].message, HasSubstr("scan 41: 2 of 3 fragments"));
-  EXPECT_THAT(rejected[0].message, HasSubstr("no fragment for 0.2 s"));
+  EXPECT_THAT(rejected[0].message, HasSubstr("not complete 0.2 s after its first fragment"));
   // Its last fragment, late, is ignored.
   client.send(datagrams[2]);
   for (const auto& d : fragment_frame(encode_scan(scan_number(2)), 42, 60000)) client.send(d);

@@ -20,6 +20,7 @@
 #include "echoslice/io/replay_source.hpp"
 #include "echoslice/io/synthetic_source.hpp"
 #include "echoslice/io/tcp_scan_client.hpp"
+#include "echoslice/io/tcp_scan_server.hpp"
 #include "echoslice/io/udp_scan_receiver.hpp"
 #include "echoslice/io/usb_scan_source.hpp"
 #include "echoslice/io/watched_directory_source.hpp"
@@ -27,10 +28,12 @@
 
 namespace echoslice::daemon {
 
-// `type = "tcp"`, `listen = "ADDRESS:PORT"`: the daemon listens for senders.
+// `type = "tcp"`, `listen = "ADDRESS:PORT"`: the daemon listens for senders
+// (`max_connections`, `idle_timeout_s`).
 struct TcpListenSource {
   std::string address = "127.0.0.1";
   std::uint16_t port = 5600;
+  io::TcpServerOptions options;
 };
 
 // `type = "tcp"`, `connect = "HOST:PORT"`: the daemon connects to a server of scans and

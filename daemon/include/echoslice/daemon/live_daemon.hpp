@@ -33,6 +33,17 @@ struct SourceStatus {
   double megabytes_per_s = 0.0;
   std::uint64_t filtered = 0;  // through the source's filter stage (none: 0)
   double mean_filter_ms = 0.0;
+  // A listening source (io::SourceCounters says which): connections open, refused over
+  // source.max_connections, closed after source.idle_timeout_s, accepts failed.
+  bool listens = false;
+  std::uint64_t connections_open = 0;
+  std::uint64_t connections_refused = 0;
+  std::uint64_t connections_idle_closed = 0;
+  std::uint64_t accept_failures = 0;
+  // A source that reassembles datagrams (UDP): what its reassembly holds now, and its bounds.
+  bool reassembles = false;
+  std::uint64_t reassembly_bytes = 0;
+  std::uint64_t reassembly_scans = 0;
 };
 
 // The HTTP server's side (http_server.hpp).

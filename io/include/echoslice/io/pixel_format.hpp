@@ -8,7 +8,8 @@
 
 namespace echoslice::io {
 
-// Stored as given by the source; the numeric codes are part of the on-wire formats.
+// Stored as given by the source. The enum's values are internal: a format's code on the wire
+// is the document's (docs/protocol.md; wire_pixel_format in wire_protocol.hpp).
 enum class PixelFormat : std::uint8_t {
   U8 = 1,   // intensity = value / 255
   U16 = 2,  // intensity = value / 65535

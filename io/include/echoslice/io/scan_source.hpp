@@ -18,6 +18,17 @@ struct SourceCounters {
   std::atomic<std::uint64_t> bytes{0};
   std::atomic<std::uint64_t> accepted{0};
   std::array<std::atomic<std::uint64_t>, kFrameRejectionCount> rejected{};
+  // A source that listens for connections (TCP): open now, refused over its limit, closed
+  // for silence, and accepts that failed (descriptors exhausted: retried after a pause).
+  bool listens = false;
+  std::atomic<std::uint64_t> connections_open{0};
+  std::atomic<std::uint64_t> connections_refused{0};
+  std::atomic<std::uint64_t> connections_idle_closed{0};
+  std::atomic<std::uint64_t> accept_failures{0};
+  // A source that reassembles datagrams (UDP): the bytes and scans its reassembly holds now.
+  bool reassembles = false;
+  std::atomic<std::uint64_t> reassembly_bytes{0};
+  std::atomic<std::uint64_t> reassembly_scans{0};
 
   std::uint64_t rejected_for(FrameRejection reason) const {
     return rejected[static_cast<std::size_t>(reason)].load();

@@ -1,10 +1,11 @@
 #pragma once
 // A UDP source of scans (docs/protocol.md, UDP): receives fragments on one Boost.Asio IO
-// thread, reassembles each sender's frames, decodes them as the TCP source does, and hands
-// valid scans to a ScanQueue, each sender's in order. A scan missing a fragment is dropped
-// and counted as `fragment_lost` (when a newer scan of that sender completes, when no fragment
-// of it came for the reassembly timeout, or when too many of the sender's scans are open), as
-// is one overtaken by a newer scan; bad datagrams are counted by reason. UDP has no
+// thread, reassembles each sender's frames (UdpReassembly: bounded in bytes and time),
+// decodes them as the TCP source does, and hands valid scans to a ScanQueue, each sender's in
+// order. A scan missing a fragment is dropped and counted as `fragment_lost` (when a newer
+// scan of that sender completes, when it is not complete within the reassembly timeout, or
+// when the sender's or all senders' open scans are over their bounds), as is one overtaken by
+// a newer scan; bad datagrams are counted by reason. UDP has no
 // backpressure: a full queue holds the IO thread, the socket's receive buffer absorbs what
 // arrives meanwhile, and what overflows it is lost (and counted as fragment_lost). stop()
 // closes the queue to release the IO thread.
@@ -22,13 +23,18 @@
 namespace echoslice::io {
 
 struct UdpReceiverOptions {
-  // A scan none of whose fragments arrived for this long is lost (ingest.udp_reassembly_timeout_s).
+  // A scan not complete this long after its first fragment is lost
+  // (source.reassembly_timeout_s).
   double reassembly_timeout_s = 1.0;
   // Scans of one sender in reassembly at once; a further one drops the oldest
-  // (ingest.udp_max_scans_in_reassembly).
+  // (source.max_scans_in_reassembly).
   std::size_t max_scans_in_reassembly = 4;
+  // Bytes the reassembly may hold for one sender and for all (udp_reassembly.hpp says how
+  // a scan is charged; source.max_reassembly_bytes_per_sender, source.max_reassembly_bytes).
+  std::uint64_t max_reassembly_bytes_per_sender = 64u << 20;
+  std::uint64_t max_reassembly_bytes = 256u << 20;
   // SO_RCVBUF asked for, best effort: the kernel may grant less (net.core.rmem_max); see
-  // receive_buffer_bytes() (ingest.udp_receive_buffer_bytes).
+  // receive_buffer_bytes() (source.receive_buffer_bytes).
   std::size_t receive_buffer_bytes = 8u << 20;
 };
 
@@ -48,7 +54,8 @@ class UdpScanReceiver final : public ScanSource {
   std::size_t receive_buffer_bytes() const;
   std::string description() const override;
   // `connections`: senders heard (one silent for a minute with nothing in reassembly is
-  // forgotten and counts again when it returns).
+  // forgotten and counts again when it returns); `reassembly_bytes` and `reassembly_scans`:
+  // what the reassembly holds now.
   const SourceCounters& counters() const override;
   void stop() override;
 

@@ -23,6 +23,15 @@ inline constexpr std::uint16_t kProtocolVersion = 1;
 inline constexpr std::size_t kFrameHeaderBytes = 16;
 inline constexpr std::uint16_t kScanFrameKind = 1;
 
+// The scan body's codes, as docs/protocol.md's table defines them (not PixelFormat's values).
+inline constexpr std::uint8_t kWireU8 = 0;
+inline constexpr std::uint8_t kWireU16 = 1;
+inline constexpr std::uint8_t kWireF32 = 2;
+inline constexpr std::uint8_t kWireCartesian = 0;
+inline constexpr std::uint8_t kWireFan = 1;
+std::uint8_t wire_pixel_format(PixelFormat format);
+std::optional<PixelFormat> pixel_format_from_wire(std::uint8_t code);  // none: not a documented code
+
 // Encodes a scan (validated or not: the receiver validates) as one frame.
 std::vector<std::uint8_t> encode_scan(const Scan& scan);
 
