@@ -37,6 +37,17 @@ echoslice_target_defaults(echosliced_tests)
 gtest_discover_tests(echosliced_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 
+# echosliced's resource limits (issue 20): idle connections at a descriptor limit, UDP floods.
+add_executable(echosliced_limits_tests echosliced_limits_test.cpp)
+target_include_directories(echosliced_limits_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echosliced_limits_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
+  Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+target_compile_definitions(echosliced_limits_tests PRIVATE ECHOSLICED_PATH="$<TARGET_FILE:echosliced>")
+add_dependencies(echosliced_limits_tests echosliced)
+echoslice_target_defaults(echosliced_limits_tests)
+gtest_discover_tests(echosliced_limits_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+
 # Fault injection on echosliced (issue 10): a slowed renderer, SIGTERM under load, reloads.
 add_executable(echosliced_faults_tests echosliced_faults_test.cpp)
 target_include_directories(echosliced_faults_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
@@ -65,7 +76,7 @@ add_executable(echoslice_http_tests http_server_test.cpp http_control_test.cpp
   frame_encoder_test.cpp)
 target_include_directories(echoslice_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_http_tests PRIVATE echoslice::daemon nlohmann_json::nlohmann_json
-  PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
+  PkgConfig::OpenImageIO Boost::headers Threads::Threads spdlog::spdlog GTest::gmock GTest::gtest_main)
 echoslice_target_defaults(echoslice_http_tests)
 gtest_discover_tests(echoslice_http_tests DISCOVERY_TIMEOUT 60)
 

@@ -38,6 +38,8 @@ frame_file = "frames/latest.png"
 [[source]]
 type = "tcp"
 listen = "0.0.0.0:6000"
+max_connections = 8
+idle_timeout_s = 0
 [[source]]
 type = "replay"
 path = "../surveys/line3"
@@ -60,6 +62,8 @@ reconnect_s = 0.5
 type = "udp"
 listen = "0.0.0.0:5601"
 reassembly_timeout_s = 0.25
+max_reassembly_bytes_per_sender = 1000000
+max_reassembly_bytes = 3000000
 [[source]]
 type = "usb"
 device = "04b4:00f1"
@@ -81,6 +85,8 @@ max_width = 512
   const auto& tcp = std::get<TcpListenSource>(config.sources[0].settings);
   EXPECT_EQ(tcp.address, "0.0.0.0");
   EXPECT_EQ(tcp.port, 6000);
+  EXPECT_EQ(tcp.options.max_connections, 8u);
+  EXPECT_EQ(tcp.options.idle_timeout_s, 0.0);
   EXPECT_THAT(config.sources[0].origin, HasSubstr("d.toml:6"));
   const auto& replay = std::get<ReplaySourceConfig>(config.sources[1].settings);
   EXPECT_EQ(replay.path, dir / "etc" / "../surveys/line3");
@@ -104,6 +110,8 @@ max_width = 512
   const auto& udp = std::get<UdpListenSource>(config.sources[5].settings);
   EXPECT_EQ(udp.port, 5601);
   EXPECT_EQ(udp.options.reassembly_timeout_s, 0.25);
+  EXPECT_EQ(udp.options.max_reassembly_bytes_per_sender, 1000000u);
+  EXPECT_EQ(udp.options.max_reassembly_bytes, 3000000u);
   const auto& usb = std::get<UsbSourceConfig>(config.sources[6].settings);
   EXPECT_EQ(usb.options.device, (io::UsbDeviceId{0x04b4, 0x00f1}));
   EXPECT_EQ(usb.options.serial, "A1");
@@ -116,6 +124,34 @@ max_width = 512
   EXPECT_EQ(igtl.options.valid_extent, (io::PixelRect{10, 20, 300, 200}));
   EXPECT_EQ(config.render.limits.max_width, 512u);
   EXPECT_EQ(config.decoder.scan.max_width, 512u);  // the wire decoder validates with them
+}
+
+// The limits' keys belong to the sources they limit, and name themselves when wrong.
+TEST(DaemonConfig, ConnectionAndReassemblyLimitsAreCheckedWhereTheyBelong) {
+  DaemonConfig config = default_daemon_config();
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(R"({type = "tcp", connect = "a:1", max_connections = 4})", config);
+              }),
+              HasSubstr("source.max_connections: only for a source that listens"));
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:1", max_connections = 0})",
+                                  config);
+              }),
+              HasSubstr("source.max_connections: must be an integer from 1 to 65536"));
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:1", idle_timeout_s = -1})",
+                                  config);
+              }),
+              HasSubstr("source.idle_timeout_s"));
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(
+                    R"({type = "udp", listen = "127.0.0.1:1", max_reassembly_bytes = "lots"})",
+                    config);
+              }),
+              HasSubstr("source.max_reassembly_bytes: must be an integer"));
+  // The keys the documents once named do not exist: the real ones are the source's.
+  EXPECT_THAT(error_of([&] { apply_daemon_override("ingest.udp_reassembly_timeout_s=1", config); }),
+              HasSubstr("ingest.udp_reassembly_timeout_s"));
 }
 
 TEST(DaemonConfig, OverridesReachDaemonAndRenderKeysAlike) {

@@ -17,7 +17,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <boost/asio.hpp>
 
+#include "descriptor_exhaustion.hpp"
 #include "frame_stream_client.hpp"
 #include "pattern_frame.hpp"
 #include "temp_dir.hpp"
@@ -263,6 +265,32 @@ TEST(FrameStreamServer, APortInUseIsAStartUpErrorNamingTheKeyAndAddress) {
     EXPECT_THAT(error.what(), HasSubstr("output.frame_stream: cannot listen on 127.0.0.1:" +
                                         std::to_string(same.port)));
   }
+}
+
+// A client that connects while the process is out of descriptors waits in the backlog; the
+// acceptor pauses instead of spinning, and greets it once a descriptor frees.
+TEST(FrameStreamServer, OutOfDescriptorsTheAcceptorPausesAndGreetsTheWaitingClientAfter) {
+  LatestFrame frames;
+  FrameStreamServer server(loopback_any_port(), frames);
+  namespace asio = boost::asio;
+  asio::io_context context;
+  asio::ip::tcp::socket waiting(context);
+  double cpu_share = 0.0;
+  {
+    testing::DescriptorExhaustion exhausted;
+    exhausted.release(1);  // the client's socket: none left for the server to accept it
+    waiting.connect({asio::ip::make_address("127.0.0.1"), server.port()});
+    const double cpu_before = testing::process_cpu_seconds();
+    std::this_thread::sleep_for(1s);
+    cpu_share = testing::process_cpu_seconds() - cpu_before;
+    EXPECT_EQ(server.status().clients, 0u);
+  }
+  EXPECT_LT(cpu_share, 0.10) << "CPU seconds in the 1 s descriptors were exhausted";
+  ::timeval tv{5, 0};
+  ::setsockopt(waiting.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  char magic[4] = {};
+  ASSERT_EQ(::recv(waiting.native_handle(), magic, 4, MSG_WAITALL), 4);
+  EXPECT_EQ(std::string(magic, 4), "ESLH");
 }
 
 }  // namespace

@@ -16,7 +16,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
+#include <boost/asio.hpp>
 
+#include "descriptor_exhaustion.hpp"
 #include "http_client.hpp"
 #include "pattern_frame.hpp"
 #include "temp_dir.hpp"
@@ -235,6 +239,78 @@ TEST(HttpServer, RefusesClientsOverTheLimitAndServesStatusAndMetrics) {
           R"(echoslice_source_accepted_total{index="0",source="tcp listen 127.0.0.1:5600 \"quoted\""} 7)"));
   EXPECT_THAT(metrics.body, HasSubstr("# TYPE echoslice_http_clients gauge\necho"
                                       "slice_http_clients 2\n"));
+}
+
+// A request on a plain socket, and its status line read with a deadline (no io_context: this
+// runs with descriptors exhausted).
+std::string status_line(boost::asio::ip::tcp::socket& socket, std::chrono::milliseconds timeout) {
+  ::timeval tv{static_cast<time_t>(timeout.count() / 1000),
+               static_cast<suseconds_t>(timeout.count() % 1000 * 1000)};
+  ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string reply;
+  char buffer[512];
+  while (reply.find("\r\n") == std::string::npos) {
+    const ssize_t n = ::recv(socket.native_handle(), buffer, sizeof buffer, 0);
+    if (n <= 0) return reply;
+    reply.append(buffer, static_cast<std::size_t>(n));
+  }
+  return reply.substr(0, reply.find("\r\n"));
+}
+
+void send_health_request(boost::asio::ip::tcp::socket& socket) {
+  const std::string request = "GET /health HTTP/1.1\r\nHost: localhost\r\n\r\n";
+  boost::asio::write(socket, boost::asio::buffer(request));
+}
+
+TEST(HttpServer, OutOfDescriptorsItServesItsClientsLogsOnceAndTakesTheNextWhenOneFrees) {
+  const auto log = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(256);
+  spdlog::default_logger()->sinks().push_back(log);
+  double cpu_share = 0.0;
+  std::string waited_reply;
+  std::uint64_t failures_logged = 0;
+  {
+    LatestFrame frames;
+    HttpServer server(loopback_any_port(), frames, one_source);
+    namespace asio = boost::asio;
+    asio::io_context context;
+    const asio::ip::tcp::endpoint to(asio::ip::make_address("127.0.0.1"), server.port());
+    asio::ip::tcp::socket served(context);
+    served.connect(to);
+    send_health_request(served);
+    ASSERT_EQ(status_line(served, 5000ms), "HTTP/1.1 200 OK");
+    asio::ip::tcp::socket waiting(context);
+    {
+      testing::DescriptorExhaustion exhausted;
+      exhausted.release(1);  // the client's socket: none is left for the server to accept it
+      waiting.connect(to);
+      send_health_request(waiting);
+      const double cpu_before = testing::process_cpu_seconds();
+      const auto begin = std::chrono::steady_clock::now();
+      for (int i = 0; i < 4; ++i) {  // the client it has is answered meanwhile (keep-alive)
+        send_health_request(served);
+        EXPECT_EQ(status_line(served, 2000ms), "HTTP/1.1 200 OK");
+        std::this_thread::sleep_for(500ms);
+      }
+      cpu_share = (testing::process_cpu_seconds() - cpu_before) /
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    }  // descriptors free again: the waiting client is taken and answered
+    waited_reply = status_line(waiting, 5000ms);
+  }
+  spdlog::default_logger()->sinks().pop_back();
+  // Spinning on accept would take a core: before, the acceptor retried at once, logging each.
+  EXPECT_LT(cpu_share, 0.10) << "CPU share while descriptors were exhausted";
+  EXPECT_EQ(waited_reply, "HTTP/1.1 200 OK");
+  std::size_t recovered = 0;
+  for (const std::string& line : log->last_formatted()) {
+    if (line.find("http: accept failed: Too many open files") != std::string::npos) {
+      ++failures_logged;
+      EXPECT_THAT(line, HasSubstr("pausing 100 ms"));
+    }
+    recovered += line.find("http: accepting again after") != std::string::npos;
+  }
+  // One line per 10 s interval: the 2 s here make one.
+  EXPECT_EQ(failures_logged, 1u);
+  EXPECT_EQ(recovered, 1u);
 }
 
 TEST(HttpServer, APortInUseIsAStartUpErrorNamingTheKeyAndAddress) {
