@@ -41,6 +41,14 @@ using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 namespace asio = boost::asio;
 
+// The sanitizers' runtimes wake threads of their own: the idle daemon's CPU share is bounded in
+// the plain build; everything else in all.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kInstrumented = true;
+#else
+constexpr bool kInstrumented = false;
+#endif
+
 // The daemon under a descriptor limit: prlimit(1) sets it and execs echosliced (same pid).
 std::vector<std::string> limited(const std::string& nofile, std::vector<std::string> args) {
   args.insert(args.begin(), {"/usr/bin/prlimit", "--nofile=" + nofile, "--"});
@@ -125,7 +133,10 @@ TEST(EchoslicedLimits, ElevenHundredIdleConnectionsAtASoftLimitOf1024LeaveTheDae
   const double share =
       (cpu_seconds(daemon.pid()) - cpu_before) /
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_before).count();
-  EXPECT_LT(share, 0.05) << "of a core over 5 s with 1,100 idle connections";
+  RecordProperty("cpu_share_permille", static_cast<int>(1000 * share));
+  if (!kInstrumented) {
+    EXPECT_LT(share, 0.05) << "of a core over 5 s with 1,100 idle connections";
+  }
 
   // Once they close, a new sender is heard.
   idle.clear();
@@ -178,7 +189,7 @@ TEST(EchoslicedLimits, AFloodOfUdpFragmentsStaysWithinTheReassemblyBoundAndIsFre
   // 60,016-byte frame declared in 60,000 fragments. None can be part of such a frame.
   for (std::uint32_t i = 0; i < 1500; ++i) {
     socket.send_to(asio::buffer(fragment(4242, i, 60000, 60016, 0, 60000)), to);
-    if (i % 50 == 49) std::this_thread::sleep_for(5ms);  // within the receive buffer
+    if (i % 20 == 19) std::this_thread::sleep_for(5ms);  // within the receive buffer
   }
   const auto overlapping = status_when(dir, daemon, [](const json& s) {
     return s["sources"][0]["rejected_by_reason"].value("malformed", 0) == 1500;
@@ -194,7 +205,7 @@ TEST(EchoslicedLimits, AFloodOfUdpFragmentsStaysWithinTheReassemblyBoundAndIsFre
   };
   for (std::uint32_t id = 0; id < 1500; ++id) {
     socket.send_to(asio::buffer(fragment(id, 0, 2, 60016, 0, 30008)), to);
-    if (id % 50 == 49) {
+    if (id % 20 == 19) {
       std::this_thread::sleep_for(5ms);
       if (const auto s = testing::read_status(dir)) most_seen = std::max(most_seen, held(*s));
     }

@@ -163,7 +163,7 @@ TEST(TcpServerLimits, OutOfDescriptorsTheAcceptorPausesLogsOncePerIntervalAndRec
     EXPECT_EQ(server.counters().connections.load(), 1u);
   }  // descriptors free again
   // Spinning on accept would take a core; 50 ms pauses take a few hundredths of one.
-  EXPECT_LT(cpu_s, 0.10) << "CPU share while descriptors were exhausted";
+  EXPECT_LT(cpu_s, testing::kPausedAcceptCpuShare) << "CPU share while descriptors were exhausted";
   // About 2 s at one line per 0.5 s: the first at once, then one per interval.
   const auto failures = log.matching("accept failed");
   EXPECT_GE(failures.size(), 3u);

@@ -58,6 +58,14 @@ class DescriptorExhaustion {
   std::vector<int> taken_;
 };
 
+// What a server waiting out exhausted descriptors may take of a core, pausing between
+// accepts; spinning takes all of one. The sanitizers' runtimes wake threads of their own.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr double kPausedAcceptCpuShare = 0.25;
+#else
+inline constexpr double kPausedAcceptCpuShare = 0.10;
+#endif
+
 // CPU seconds this process used, user and system, all threads.
 inline double process_cpu_seconds() {
   rusage usage{};
