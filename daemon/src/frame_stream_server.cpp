@@ -53,9 +53,8 @@ struct FrameStreamServer::Impl {
   asio::io_context context{kThreads};
   tcp::acceptor acceptor{asio::make_strand(context)};
   asio::steady_timer accept_pause{acceptor.get_executor()};
-  io::AcceptFailures accept_failures{"frame stream", {}, [](const std::string& line) {
-                                       spdlog::warn("{}", line);
-                                     }};
+  io::AcceptFailures accept_failures{
+      "frame stream", {}, [](const std::string& line) { spdlog::warn("{}", line); }};
   std::thread thread;
   // After the io_context: their waiting handlers own sessions, whose sockets need it. Each
   // encodes only while some client waits for its format.

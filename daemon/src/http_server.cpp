@@ -122,9 +122,8 @@ struct HttpServer::Impl {
   asio::io_context context{kThreads};
   tcp::acceptor acceptor{asio::make_strand(context)};  // accepts and the close, in turn
   asio::steady_timer accept_pause{acceptor.get_executor()};
-  io::AcceptFailures accept_failures{"http", {}, [](const std::string& line) {
-                                       spdlog::warn("{}", line);
-                                     }};
+  io::AcceptFailures accept_failures{
+      "http", {}, [](const std::string& line) { spdlog::warn("{}", line); }};
   std::vector<std::thread> threads;
   // Declared after the io_context: their waiting handlers own sessions, whose sockets need it.
   EncodedFrames jpeg;

@@ -79,6 +79,9 @@ struct TcpScanServer::Impl {
       idle.expires_after(impl.idle_timeout);
       idle.async_wait([self = shared_from_this()](boost::system::error_code ec) {
         if (ec || !self->socket.is_open()) return;  // rearmed, or the connection ended
+        // Bytes waiting: the sender was not silent, this thread was held (a full queue).
+        boost::system::error_code available_ec;
+        if (self->socket.available(available_ec) > 0 && !available_ec) return self->watch_idle();
         self->impl.counters.connections_idle_closed.fetch_add(1);
         if (const auto count = self->impl.idle_closures.add(Clock::now())) {
           self->impl.log(fmt::format(
@@ -135,7 +138,8 @@ struct TcpScanServer::Impl {
         if (const auto count = refusals.add(Clock::now())) {
           boost::system::error_code peer_ec;
           const auto peer = socket.remote_endpoint(peer_ec);
-          log(fmt::format("{}: refused {} connection{} over source.max_connections = {} (the "
+          log(
+              fmt::format("{}: refused {} connection{} over source.max_connections = {} (the "
                           "last from {})",
                           name, *count, *count == 1 ? "" : "s", options.max_connections,
                           peer_ec ? std::string("an unknown peer")
@@ -158,8 +162,9 @@ TcpScanServer::TcpScanServer(const std::string& address, std::uint16_t port, Sca
     throw std::invalid_argument("source.max_connections = 0: must be at least 1");
   }
   if (!std::isfinite(options.idle_timeout_s) || options.idle_timeout_s < 0.0) {
-    throw std::invalid_argument(fmt::format(
-        "source.idle_timeout_s = {}: must be a number of seconds, 0 for none", options.idle_timeout_s));
+    throw std::invalid_argument(
+        fmt::format("source.idle_timeout_s = {}: must be a number of seconds, 0 for none",
+                    options.idle_timeout_s));
   }
   impl_ = std::make_unique<Impl>(queue, limits, std::move(on_rejected), std::move(options));
   impl_->idle_timeout = std::chrono::duration_cast<Clock::duration>(
@@ -179,8 +184,7 @@ TcpScanServer::TcpScanServer(const std::string& address, std::uint16_t port, Sca
   impl_->address = address;
   impl_->port = impl_->acceptor.local_endpoint().port();
   impl_->name = description();
-  impl_->accept_failures =
-      AcceptFailures(impl_->name, impl_->options.accept, impl_->options.log);
+  impl_->accept_failures = AcceptFailures(impl_->name, impl_->options.accept, impl_->options.log);
   impl_->accept();
   impl_->thread = std::thread([this] { impl_->context.run(); });
 }

@@ -143,10 +143,10 @@ struct UdpReassembly::State {
                          offset, name(previous_index, a.count, true), previous_end);
     }
     if (offset - previous_end < missing_before) {
-      return fmt::format("starts at frame byte {}: no room after {} (ending at {}) for the {} "
-                         "fragments between",
-                         offset, name(previous_index, a.count, true), previous_end,
-                         missing_before);
+      return fmt::format(
+          "starts at frame byte {}: no room after {} (ending at {}) for the {} "
+          "fragments between",
+          offset, name(previous_index, a.count, true), previous_end, missing_before);
     }
     if (end > next_offset) {
       return fmt::format("frame bytes {}…{} overlap {}, which starts at {}", offset, end - 1,
@@ -157,9 +157,10 @@ struct UdpReassembly::State {
                          name(next_index, a.count, false), next_offset);
     }
     if (next_offset - end < missing_after) {
-      return fmt::format("ends at frame byte {}: no room before {} (at {}) for the {} fragments "
-                         "between",
-                         end, name(next_index, a.count, false), next_offset, missing_after);
+      return fmt::format(
+          "ends at frame byte {}: no room before {} (at {}) for the {} fragments "
+          "between",
+          end, name(next_index, a.count, false), next_offset, missing_after);
     }
     return std::nullopt;
   }
@@ -266,18 +267,19 @@ struct UdpReassembly::State {
       ++scans_held;
       a = s.assemblies.end() - 1;
     } else if (a->count != f.count || a->frame_bytes != f.frame_bytes) {
-      return drop_datagram(fmt::format("{} fragments of a {}-byte frame, earlier fragments said "
-                                       "{} of {} bytes",
-                                       f.count, f.frame_bytes, a->count, a->frame_bytes));
+      return drop_datagram(
+          fmt::format("{} fragments of a {}-byte frame, earlier fragments said "
+                      "{} of {} bytes",
+                      f.count, f.frame_bytes, a->count, a->frame_bytes));
     } else if (const auto known = a->slices.find(f.index); known != a->slices.end()) {
       if (known->second.offset == f.offset && known->second.end == end &&
           std::memcmp(a->frame.get() + f.offset, f.payload.data(), f.payload.size()) == 0) {
         return;  // a duplicate
       }
-      return drop_datagram(fmt::format("frame bytes {}…{}, unlike the fragment {} that came "
-                                       "before (bytes {}…{})",
-                                       f.offset, end - 1, f.index, known->second.offset,
-                                       known->second.end - 1));
+      return drop_datagram(
+          fmt::format("frame bytes {}…{}, unlike the fragment {} that came "
+                      "before (bytes {}…{})",
+                      f.offset, end - 1, f.index, known->second.offset, known->second.end - 1));
     } else if (auto why = misplaced(*a, f.index, f.offset, end)) {
       return drop_datagram(*why);
     }

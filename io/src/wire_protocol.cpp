@@ -273,15 +273,16 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   }
   scan.pixel_format = *pixel_format;
   if (reserved != 0) {
-    return malformed(fmt::format("reserved field {:#06x} after the geometry byte (must be 0)",
-                                 reserved));
+    return malformed(
+        fmt::format("reserved field {:#06x} after the geometry byte (must be 0)", reserved));
   }
   // All four zero: the whole image. A rectangle needs both sides; one zero side is neither.
   const bool whole_image = valid.x == 0 && valid.y == 0 && valid.width == 0 && valid.height == 0;
   if (!whole_image && (valid.width == 0 || valid.height == 0)) {
-    return malformed(fmt::format("valid extent {}×{} at ({}, {}): a rectangle needs a width and a "
-                                 "height of at least 1 (0×0 at (0, 0): the whole image)",
-                                 valid.width, valid.height, valid.x, valid.y));
+    return malformed(
+        fmt::format("valid extent {}×{} at ({}, {}): a rectangle needs a width and a "
+                    "height of at least 1 (0×0 at (0, 0): the whole image)",
+                    valid.width, valid.height, valid.x, valid.y));
   }
   if (!whole_image) scan.valid_extent = valid;
   if (geometry == kWireFan) {

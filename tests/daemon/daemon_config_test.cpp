@@ -130,7 +130,8 @@ max_width = 512
 TEST(DaemonConfig, ConnectionAndReassemblyLimitsAreCheckedWhereTheyBelong) {
   DaemonConfig config = default_daemon_config();
   EXPECT_THAT(error_of([&] {
-                add_daemon_source(R"({type = "tcp", connect = "a:1", max_connections = 4})", config);
+                add_daemon_source(R"({type = "tcp", connect = "a:1", max_connections = 4})",
+                                  config);
               }),
               HasSubstr("source.max_connections: only for a source that listens"));
   EXPECT_THAT(error_of([&] {

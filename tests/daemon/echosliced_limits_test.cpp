@@ -18,8 +18,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
 #include "daemon_http_port.hpp"
@@ -35,9 +35,9 @@ namespace {
 using nlohmann::json;
 using testing::ChildProcess;
 using testing::daemon_args;
+using ::testing::HasSubstr;
 using testing::listening_port;
 using testing::status_when;
-using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 namespace asio = boost::asio;
 
@@ -93,7 +93,8 @@ TEST(EchoslicedLimits, ElevenHundredIdleConnectionsAtASoftLimitOf1024LeaveTheDae
 
   testing::TempDir dir;
   ChildProcess daemon(
-      limited("1024:1024", daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})"})),
+      limited("1024:1024",
+              daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})"})),
       dir / "log.txt");
   const auto started = status_when(dir, daemon, [](const json& s) { return s.contains("http"); });
   ASSERT_TRUE(started) << daemon.output();

@@ -16,8 +16,8 @@
 #include <OpenImageIO/imagebuf.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
 
 #include "descriptor_exhaustion.hpp"
 #include "frame_stream_client.hpp"
@@ -285,7 +285,8 @@ TEST(FrameStreamServer, OutOfDescriptorsTheAcceptorPausesAndGreetsTheWaitingClie
     cpu_share = testing::process_cpu_seconds() - cpu_before;
     EXPECT_EQ(server.status().clients, 0u);
   }
-  EXPECT_LT(cpu_share, testing::kPausedAcceptCpuShare) << "CPU seconds in the 1 s descriptors were exhausted";
+  EXPECT_LT(cpu_share, testing::kPausedAcceptCpuShare)
+      << "CPU seconds in the 1 s descriptors were exhausted";
   ::timeval tv{5, 0};
   ::setsockopt(waiting.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   char magic[4] = {};

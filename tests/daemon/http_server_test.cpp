@@ -15,10 +15,10 @@
 #include <OpenImageIO/imagebuf.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 #include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
 
 #include "descriptor_exhaustion.hpp"
 #include "http_client.hpp"
@@ -298,7 +298,8 @@ TEST(HttpServer, OutOfDescriptorsItServesItsClientsLogsOnceAndTakesTheNextWhenOn
   }
   spdlog::default_logger()->sinks().pop_back();
   // Spinning on accept would take a core: before, the acceptor retried at once, logging each.
-  EXPECT_LT(cpu_share, testing::kPausedAcceptCpuShare) << "CPU share while descriptors were exhausted";
+  EXPECT_LT(cpu_share, testing::kPausedAcceptCpuShare)
+      << "CPU share while descriptors were exhausted";
   EXPECT_EQ(waited_reply, "HTTP/1.1 200 OK");
   std::size_t recovered = 0;
   for (const std::string& line : log->last_formatted()) {

@@ -25,8 +25,8 @@ namespace {
 
 using boost::asio::ip::tcp;
 using testing::eventually;
-using testing::take;
 using ::testing::HasSubstr;
+using testing::take;
 using namespace std::chrono_literals;
 
 Scan scan_number(std::uint64_t n) {

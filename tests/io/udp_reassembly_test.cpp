@@ -105,7 +105,8 @@ TEST(UdpReassembly, OverlappingFragmentsAreRejectedOnArrivalAndHoldNothing) {
   }
   EXPECT_TRUE(out.frames.empty());
   ASSERT_EQ(out.rejected.size(), 1500u);
-  for (const Rejected& x : out.rejected) EXPECT_EQ(x.reason, FrameRejection::Malformed) << x.message;
+  for (const Rejected& x : out.rejected)
+    EXPECT_EQ(x.reason, FrameRejection::Malformed) << x.message;
   // The first leaves no room for the 59,999 fragments after it; the others overlap it or start
   // where their index cannot.
   EXPECT_THAT(out.rejected[0].message, HasSubstr("no room"));
@@ -128,8 +129,7 @@ TEST(UdpReassembly, AFragmentOverlappingOneKeptIsRejectedAndTheScanStillComplete
   collect(r.on_datagram("a", datagram(9, 2, 3, 300, 150, std::span(frame).subspan(150, 100)), t0),
           out);
   // The same index again with other bytes: not a duplicate.
-  collect(r.on_datagram("a", datagram(9, 0, 3, 300, 0, std::span(frame).subspan(1, 100)), t0),
-          out);
+  collect(r.on_datagram("a", datagram(9, 0, 3, 300, 0, std::span(frame).subspan(1, 100)), t0), out);
   ASSERT_EQ(out.rejected.size(), 3u);
   EXPECT_THAT(out.rejected[0].message, HasSubstr("overlap fragment 0"));
   EXPECT_THAT(out.rejected[1].message, HasSubstr("the frame's end"));

@@ -16,7 +16,7 @@
 namespace echoslice::io {
 
 struct AcceptPolicy {
-  std::chrono::milliseconds pause{100};          // before the next accept after exhaustion
+  std::chrono::milliseconds pause{100};           // before the next accept after exhaustion
   std::chrono::milliseconds log_interval{10000};  // at most one line per interval
 };
 

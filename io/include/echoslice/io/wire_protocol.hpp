@@ -30,7 +30,8 @@ inline constexpr std::uint8_t kWireF32 = 2;
 inline constexpr std::uint8_t kWireCartesian = 0;
 inline constexpr std::uint8_t kWireFan = 1;
 std::uint8_t wire_pixel_format(PixelFormat format);
-std::optional<PixelFormat> pixel_format_from_wire(std::uint8_t code);  // none: not a documented code
+std::optional<PixelFormat> pixel_format_from_wire(
+    std::uint8_t code);  // none: not a documented code
 
 // Encodes a scan (validated or not: the receiver validates) as one frame.
 std::vector<std::uint8_t> encode_scan(const Scan& scan);
