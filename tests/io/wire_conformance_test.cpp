@@ -423,14 +423,15 @@ TEST(WireConformance, APayloadSizeOtherThanWidthTimesHeightTimesBytesPerPixelIsM
   {
     SCOPED_TRACE("payload size and pixels one pixel short of 16 × 12 u16");
     ReferenceScanFields bad = cartesian_scan(kCodeU16, 2);
-    bad.pixels.resize(bad.pixels.size() - 2);
+    bad.pixels.pop_back();  // (not resize(size - 2): GCC 12 at -O1 warns of a wrap)
+    bad.pixels.pop_back();
     expect_rejected_between_valid(bad, FrameRejection::Malformed);
   }
 }
 
-TEST(WireConformance, ABeamAngleCountOtherThanZeroOrWidthIsRejected) {
-  // B is "0 or width"; the document does not say whether another count fails the parse
-  // (malformed) or validation (invalid_scan, a beam count mismatch), so either is accepted.
+TEST(WireConformance, ABeamAngleCountOtherThanZeroOrWidthIsAnInvalidScan) {
+  // B is "0 or width"; the document: another count is invalid_scan (the body parses; the scan
+  // fails validation).
   ReferenceScanFields bad = fan_scan(kCodeU8, 2, true);
   std::get<ReferenceFan>(bad.geometry).beam_angles_deg.resize(3);
   Stream stream;
@@ -444,9 +445,7 @@ TEST(WireConformance, ABeamAngleCountOtherThanZeroOrWidthIsRejected) {
     ASSERT_TRUE(std::holds_alternative<DecodedScan>(events[0])) << describe(events[0]);
     const auto* rejected = std::get_if<Rejected>(&events[1]);
     ASSERT_NE(rejected, nullptr) << describe(events[1]);
-    EXPECT_THAT(rejected->reason,
-                ::testing::AnyOf(FrameRejection::Malformed, FrameRejection::InvalidScan))
-        << describe(events[1]);
+    EXPECT_EQ(rejected->reason, FrameRejection::InvalidScan) << describe(events[1]);
     EXPECT_EQ(rejected->stream_offset, bad_offset);
     ASSERT_TRUE(std::holds_alternative<DecodedScan>(events[2])) << describe(events[2]);
     expect_scan(std::get<DecodedScan>(events[2]).scan, cartesian_scan(kCodeU8, 3));
