@@ -270,6 +270,7 @@ TEST(FrameStreamServer, APortInUseIsAStartUpErrorNamingTheKeyAndAddress) {
 // A client that connects while the process is out of descriptors waits in the backlog; the
 // acceptor pauses instead of spinning, and greets it once a descriptor frees.
 TEST(FrameStreamServer, OutOfDescriptorsTheAcceptorPausesAndGreetsTheWaitingClientAfter) {
+  ECHOSLICE_SKIP_WITHOUT_SPARE_DESCRIPTORS();
   LatestFrame frames;
   FrameStreamServer server(loopback_any_port(), frames);
   namespace asio = boost::asio;

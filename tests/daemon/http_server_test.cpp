@@ -263,6 +263,7 @@ void send_health_request(boost::asio::ip::tcp::socket& socket) {
 }
 
 TEST(HttpServer, OutOfDescriptorsItServesItsClientsLogsOnceAndTakesTheNextWhenOneFrees) {
+  ECHOSLICE_SKIP_WITHOUT_SPARE_DESCRIPTORS();
   const auto log = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(256);
   spdlog::default_logger()->sinks().push_back(log);
   double cpu_share = 0.0;

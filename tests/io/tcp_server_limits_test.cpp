@@ -132,6 +132,7 @@ TEST(TcpServerLimits, ASilentConnectionIsClosedAfterTheIdleTimeoutAndASendingOne
 }
 
 TEST(TcpServerLimits, OutOfDescriptorsTheAcceptorPausesLogsOncePerIntervalAndRecovers) {
+  ECHOSLICE_SKIP_WITHOUT_SPARE_DESCRIPTORS();
   ScanQueue queue(64);
   Log log;
   TcpServerOptions options;

@@ -13,7 +13,21 @@
 #include <stdexcept>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 namespace echoslice::testing {
+
+// UndefinedBehaviorSanitizer's vptr check tests whether memory is readable by writing it to a
+// pipe: with no descriptor left it cannot, and reports a valid object as one with an invalid
+// vptr. Under AddressSanitizer + UBSan these tests are skipped (the plain and ThreadSanitizer
+// builds run them).
+#if defined(__SANITIZE_ADDRESS__)
+#define ECHOSLICE_SKIP_WITHOUT_SPARE_DESCRIPTORS()                                         \
+  GTEST_SKIP() << "UBSan's vptr check needs descriptors of its own (a pipe), which this test " \
+                  "takes away"
+#else
+#define ECHOSLICE_SKIP_WITHOUT_SPARE_DESCRIPTORS() static_cast<void>(0)
+#endif
 
 class DescriptorExhaustion {
  public:
