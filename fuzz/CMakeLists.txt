@@ -1,6 +1,7 @@
 # libFuzzer targets (issue 10): clang only, with -DECHOSLICE_FUZZ=ON, which also builds every
 # echoslice library with -fsanitize=fuzzer-no-link,address,undefined (EchosliceTargetDefaults).
-# scripts/fuzz.sh builds them, seeds their corpora and runs each for a given time.
+# scripts/fuzz.sh builds them and runs each from its committed corpus (fuzz/corpus/NAME/),
+# for a given time or number of inputs; write_seeds writes the seeds that corpus started from.
 function(echoslice_fuzzer name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN})
@@ -15,6 +16,8 @@ echoslice_fuzzer(fuzz_survey_header echoslice::io)
 target_include_directories(fuzz_survey_header PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 echoslice_fuzzer(fuzz_control_command echoslice::daemon)
 echoslice_fuzzer(fuzz_daemon_config echoslice::daemon)
+echoslice_fuzzer(fuzz_udp_reassembly echoslice::io)
+echoslice_fuzzer(fuzz_frame_stream_command echoslice::daemon)
 
 add_executable(write_seeds write_seeds.cpp)
 target_include_directories(write_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
