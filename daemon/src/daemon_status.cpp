@@ -162,30 +162,27 @@ std::string metrics_text(const DaemonStatus& status) {
   for (std::size_t i = 0; i < status.sources.size(); ++i) {
     out.sample(status.sources[i].connections, source(i, status.sources[i]));
   }
-  out.family("echoslice_source_connections_open", "gauge",
-             "Connections open now to a source that listens.");
-  for (std::size_t i = 0; i < status.sources.size(); ++i) {
-    if (status.sources[i].listens)
-      out.sample(status.sources[i].connections_open, source(i, status.sources[i]));
-  }
-  out.family("echoslice_source_connections_refused_total", "counter",
-             "Connections a listening source closed as they came, over source.max_connections.");
-  for (std::size_t i = 0; i < status.sources.size(); ++i) {
-    if (status.sources[i].listens)
-      out.sample(status.sources[i].connections_refused, source(i, status.sources[i]));
-  }
-  out.family("echoslice_source_accept_failures_total", "counter",
-             "Accepts that failed at a listening source (descriptors exhausted, mostly).");
-  for (std::size_t i = 0; i < status.sources.size(); ++i) {
-    if (status.sources[i].listens)
-      out.sample(status.sources[i].accept_failures, source(i, status.sources[i]));
-  }
-  out.family("echoslice_source_reassembly_bytes", "gauge",
-             "Bytes a UDP source's reassembly holds now (bounded by source.max_reassembly_bytes).");
-  for (std::size_t i = 0; i < status.sources.size(); ++i) {
-    if (status.sources[i].reassembles)
-      out.sample(status.sources[i].reassembly_bytes, source(i, status.sources[i]));
-  }
+  // A family with one sample per source that has it (a listening source, a UDP one).
+  const auto per_source = [&](std::string_view name, std::string_view type, std::string_view help,
+                              bool SourceStatus::*has, std::uint64_t SourceStatus::*value) {
+    out.family(name, type, help);
+    for (std::size_t i = 0; i < status.sources.size(); ++i) {
+      if (status.sources[i].*has)
+        out.sample(status.sources[i].*value, source(i, status.sources[i]));
+    }
+  };
+  per_source("echoslice_source_connections_open", "gauge",
+             "Connections open now to a source that listens.", &SourceStatus::listens,
+             &SourceStatus::connections_open);
+  per_source("echoslice_source_connections_refused_total", "counter",
+             "Connections a listening source closed as they came, over source.max_connections.",
+             &SourceStatus::listens, &SourceStatus::connections_refused);
+  per_source("echoslice_source_accept_failures_total", "counter",
+             "Accepts that failed at a listening source (descriptors exhausted, mostly).",
+             &SourceStatus::listens, &SourceStatus::accept_failures);
+  per_source("echoslice_source_reassembly_bytes", "gauge",
+             "Bytes a UDP source's reassembly holds now (bounded by source.max_reassembly_bytes).",
+             &SourceStatus::reassembles, &SourceStatus::reassembly_bytes);
   out.family("echoslice_source_running", "gauge", "1 while a source runs, 0 once it finished.");
   for (std::size_t i = 0; i < status.sources.size(); ++i) {
     out.sample(status.sources[i].running ? 1 : 0, source(i, status.sources[i]));

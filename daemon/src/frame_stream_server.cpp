@@ -15,7 +15,7 @@
 
 #include "echoslice/daemon/encoded_frames.hpp"
 #include "echoslice/daemon/frame_stream_protocol.hpp"
-#include "echoslice/io/accept_failures.hpp"
+#include "echoslice/io/accept_retry.hpp"
 
 namespace echoslice::daemon {
 
@@ -25,7 +25,6 @@ namespace asio = boost::asio;
 namespace beast = boost::beast;
 using asio::ip::tcp;
 using boost::system::error_code;
-using Clock = std::chrono::steady_clock;
 
 // A frame must be taken within this, or the client is taken to be gone (as for HTTP parts).
 constexpr auto kWriteTimeout = std::chrono::seconds(30);
@@ -285,13 +284,7 @@ struct FrameStreamServer::Impl {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopping
       if (ec) {
         // Out of descriptors the connection stays in the backlog: pause, do not spin.
-        const auto pause = accept_failures.failed(ec.value(), ec.message(), Clock::now());
-        if (pause == Clock::duration::zero()) return accept();
-        accept_pause.expires_after(pause);
-        accept_pause.async_wait([this](error_code wait) {
-          if (!wait && acceptor.is_open()) accept();
-        });
-        return;
+        return io::accept_again_after(accept_failures, accept_pause, ec, [this] { accept(); });
       }
       accept_failures.accepted();
       if (clients.load() >= config.max_clients) {

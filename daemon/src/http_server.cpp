@@ -20,7 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "echoslice/daemon/encoded_frames.hpp"
-#include "echoslice/io/accept_failures.hpp"
+#include "echoslice/io/accept_retry.hpp"
 #include "web_assets.hpp"
 
 namespace echoslice::daemon {
@@ -33,7 +33,6 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 using asio::ip::tcp;
 using boost::system::error_code;
-using Clock = std::chrono::steady_clock;
 
 constexpr std::uint32_t kMaxHeaderBytes = 8 * 1024;
 constexpr std::uint32_t kMaxBodyBytes = 16 * 1024;  // a control command; a WebSocket message
@@ -760,13 +759,7 @@ struct HttpServer::Impl {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopping
       if (ec) {
         // Out of descriptors the connection stays in the backlog: pause, do not spin.
-        const auto pause = accept_failures.failed(ec.value(), ec.message(), Clock::now());
-        if (pause == Clock::duration::zero()) return accept();
-        accept_pause.expires_after(pause);
-        accept_pause.async_wait([this](error_code wait) {
-          if (!wait && acceptor.is_open()) accept();
-        });
-        return;
+        return io::accept_again_after(accept_failures, accept_pause, ec, [this] { accept(); });
       }
       accept_failures.accepted();
       if (clients.load() >= config.max_clients) {

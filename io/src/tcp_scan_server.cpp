@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <boost/asio.hpp>
 
+#include "echoslice/io/accept_retry.hpp"
 #include "stream_ingest.hpp"
 
 namespace echoslice::io {
@@ -121,15 +122,8 @@ struct TcpScanServer::Impl {
       if (ec) {
         // Out of descriptors the connection stays in the backlog: pause rather than spin, and
         // never stop accepting (a sender must be heard once descriptors free up).
-        const Clock::duration pause =
-            accept_failures.failed(ec.value(), ec.message(), Clock::now());
         counters.accept_failures.fetch_add(1);
-        if (pause == Clock::duration::zero()) return accept();
-        accept_pause.expires_after(pause);
-        accept_pause.async_wait([this](boost::system::error_code wait) {
-          if (!wait) accept();
-        });
-        return;
+        return accept_again_after(accept_failures, accept_pause, ec, [this] { accept(); });
       }
       accept_failures.accepted();
       counters.connections.fetch_add(1);

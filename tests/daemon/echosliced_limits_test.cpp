@@ -154,21 +154,12 @@ TEST(EchoslicedLimits, ElevenHundredIdleConnectionsAtASoftLimitOf1024LeaveTheDae
   ::setrlimit(RLIMIT_NOFILE, &saved);
 }
 
-// A fragment written from docs/protocol.md's UDP table.
+// A fragment written from docs/protocol.md's UDP table, its slice `slice_bytes` of 0x5a.
 std::vector<std::uint8_t> fragment(std::uint32_t scan_id, std::uint32_t index, std::uint32_t count,
                                    std::uint32_t frame_bytes, std::uint32_t offset,
                                    std::size_t slice_bytes) {
-  testing::LittleEndianWriter w;
-  w.bytes(std::vector<std::uint8_t>{'E', 'S', 'L', 'U'});
-  w.u16(1);
-  w.u16(0);
-  w.u32(scan_id);
-  w.u32(index);
-  w.u32(count);
-  w.u32(frame_bytes);
-  w.u32(offset);
-  w.bytes(std::vector<std::uint8_t>(slice_bytes, 0x5a));
-  return std::move(w).data();
+  const std::vector<std::uint8_t> slice(slice_bytes, 0x5a);
+  return testing::reference_fragment(scan_id, index, count, frame_bytes, offset, slice);
 }
 
 TEST(EchoslicedLimits, AFloodOfUdpFragmentsStaysWithinTheReassemblyBoundAndIsFreedAfterTheTimeout) {

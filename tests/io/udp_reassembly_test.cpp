@@ -22,23 +22,11 @@ using ::testing::HasSubstr;
 using Clock = UdpReassembly::Clock;
 using namespace std::chrono_literals;
 
-// docs/protocol.md, UDP: magic, version, reserved, scan id, index, count, frame length, offset,
-// then the slice.
+// A fragment as docs/protocol.md's UDP table lays it out (the test's own encoder).
 std::vector<std::uint8_t> datagram(std::uint32_t scan_id, std::uint32_t index, std::uint32_t count,
                                    std::uint32_t frame_bytes, std::uint32_t offset,
                                    std::span<const std::uint8_t> slice) {
-  testing::LittleEndianWriter w;
-  w.bytes(std::vector<std::uint8_t>{'E', 'S', 'L', 'U'});
-  w.u16(1);
-  w.u16(0);
-  w.u32(scan_id);
-  w.u32(index);
-  w.u32(count);
-  w.u32(frame_bytes);
-  w.u32(offset);
-  std::vector<std::uint8_t> d = std::move(w).data();
-  d.insert(d.end(), slice.begin(), slice.end());
-  return d;
+  return testing::reference_fragment(scan_id, index, count, frame_bytes, offset, slice);
 }
 
 // A frame's bytes cut into `count` slices of equal size (the last takes the rest).

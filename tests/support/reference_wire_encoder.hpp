@@ -133,9 +133,27 @@ inline std::vector<std::uint8_t> reference_scan_frame(const ReferenceScanFields&
 
 inline constexpr std::size_t kReferenceFragmentHeaderBytes = 28;
 
-// Cuts a frame into datagrams of at most `datagram_bytes` (header included): magic ESLU,
-// version u16 1, reserved u16 0, scan id, index, count, frame length, fragment offset (u32
-// each), then the slice; the slices tile the frame in index order.
+// One datagram: magic ESLU, version u16 1, reserved u16 0, scan id, index, count, frame length,
+// fragment offset (u32 each), then the slice. Any values: a test may write fragments that lie.
+inline std::vector<std::uint8_t> reference_fragment(std::uint32_t scan_id, std::uint32_t index,
+                                                    std::uint32_t count, std::uint32_t frame_bytes,
+                                                    std::uint32_t offset,
+                                                    std::span<const std::uint8_t> slice) {
+  LittleEndianWriter w;
+  w.bytes(std::array<std::uint8_t, 4>{0x45, 0x53, 0x4C, 0x55});
+  w.u16(1);
+  w.u16(0);
+  w.u32(scan_id);
+  w.u32(index);
+  w.u32(count);
+  w.u32(frame_bytes);
+  w.u32(offset);
+  w.bytes(slice);
+  return std::move(w).data();
+}
+
+// Cuts a frame into datagrams of at most `datagram_bytes` (header included); the slices tile
+// the frame in index order.
 inline std::vector<std::vector<std::uint8_t>> reference_fragments(
     std::span<const std::uint8_t> frame, std::uint32_t scan_id, std::size_t datagram_bytes) {
   if (datagram_bytes <= kReferenceFragmentHeaderBytes || frame.empty()) {
@@ -146,17 +164,10 @@ inline std::vector<std::vector<std::uint8_t>> reference_fragments(
   std::vector<std::vector<std::uint8_t>> datagrams;
   for (std::size_t index = 0; index < count; ++index) {
     const std::size_t offset = index * slice_bytes;
-    LittleEndianWriter w;
-    w.bytes(std::array<std::uint8_t, 4>{0x45, 0x53, 0x4C, 0x55});
-    w.u16(1);
-    w.u16(0);
-    w.u32(scan_id);
-    w.u32(static_cast<std::uint32_t>(index));
-    w.u32(static_cast<std::uint32_t>(count));
-    w.u32(static_cast<std::uint32_t>(frame.size()));
-    w.u32(static_cast<std::uint32_t>(offset));
-    w.bytes(frame.subspan(offset, std::min(slice_bytes, frame.size() - offset)));
-    datagrams.push_back(std::move(w).data());
+    datagrams.push_back(reference_fragment(
+        scan_id, static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(count),
+        static_cast<std::uint32_t>(frame.size()), static_cast<std::uint32_t>(offset),
+        frame.subspan(offset, std::min(slice_bytes, frame.size() - offset))));
   }
   return datagrams;
 }
