@@ -19,8 +19,8 @@ std::string source_identity(const SourceConfig& source) {
     if (const auto* s = std::get_if<UdpListenSource>(&settings))
       return fmt::format(
           "udp {}:{} reassembly {} s {} scans {} bytes per sender {} in all", s->address, s->port,
-          s->options.reassembly_timeout_s, s->options.max_scans_in_reassembly,
-          s->options.max_reassembly_bytes_per_sender, s->options.max_reassembly_bytes);
+          s->options.reassembly.timeout_s, s->options.reassembly.max_scans_per_sender,
+          s->options.reassembly.max_bytes_per_sender, s->options.reassembly.max_bytes);
     if (const auto* s = std::get_if<UsbSourceConfig>(&settings))
       return fmt::format("usb {:04x}:{:04x} {}", s->options.device.vendor_id,
                          s->options.device.product_id, s->options.serial);

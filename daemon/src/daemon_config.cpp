@@ -303,18 +303,18 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
         endpoint(text(*listen, where("listen"), "ADDRESS:PORT"), where("listen"));
     UdpListenSource udp{at.address, at.port, {}};
     if (const toml::node* n = table.get("reassembly_timeout_s")) {
-      udp.options.reassembly_timeout_s = positive_number(*n, where("reassembly_timeout_s"));
+      udp.options.reassembly.timeout_s = positive_number(*n, where("reassembly_timeout_s"));
     }
     if (const toml::node* n = table.get("max_scans_in_reassembly")) {
-      udp.options.max_scans_in_reassembly =
+      udp.options.reassembly.max_scans_per_sender =
           positive_integer(*n, where("max_scans_in_reassembly"), 1024);
     }
     if (const toml::node* n = table.get("max_reassembly_bytes_per_sender")) {
-      udp.options.max_reassembly_bytes_per_sender =
+      udp.options.reassembly.max_bytes_per_sender =
           positive_integer(*n, where("max_reassembly_bytes_per_sender"), 1u << 30);
     }
     if (const toml::node* n = table.get("max_reassembly_bytes")) {
-      udp.options.max_reassembly_bytes =
+      udp.options.reassembly.max_bytes =
           positive_integer(*n, where("max_reassembly_bytes"), 0xffffffffu);
     }
     if (const toml::node* n = table.get("receive_buffer_bytes")) {

@@ -66,23 +66,30 @@ struct TcpScanServer::Impl {
     Impl& impl;
     tcp::socket socket;
     asio::steady_timer idle;
+    Clock::time_point last_heard = Clock::now();
     FrameDecoder decoder;
     std::array<std::uint8_t, 64 * 1024> buffer{};
 
     void start() {
       read();
-      watch_idle();
+      if (impl.idle_timeout != Clock::duration::zero()) watch_idle(impl.idle_timeout);
     }
 
-    // Restarted by every read that brings bytes; a sender silent for the timeout is closed.
-    void watch_idle() {
-      if (impl.idle_timeout == Clock::duration::zero()) return;
-      idle.expires_after(impl.idle_timeout);
+    // One timer a connection, not re-armed per read: when it fires, a sender heard within the
+    // timeout is given the rest of it; one silent for all of it is closed.
+    void watch_idle(Clock::duration wait) {
+      idle.expires_after(wait);
       idle.async_wait([self = shared_from_this()](boost::system::error_code ec) {
-        if (ec || !self->socket.is_open()) return;  // rearmed, or the connection ended
+        if (ec || !self->socket.is_open()) return;  // the connection ended
+        const Clock::duration silent = Clock::now() - self->last_heard;
+        if (silent < self->impl.idle_timeout) {
+          return self->watch_idle(self->impl.idle_timeout - silent);
+        }
         // Bytes waiting: the sender was not silent, this thread was held (a full queue).
         boost::system::error_code available_ec;
-        if (self->socket.available(available_ec) > 0 && !available_ec) return self->watch_idle();
+        if (self->socket.available(available_ec) > 0 && !available_ec) {
+          return self->watch_idle(self->impl.idle_timeout);
+        }
         self->impl.counters.connections_idle_closed.fetch_add(1);
         if (const auto count = self->impl.idle_closures.add(Clock::now())) {
           self->impl.log(fmt::format(
@@ -98,7 +105,7 @@ struct TcpScanServer::Impl {
       auto self = shared_from_this();
       socket.async_read_some(
           asio::buffer(buffer), [self](boost::system::error_code ec, std::size_t n) {
-            if (n > 0) self->watch_idle();
+            if (n > 0) self->last_heard = Clock::now();
             if (n > 0 &&
                 !detail::ingest_bytes(self->decoder, std::span(self->buffer.data(), n),
                                       self->impl.queue, self->impl.counters, self->impl.on_rejected,

@@ -30,11 +30,7 @@ std::string endpoint_text(const udp::endpoint& e) {
 }
 
 UdpReassemblyOptions reassembly_options(const UdpReceiverOptions& o, const DecoderLimits& limits) {
-  UdpReassemblyOptions r;
-  r.timeout_s = o.reassembly_timeout_s;
-  r.max_scans_per_sender = o.max_scans_in_reassembly;
-  r.max_bytes_per_sender = o.max_reassembly_bytes_per_sender;
-  r.max_bytes = o.max_reassembly_bytes;
+  UdpReassemblyOptions r = o.reassembly;
   r.max_body_bytes = limits.max_body_bytes;
   return r;
 }
@@ -95,7 +91,7 @@ struct UdpScanReceiver::Impl {
   void tick() {
     const auto period = std::clamp<Clock::duration>(
         std::chrono::duration_cast<Clock::duration>(
-            std::chrono::duration<double>(options.reassembly_timeout_s / 4)),
+            std::chrono::duration<double>(options.reassembly.timeout_s / 4)),
         std::chrono::milliseconds(5), std::chrono::milliseconds(250));
     timer.expires_after(period);
     timer.async_wait([this](boost::system::error_code ec) {

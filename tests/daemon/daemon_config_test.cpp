@@ -109,9 +109,9 @@ max_width = 512
   EXPECT_EQ(client.options.reconnect_interval, std::chrono::milliseconds(500));
   const auto& udp = std::get<UdpListenSource>(config.sources[5].settings);
   EXPECT_EQ(udp.port, 5601);
-  EXPECT_EQ(udp.options.reassembly_timeout_s, 0.25);
-  EXPECT_EQ(udp.options.max_reassembly_bytes_per_sender, 1000000u);
-  EXPECT_EQ(udp.options.max_reassembly_bytes, 3000000u);
+  EXPECT_EQ(udp.options.reassembly.timeout_s, 0.25);
+  EXPECT_EQ(udp.options.reassembly.max_bytes_per_sender, 1000000u);
+  EXPECT_EQ(udp.options.reassembly.max_bytes, 3000000u);
   const auto& usb = std::get<UsbSourceConfig>(config.sources[6].settings);
   EXPECT_EQ(usb.options.device, (io::UsbDeviceId{0x04b4, 0x00f1}));
   EXPECT_EQ(usb.options.serial, "A1");

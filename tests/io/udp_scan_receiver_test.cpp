@@ -200,7 +200,7 @@ TEST(UdpScanReceiver, AScanOvertakenByANewerOneIsDroppedNotHandedOverLate) {
 
 TEST(UdpScanReceiver, DuplicatedAndReorderedFragmentsReassemble) {
   ScanQueue queue(16);
-  UdpScanReceiver receiver("127.0.0.1", 0, queue, {}, {}, {.reassembly_timeout_s = 0.1});
+  UdpScanReceiver receiver("127.0.0.1", 0, queue, {}, {}, {.reassembly = {.timeout_s = 0.1}});
   Client client(receiver.port());
   const auto datagrams = fragment_frame(encode_scan(scan_number(1)), 7, 20000);
   ASSERT_EQ(datagrams.size(), 8u);
@@ -221,7 +221,7 @@ TEST(UdpScanReceiver, AScanWhoseFragmentsStopIsLostAfterTheTimeout) {
   ScanQueue queue(16);
   Reports reports;
   UdpScanReceiver receiver("127.0.0.1", 0, queue, {}, reports.callback(),
-                           {.reassembly_timeout_s = 0.2});
+                           {.reassembly = {.timeout_s = 0.2}});
   Client client(receiver.port());
   const auto datagrams = fragment_frame(encode_scan(scan_number(1)), 41, 60000);
   client.send(datagrams[0]);
@@ -243,7 +243,7 @@ TEST(UdpScanReceiver, TooManyScansInReassemblyDropTheOldest) {
   ScanQueue queue(16);
   Reports reports;
   UdpScanReceiver receiver("127.0.0.1", 0, queue, {}, reports.callback(),
-                           {.max_scans_in_reassembly = 2});
+                           {.reassembly = {.max_scans_per_sender = 2}});
   Client client(receiver.port());
   for (std::uint32_t id = 1; id <= 3; ++id) {
     client.send(fragment_frame(encode_scan(scan_number(id)), id, 60000)[0]);
@@ -343,7 +343,7 @@ TEST(UdpScanReceiver, AnAddressItCannotBindIsAStartUpErrorNamingIt) {
     EXPECT_THAT(error.what(), HasSubstr(fmt::format("udp 127.0.0.1:{}", first.port())));
   }
   EXPECT_THROW(UdpScanReceiver("not-an-address", 0, queue), std::runtime_error);
-  EXPECT_THROW(UdpScanReceiver("127.0.0.1", 0, queue, {}, {}, {.reassembly_timeout_s = 0.0}),
+  EXPECT_THROW(UdpScanReceiver("127.0.0.1", 0, queue, {}, {}, {.reassembly = {.timeout_s = 0.0}}),
                std::invalid_argument);
 }
 

@@ -18,21 +18,14 @@
 
 #include "echoslice/io/scan_queue.hpp"
 #include "echoslice/io/scan_source.hpp"
+#include "echoslice/io/udp_reassembly.hpp"
 #include "echoslice/io/wire_protocol.hpp"
 
 namespace echoslice::io {
 
 struct UdpReceiverOptions {
-  // A scan not complete this long after its first fragment is lost
-  // (source.reassembly_timeout_s).
-  double reassembly_timeout_s = 1.0;
-  // Scans of one sender in reassembly at once; a further one drops the oldest
-  // (source.max_scans_in_reassembly).
-  std::size_t max_scans_in_reassembly = 4;
-  // Bytes the reassembly may hold for one sender and for all (udp_reassembly.hpp says how
-  // a scan is charged; source.max_reassembly_bytes_per_sender, source.max_reassembly_bytes).
-  std::uint64_t max_reassembly_bytes_per_sender = 64u << 20;
-  std::uint64_t max_reassembly_bytes = 256u << 20;
+  // Timeout and bounds (udp_reassembly.hpp); its max_body_bytes is the decoder limits'.
+  UdpReassemblyOptions reassembly;
   // SO_RCVBUF asked for, best effort: the kernel may grant less (net.core.rmem_max); see
   // receive_buffer_bytes() (source.receive_buffer_bytes).
   std::size_t receive_buffer_bytes = 8u << 20;
