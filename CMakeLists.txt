@@ -21,6 +21,8 @@ option(ECHOSLICE_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(EchosliceTargetDefaults)
+include(GNUInstallDirs)
+include(EchosliceDependencyRules)
 
 find_package(glm REQUIRED)
 find_package(fmt REQUIRED)
@@ -48,6 +50,7 @@ add_subdirectory(filter)
 add_subdirectory(reconstruction)
 add_subdirectory(render)
 add_subdirectory(daemon)
+add_subdirectory(cli)
 add_subdirectory(viewer)
 if(ECHOSLICE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -55,6 +58,8 @@ if(ECHOSLICE_FUZZ)
   endif()
   add_subdirectory(fuzz)
 endif()
+
+echoslice_check_dependency_rules()
 
 if(ECHOSLICE_BUILD_TESTS)
   enable_testing()

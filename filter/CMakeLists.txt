@@ -13,7 +13,7 @@ add_library(echoslice_filter
 )
 add_library(echoslice::filter ALIAS echoslice_filter)
 target_include_directories(echoslice_filter PUBLIC include PRIVATE src)
-target_link_libraries(echoslice_filter PUBLIC echoslice::io PRIVATE fmt::fmt Threads::Threads)
+target_link_libraries(echoslice_filter PUBLIC echoslice::io_core PRIVATE fmt::fmt Threads::Threads)
 # The row loops of the direction search are written for the auto-vectoriser. -O2 in GCC 12
 # vectorises only with the "very cheap" cost model, which skips them; -O3 vectorises them but
 # also jams the tap loop into the row loop, which runs scalar (stage 1: 12.9 ms against 4.9 ms

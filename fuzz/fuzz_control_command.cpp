@@ -5,11 +5,11 @@
 #include <cstdint>
 #include <string_view>
 
-#include "echoslice/daemon/controls.hpp"
+#include "echoslice/daemon/control/controls.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace echoslice;
-  static daemon::Controls controls{daemon::RenderCommandOptions{}};
+  static daemon::Controls controls{daemon::RenderOptions{}};
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   render::Camera framed;
   framed.eye = {10.0, -20.0, 5.0};

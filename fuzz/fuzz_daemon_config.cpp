@@ -4,8 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "echoslice/daemon/daemon_config.hpp"
-#include "echoslice/daemon/render_config.hpp"
+#include "echoslice/daemon/config/daemon_config.hpp"
+#include "echoslice/daemon/config/render_config.hpp"
 #include "fuzz_input_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-#include "echoslice/daemon/frame_stream_protocol.hpp"
+#include "echoslice/daemon/serve/frame_stream_protocol.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "echoslice/io/plus_sequence.hpp"
+#include "echoslice/io/recordings/plus_sequence.hpp"
 #include "fuzz_input_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "echoslice/io/scan_files.hpp"
-#include "echoslice/io/survey_manifest.hpp"
+#include "echoslice/io/survey/scan_files.hpp"
+#include "echoslice/io/survey/survey_manifest.hpp"
 #include "fuzz_input_file.hpp"
 #include "scan_factory.hpp"
 

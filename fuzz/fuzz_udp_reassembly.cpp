@@ -20,8 +20,8 @@
 #include <variant>
 #include <vector>
 
-#include "echoslice/io/udp_reassembly.hpp"
-#include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/io/wire/udp_reassembly.hpp"
+#include "echoslice/io/wire/wire_protocol.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <span>
 
-#include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/io/wire/wire_protocol.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace echoslice::io;

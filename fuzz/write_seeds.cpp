@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "echoslice/io/scan_files.hpp"
-#include "echoslice/io/survey_manifest.hpp"
-#include "echoslice/io/udp_fragments.hpp"
-#include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/io/survey/scan_files.hpp"
+#include "echoslice/io/survey/survey_manifest.hpp"
+#include "echoslice/io/wire/udp_fragments.hpp"
+#include "echoslice/io/wire/wire_protocol.hpp"
 #include "scan_factory.hpp"
 
 namespace {

@@ -9,7 +9,7 @@ add_library(echoslice_reconstruction
 )
 add_library(echoslice::reconstruction ALIAS echoslice_reconstruction)
 target_include_directories(echoslice_reconstruction PUBLIC include PRIVATE src)
-target_link_libraries(echoslice_reconstruction PUBLIC echoslice::io glm::glm PRIVATE fmt::fmt)
+target_link_libraries(echoslice_reconstruction PUBLIC echoslice::io_core glm::glm PRIVATE fmt::fmt)
 echoslice_target_defaults(echoslice_reconstruction)
 # The intensity ranges of every arriving scan (min/max reductions over its pixels, on the
 # render thread): GCC 12's -O2 "very cheap" cost model leaves those loops scalar.

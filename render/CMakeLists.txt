@@ -27,6 +27,20 @@ add_custom_command(OUTPUT ${embedded}
   COMMENT "Embedding shaders"
   VERBATIM)
 
+# Every program in every variant through glslangValidator (cmake/validate_shaders.cmake): a
+# shader that does not compile or link fails the build.
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+set(shader_stamp ${CMAKE_CURRENT_BINARY_DIR}/shaders_validated.txt)
+add_custom_command(OUTPUT ${shader_stamp}
+  COMMAND ${CMAKE_COMMAND} -DVALIDATOR=${GLSLANG_VALIDATOR}
+          -DSHADER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/shaders
+          -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/validated_shaders -DSTAMP=${shader_stamp}
+          -P ${PROJECT_SOURCE_DIR}/cmake/validate_shaders.cmake
+  DEPENDS ${shader_files} ${PROJECT_SOURCE_DIR}/cmake/validate_shaders.cmake
+  COMMENT "Validating shaders with glslangValidator"
+  VERBATIM)
+add_custom_target(echoslice_shaders_validated DEPENDS ${shader_stamp})
+
 add_library(echoslice_render
   src/camera.cpp
   src/transfer_function.cpp
@@ -49,10 +63,11 @@ add_library(echoslice_render
 add_library(echoslice::render ALIAS echoslice_render)
 target_include_directories(echoslice_render PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_render
-  PUBLIC echoslice::reconstruction echoslice::io glm::glm
+  PUBLIC echoslice::reconstruction echoslice::io_core glm::glm
   PRIVATE PkgConfig::epoxy glfw fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus
           PkgConfig::OpenImageIO)
 echoslice_target_defaults(echoslice_render)
+add_dependencies(echoslice_render echoslice_shaders_validated)
 
 # The viewer's control panel (issue 9): Dear ImGui with its GLFW and OpenGL 3 backends, all in
 # Debian's static libimgui.a.

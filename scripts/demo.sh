@@ -8,12 +8,12 @@ scripts/install-deps.sh
 scripts/build.sh
 build_dir=${ECHOSLICE_BUILD_DIR:-build}
 survey="$build_dir/demo-survey"
-"$build_dir/daemon/echoslice" synth "$survey" --kind sonar --pings 64 --track turn --seed 1 --force
-"$build_dir/daemon/echoslice" info "$survey"
-"$build_dir/daemon/echoslice" render "$survey" -o "$build_dir/demo.png"
+"$build_dir/cli/echoslice" synth "$survey" --kind sonar --pings 64 --track turn --seed 1 --force
+"$build_dir/cli/echoslice" info "$survey"
+"$build_dir/cli/echoslice" render "$survey" -o "$build_dir/demo.png"
 # The same with temporal outlines (newer parts thicker and brighter), their legend along the
 # track, a depth axis and a 10 m grid, seen from nearer.
-"$build_dir/daemon/echoslice" render "$survey" -o "$build_dir/demo-outlined.png" \
+"$build_dir/cli/echoslice" render "$survey" -o "$build_dir/demo-outlined.png" \
   --eye -150,-220,120 --target 0,-20,-50 --set outline.enabled=true \
   --set outline.band_duration_s=8 --set measures.depth_axis=true --set measures.grid=true \
   --set measures.grid_depth_m=60

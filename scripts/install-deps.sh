@@ -10,7 +10,7 @@ packages=(
   libusb-1.0-0-dev libboost-dev libboost-system-dev libjpeg62-turbo-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   zlib1g-dev libpugixml-dev libopenigtlink-dev
-  libgtest-dev libgmock-dev xvfb xauth clang libclang-rt-14-dev
+  libgtest-dev libgmock-dev xvfb xauth clang libclang-rt-14-dev glslang-tools
   python3 chromium chromium-driver
 )
 

@@ -6,7 +6,7 @@
 # build/echosliced-status.json and a status line in the log every 10 s). Ctrl-C stops it.
 # Extra arguments go to echosliced, e.g. --run-for 60, or
 #   --source '{type = "tcp", listen = "127.0.0.1:5600"}'
-# and then from another terminal: build/daemon/echoslice send SURVEY --to 127.0.0.1:5600
+# and then from another terminal: build/cli/echoslice send SURVEY --to 127.0.0.1:5600
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh

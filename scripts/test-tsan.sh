@@ -11,7 +11,7 @@ build_dir=${ECHOSLICE_TSAN_BUILD_DIR:-build-tsan}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DECHOSLICE_THREAD_SANITIZER=ON >/dev/null
 targets=(echosliced echoslice echosliced_tests echosliced_faults_tests echosliced_http_tests echoslice_http_tests
-  echoslice_frame_stream_tests echoslice_io_tests echosliced_limits_tests)
+  echoslice_frame_stream_tests echoslice_io_core_tests echoslice_io_stream_tests echosliced_limits_tests)
 cmake --build "$build_dir" --parallel "$(nproc)" --target "${targets[@]}"
 export TSAN_OPTIONS="suppressions=$PWD/scripts/tsan.supp halt_on_error=0 exitcode=66 second_deadlock_stack=1 ${TSAN_OPTIONS:-}"
 # The tests of those executables: the daemon end to end, its HTTP and frame servers, the

@@ -14,9 +14,9 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
-#include "echoslice/daemon/allocator_tuning.hpp"
-#include "echoslice/daemon/daemon_config.hpp"
-#include "echoslice/daemon/live_daemon.hpp"
+#include "echoslice/daemon/config/daemon_config.hpp"
+#include "echoslice/daemon/pipeline/allocator_tuning.hpp"
+#include "echoslice/daemon/pipeline/live_daemon.hpp"
 
 namespace {
 

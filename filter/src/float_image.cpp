@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 
 namespace echoslice::filter {
 

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 
 namespace echoslice::filter {
 

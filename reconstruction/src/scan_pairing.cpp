@@ -6,8 +6,8 @@
 #include <glm/geometric.hpp>
 #include <glm/vec4.hpp>
 
-#include "echoslice/io/assert.hpp"
-#include "echoslice/io/scan_bounds.hpp"
+#include "echoslice/io/core/assert.hpp"
+#include "echoslice/io/core/scan_bounds.hpp"
 
 namespace echoslice::reconstruction {
 

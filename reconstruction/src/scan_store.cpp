@@ -5,7 +5,7 @@
 #include <cstring>
 #include <limits>
 
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 
 namespace echoslice::reconstruction {
 

@@ -10,7 +10,7 @@
 
 #include <epoxy/gl.h>
 
-#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 #include "gl_objects.hpp"
 
 namespace echoslice::render::detail {

@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 
 namespace echoslice::render {
 

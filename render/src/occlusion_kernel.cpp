@@ -5,11 +5,10 @@
 #include <numbers>
 
 #include <fmt/format.h>
-
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 
 namespace echoslice::render {
 

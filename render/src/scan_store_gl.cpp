@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 
 namespace echoslice::render::detail {
 

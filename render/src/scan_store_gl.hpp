@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/scan.hpp"
 #include "echoslice/reconstruction/scan_store.hpp"
 #include "gl_objects.hpp"
 

@@ -8,7 +8,7 @@
 
 #include <toml++/toml.h>
 
-#include "echoslice/io/result.hpp"
+#include "echoslice/io/core/result.hpp"
 
 namespace echoslice::render::detail {
 

@@ -10,12 +10,11 @@
 #include <variant>
 
 #include <fmt/format.h>
-
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "async_readback.hpp"
-#include "echoslice/io/assert.hpp"
+#include "echoslice/io/core/assert.hpp"
 #include "echoslice/reconstruction/hexahedron.hpp"
 #include "echoslice/reconstruction/scan_pairing.hpp"
 #include "echoslice/reconstruction/store_admission.hpp"

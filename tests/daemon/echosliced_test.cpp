@@ -2,8 +2,6 @@
 // fed over real sockets on loopback by `echoslice send` and by hand-made frames, stopped by
 // SIGTERM. What it did is read back from its status file and its frame file.
 
-#include <signal.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -18,11 +16,12 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <boost/asio.hpp>
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
-#include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/io/wire/wire_protocol.hpp"
 #include "echosliced_status.hpp"
 #include "frame_stream_client.hpp"
 #include "igtl_test_server.hpp"

@@ -1,4 +1,5 @@
-# Tests of the render module; *_gl_test.cpp need a GL context (EGL, llvmpipe in CI).
+# Tests of the render module; *_gl_test.cpp need a GL context (EGL, llvmpipe in CI) and carry
+# the label gl (`ctest -LE gl` runs the rest where there is no GL driver).
 add_executable(echoslice_render_tests
   transfer_function_test.cpp
   camera_test.cpp
@@ -21,7 +22,7 @@ add_executable(echoslice_render_gl_tests
   cpu_reference.cpp
 )
 target_include_directories(echoslice_render_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_render_gl_tests PRIVATE echoslice::render
+target_link_libraries(echoslice_render_gl_tests PRIVATE echoslice::render echoslice::io
   tomlplusplus::tomlplusplus GTest::gmock GTest::gtest_main)
 target_compile_definitions(echoslice_render_gl_tests PRIVATE
   ECHOSLICE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
@@ -29,6 +30,7 @@ target_compile_definitions(echoslice_render_gl_tests PRIVATE
 echoslice_target_defaults(echoslice_render_gl_tests)
 gtest_discover_tests(echoslice_render_gl_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+echoslice_test_labels(echoslice_render_gl_tests gl)
 
 # The window context needs an X server: run it under xvfb-run (installed by
 # scripts/install-deps.sh), with a server of its own.
@@ -40,12 +42,13 @@ find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders
   COMMAND ${XVFB_RUN} -a -s "-screen 0 320x240x24" $<TARGET_FILE:echoslice_window_gl_tests>)
 set_tests_properties(WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders PROPERTIES
-  ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+  ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}" LABELS "gl;x11")
 
 # The asynchronous (pixel buffer object) readback against the synchronous one (GL).
 add_executable(echoslice_readback_gl_tests async_readback_gl_test.cpp)
 target_include_directories(echoslice_readback_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_readback_gl_tests PRIVATE echoslice::render GTest::gtest_main)
+target_link_libraries(echoslice_readback_gl_tests PRIVATE echoslice::render echoslice::io GTest::gtest_main)
 echoslice_target_defaults(echoslice_readback_gl_tests)
 gtest_discover_tests(echoslice_readback_gl_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+echoslice_test_labels(echoslice_readback_gl_tests gl)

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "echoslice/io/synthetic_survey.hpp"
+#include "echoslice/io/synthetic/synthetic_survey.hpp"
 #include "echoslice/render/volume_renderer.hpp"
 #include "headless_gl_test.hpp"
 

@@ -7,8 +7,8 @@
 
 #include <vector>
 
-#include "echoslice/io/rgba_image.hpp"
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
+#include "echoslice/io/core/scan.hpp"
 #include "echoslice/render/render_settings.hpp"
 
 namespace echoslice::testing {

@@ -3,19 +3,17 @@
 // docs/rendering.md (cpu_reference.cpp), invariants of the store (the parity layer, capacity
 // changes), and a golden image.
 
-#include "echoslice/render/volume_renderer.hpp"
-
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <numbers>
 
 #include <gtest/gtest.h>
-
 #include <toml++/toml.h>
 
 #include "cpu_reference.hpp"
-#include "echoslice/io/synthetic_survey.hpp"
+#include "echoslice/io/synthetic/synthetic_survey.hpp"
+#include "echoslice/render/volume_renderer.hpp"
 #include "headless_gl_test.hpp"
 #include "image_compare.hpp"
 #include "scan_factory.hpp"

@@ -3,21 +3,19 @@
 // frames of the spine phantom sweep (../shared/data) packed as PlusServer packs them, and a
 // server socket on loopback. Used by the io tests of the client and by the daemon's tests.
 
-#include <sys/socket.h>
-
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <glm/mat4x4.hpp>
-
 #include <igtlImageMessage.h>
 #include <igtlServerSocket.h>
 #include <igtlTransformMessage.h>
+#include <sys/socket.h>
+#include <glm/mat4x4.hpp>
 
-#include "echoslice/io/plus_calibration.hpp"
-#include "echoslice/io/plus_sequence.hpp"
+#include "echoslice/io/recordings/plus_calibration.hpp"
+#include "echoslice/io/recordings/plus_sequence.hpp"
 #include "shared_data.hpp"
 
 namespace echoslice::testing::igtl_server {
@@ -25,7 +23,8 @@ namespace echoslice::testing::igtl_server {
 using namespace echoslice::io;
 
 inline const std::string kSpine = "ultrasound/SpinePhantomFreehand.igs.mha";
-inline const std::string kSpineXml = "ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml";
+inline const std::string kSpineXml =
+    "ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml";
 inline constexpr std::size_t kFrames = 20;
 
 // A frame as the PLUS reader gives it, with the ImageToReference (pixels → mm) it came from.
@@ -70,7 +69,7 @@ inline igtl::TimeStamp::Pointer stamp(double t) {
 // spacing (1, 1, 1), ImageToReference's columns as the "normals" (the pixel scale in them), the
 // translation moved from pixel (0, 0)'s centre to the image centre ((size − 1)/2 pixels in).
 inline igtl::ImageMessage::Pointer image_message(const Frame& frame, bool embed_pose = true,
-                                          const std::string& device = "Image_Reference") {
+                                                 const std::string& device = "Image_Reference") {
   const Scan& scan = frame.scan;
   igtl::ImageMessage::Pointer message = igtl::ImageMessage::New();
   message->SetDeviceName(device.c_str());
@@ -99,7 +98,7 @@ inline igtl::ImageMessage::Pointer image_message(const Frame& frame, bool embed_
 }
 
 inline igtl::TransformMessage::Pointer transform_message(const glm::dmat4& m, double t,
-                                                  const std::string& device) {
+                                                         const std::string& device) {
   igtl::TransformMessage::Pointer message = igtl::TransformMessage::New();
   message->SetDeviceName(device.c_str());
   igtl::Matrix4x4 matrix;

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 
 namespace echoslice::testing {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "echoslice/daemon/latest_frame.hpp"
+#include "echoslice/daemon/pipeline/latest_frame.hpp"
 
 namespace echoslice::testing {
 

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <vector>
 
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/scan.hpp"
 
 namespace echoslice::testing {
 

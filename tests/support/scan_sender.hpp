@@ -3,8 +3,6 @@
 // scans (Paper D, Table 1: 434 × 343 u8, 149 kB) over one TCP connection at a set rate; and
 // a process's resident memory, for the tests that bound it.
 
-#include <sys/types.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -13,9 +11,10 @@
 #include <thread>
 #include <vector>
 
+#include <sys/types.h>
 #include <boost/asio.hpp>
 
-#include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/io/wire/wire_protocol.hpp"
 #include "scan_factory.hpp"
 
 namespace echoslice::testing {

@@ -9,8 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "echoslice/io/scan_queue.hpp"
-#include "echoslice/io/wire_protocol.hpp"
+#include "echoslice/io/core/scan_queue.hpp"
+#include "echoslice/io/wire/wire_protocol.hpp"
 
 namespace echoslice::testing {
 

@@ -22,5 +22,5 @@ foreach(test_name ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn RemoteModeShowsTheDa
     COMMAND ${XVFB_RUN} -a -s "-screen 0 640x480x24"
             $<TARGET_FILE:echoslice_view_window_tests> --gtest_filter=ViewerWindow.${test_name})
   set_tests_properties(ViewerWindow.${test_name} PROPERTIES
-    ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+    ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}" LABELS "gl;x11;network")
 endforeach()

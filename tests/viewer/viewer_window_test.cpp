@@ -2,18 +2,17 @@
 // under xvfb-run), driven by its script hook, on a synthetic survey that stops growing so
 // that only the input changes the picture. The screenshots are the window as shown.
 
-#include <signal.h>
-
 #include <cmath>
 #include <fstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <nlohmann/json.hpp>
 
 #include "child_process.hpp"
 #include "daemon_http_port.hpp"
-#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 #include "http_client.hpp"
 #include "image_compare.hpp"
 #include "temp_dir.hpp"

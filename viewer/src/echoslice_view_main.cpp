@@ -19,9 +19,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "echoslice/daemon/allocator_tuning.hpp"
-#include "echoslice/daemon/daemon_config.hpp"
-#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/daemon/config/daemon_config.hpp"
+#include "echoslice/daemon/pipeline/allocator_tuning.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/render/frame_presenter.hpp"
 #include "echoslice/render/window_context.hpp"
 #include "echoslice/render/window_ui.hpp"

@@ -16,7 +16,7 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
-#include "echoslice/daemon/frame_encoder.hpp"
+#include "echoslice/daemon/serve/frame_encoder.hpp"
 
 namespace echoslice::viewer {
 

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "echoslice/filter/streamline_filter.hpp"
-#include "echoslice/io/scan_queue.hpp"
+#include "echoslice/io/core/scan_queue.hpp"
 
 namespace echoslice::filter {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/scan.hpp"
 
 namespace echoslice::filter {
 

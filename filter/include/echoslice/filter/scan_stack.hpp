@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "echoslice/filter/streamline_filter_3d.hpp"
-#include "echoslice/io/result.hpp"
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/result.hpp"
+#include "echoslice/io/core/scan.hpp"
 
 namespace echoslice::filter {
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "echoslice/filter/float_image.hpp"
-#include "echoslice/io/result.hpp"
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/result.hpp"
+#include "echoslice/io/core/scan.hpp"
 
 namespace echoslice::filter {
 

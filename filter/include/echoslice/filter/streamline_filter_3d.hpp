@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "echoslice/filter/streamline_filter.hpp"
-#include "echoslice/io/result.hpp"
+#include "echoslice/io/core/result.hpp"
 
 namespace echoslice::filter {
 

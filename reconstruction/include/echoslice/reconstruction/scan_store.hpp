@@ -12,7 +12,7 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/scan.hpp"
 
 namespace echoslice::reconstruction {
 

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <optional>
 
-#include "echoslice/io/result.hpp"
-#include "echoslice/io/scan.hpp"
+#include "echoslice/io/core/result.hpp"
+#include "echoslice/io/core/scan.hpp"
 
 namespace echoslice::reconstruction {
 

@@ -7,7 +7,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "echoslice/io/scan_bounds.hpp"
+#include "echoslice/io/core/scan_bounds.hpp"
 
 namespace echoslice::render {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 
 namespace echoslice::render {
 

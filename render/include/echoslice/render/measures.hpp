@@ -13,8 +13,8 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "echoslice/io/rgba_image.hpp"
-#include "echoslice/io/scan_bounds.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
+#include "echoslice/io/core/scan_bounds.hpp"
 
 namespace echoslice::render {
 

@@ -12,7 +12,7 @@
 #include <glm/mat2x2.hpp>
 #include <glm/vec2.hpp>
 
-#include "echoslice/io/result.hpp"
+#include "echoslice/io/core/result.hpp"
 
 namespace echoslice::render {
 

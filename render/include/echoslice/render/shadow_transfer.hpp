@@ -12,7 +12,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
-#include "echoslice/io/result.hpp"
+#include "echoslice/io/core/result.hpp"
 
 namespace echoslice::render {
 

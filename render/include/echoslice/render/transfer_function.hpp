@@ -9,7 +9,7 @@
 
 #include <glm/vec4.hpp>
 
-#include "echoslice/io/result.hpp"
+#include "echoslice/io/core/result.hpp"
 
 namespace echoslice::render {
 

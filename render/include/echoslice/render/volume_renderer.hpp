@@ -9,9 +9,9 @@
 #include <optional>
 #include <vector>
 
-#include "echoslice/io/rgba_image.hpp"
-#include "echoslice/io/scan.hpp"
-#include "echoslice/io/scan_bounds.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
+#include "echoslice/io/core/scan.hpp"
+#include "echoslice/io/core/scan_bounds.hpp"
 #include "echoslice/reconstruction/scan_store.hpp"
 #include "echoslice/render/render_settings.hpp"
 

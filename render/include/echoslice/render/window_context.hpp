@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "echoslice/io/rgba_image.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 
 namespace echoslice::render {
 

@@ -6,8 +6,8 @@
 #include <memory>
 #include <mutex>
 
-#include "echoslice/daemon/daemon_config.hpp"
-#include "echoslice/daemon/live_daemon.hpp"
+#include "echoslice/daemon/config/daemon_config.hpp"
+#include "echoslice/daemon/pipeline/live_daemon.hpp"
 #include "echoslice/viewer/viewer_backend.hpp"
 
 namespace echoslice::viewer {

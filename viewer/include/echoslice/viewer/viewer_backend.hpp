@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "echoslice/daemon/latest_frame.hpp"
+#include "echoslice/daemon/pipeline/latest_frame.hpp"
 
 namespace echoslice::viewer {
 

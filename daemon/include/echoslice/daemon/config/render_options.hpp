@@ -1,0 +1,23 @@
+#pragma once
+// What the configuration says about rendering, shared by `echoslice render`, echosliced's
+// configuration and its controls: the renderer's settings, the store's size and time-to-live,
+// tiling and the checks a scan passes. No command's paths: those are the command's own.
+
+#include <cstdint>
+#include <optional>
+
+#include "echoslice/io/core/scan_validator.hpp"
+#include "echoslice/render/render_settings.hpp"
+
+namespace echoslice::daemon {
+
+struct RenderOptions {
+  std::optional<std::uint32_t> capacity;  // store size; none: every scan of the survey
+  std::optional<double> time_to_live_s;
+  std::uint32_t tile_grid = 1;
+  render::RenderSettings settings;
+  bool camera_from_config = false;  // the camera was set key by key, not by --eye/--target
+  io::ValidationLimits limits;
+};
+
+}  // namespace echoslice::daemon

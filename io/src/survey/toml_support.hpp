@@ -1,0 +1,48 @@
+#pragma once
+// Shared pieces of the survey TOML files: parsing with located errors, the [geometry] table
+// in both directions, number formatting that round-trips.
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "echoslice/io/core/result.hpp"
+#include "echoslice/io/core/scan_geometry.hpp"
+
+namespace echoslice::io::detail {
+
+// "path:line: " (or "path: " when the line is unknown).
+std::string location(const std::filesystem::path& file, std::optional<int> line);
+std::optional<int> line_of(const toml::node& node);
+
+Result<toml::table> parse_toml_file(const std::filesystem::path& file);
+
+// A number (integer or float) or an error naming the key, its line and its actual type.
+Result<double> number_at(const toml::table& table, std::string_view key,
+                         const std::filesystem::path& file, std::string_view field,
+                         std::string_view accepted);
+
+// Keys of `table` outside `known`, as warnings "file:line: unknown key 'x' in [t] (...)".
+void warn_unknown_keys(const toml::table& table, std::initializer_list<std::string_view> known,
+                       const std::filesystem::path& file, std::string_view table_name,
+                       std::vector<std::string>& warnings);
+
+// Parses a [geometry] table; `lines` receives the line of each key ("geometry.range_stop_m").
+Result<ScanGeometry> parse_geometry(const toml::table& table, const std::filesystem::path& file,
+                                    std::map<std::string, int>& lines,
+                                    std::vector<std::string>& warnings);
+
+// Shortest text that reads back as the same double, always in TOML float syntax.
+std::string toml_float(double value);
+std::string toml_string(std::string_view value);
+// "[geometry]\n..." ready to append to a file.
+std::string format_geometry(const ScanGeometry& geometry);
+
+// Writes `contents` to `file` through `file`.partial and a rename.
+Status write_text_file_atomically(const std::filesystem::path& file, const std::string& contents);
+
+}  // namespace echoslice::io::detail

@@ -1,0 +1,49 @@
+// Which sections of a reloaded configuration need a restart (config_changes.hpp): each is
+// named when, and only when, one of its keys changed; render keys never are.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "echoslice/daemon/config/config_changes.hpp"
+
+namespace echoslice::daemon {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::IsEmpty;
+
+TEST(ConfigChanges, RenderKeysReloadAndEachRestartOnlySectionIsNamedWhenItChanged) {
+  DaemonConfig running = default_daemon_config();
+  add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:5600"})", running);
+
+  DaemonConfig next = running;
+  apply_daemon_override("light.tilt=70", next);
+  apply_daemon_override("render.width=320", next);
+  apply_daemon_override("store.capacity=64", next);
+  EXPECT_THAT(restart_only_changes(running, next), IsEmpty());
+
+  const auto changed_by = [&](const char* assignment) {
+    DaemonConfig changed = running;
+    apply_daemon_override(assignment, changed);
+    return restart_only_changes(running, changed);
+  };
+  EXPECT_THAT(changed_by("ingest.queue_capacity=8"), ElementsAre("[ingest]"));
+  EXPECT_THAT(changed_by("daemon.max_frame_rate_hz=2"), ElementsAre("[daemon]"));
+  EXPECT_THAT(changed_by("output.frame_file=other.png"), ElementsAre("[output]"));
+  EXPECT_THAT(changed_by("http.listen=127.0.0.1:8081"), ElementsAre("[http]"));
+  EXPECT_THAT(changed_by("store.time_to_live_s=30"), ElementsAre("store.time_to_live_s, [scan]"));
+
+  // A source's address, or its filter, is a change; the same source again is not.
+  DaemonConfig moved = default_daemon_config();
+  add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:5601"})", moved);
+  EXPECT_THAT(restart_only_changes(running, moved), ElementsAre("[[source]]"));
+  DaemonConfig filtered = default_daemon_config();
+  add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:5600", filter = true})", filtered);
+  EXPECT_THAT(restart_only_changes(running, filtered), ElementsAre("[[source]]"));
+  DaemonConfig same = default_daemon_config();
+  add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:5600"})", same);
+  EXPECT_THAT(restart_only_changes(running, same), IsEmpty());
+}
+
+}  // namespace
+}  // namespace echoslice::daemon
