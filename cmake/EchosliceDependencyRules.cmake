@@ -60,24 +60,35 @@ endfunction()
 function(echoslice_check_dependency_rules)
   # The scan model and what is built on it reach none of the readers' and sources' libraries.
   echoslice_forbid_links(
-    TARGETS echoslice_io_core echoslice_reconstruction echoslice_filter echoslice_render
+    TARGETS echoslice_io_core echoslice_reconstruction echoslice_filter echoslice_render_core
+            echoslice_render echoslice_render_window
     FORBIDDEN echoslice_io PkgConfig::LIBUSB OpenIGTLink::OpenIGTLink pugixml::pugixml
               pugixml::shared pugixml::static pugixml
     REASON "reconstruction, render and filter build on io/core (the scan model) alone")
-  # GL only in render.
+  # GL only in render and render/window; the GL-free cores start where there is no GL driver.
   echoslice_forbid_links(
     TARGETS echoslice_io_core echoslice_io echoslice_reconstruction echoslice_filter
-    FORBIDDEN echoslice_render PkgConfig::epoxy glfw PkgConfig::imgui
-    REASON "only render (and what links it) includes GL")
+            echoslice_render_core echoslice_daemon_core echoslice_viewer
+    FORBIDDEN echoslice_render echoslice_render_window PkgConfig::epoxy glfw PkgConfig::imgui
+    REASON "only echoslice_render and echoslice_render_window include GL; the configuration, \
+controls, servers and the viewer's logic are GL-free")
+  # The service renders headless: no window, no display, no ImGui.
+  echoslice_forbid_links(
+    TARGETS echoslice_render echoslice_daemon echosliced echoslice
+    FORBIDDEN echoslice_render_window glfw PkgConfig::imgui
+    REASON "echosliced and echoslice render headless (EGL) and link no window library")
   # Layers point one way: io ← reconstruction ← render ← daemon ← cli, viewer.
   echoslice_forbid_links(TARGETS echoslice_io echoslice_io_core
-    FORBIDDEN echoslice_reconstruction echoslice_daemon echoslice_viewer
+    FORBIDDEN echoslice_reconstruction echoslice_render_core echoslice_daemon_core
+              echoslice_daemon echoslice_viewer
     REASON "io depends on nothing of echoslice's")
-  echoslice_forbid_links(TARGETS echoslice_reconstruction echoslice_render echoslice_filter
-    FORBIDDEN echoslice_daemon echoslice_viewer
+  echoslice_forbid_links(
+    TARGETS echoslice_reconstruction echoslice_render_core echoslice_render
+            echoslice_render_window echoslice_filter
+    FORBIDDEN echoslice_daemon_core echoslice_daemon echoslice_viewer echoslice_viewer_local
     REASON "the daemon and the viewer are built on render, not the other way round")
-  echoslice_forbid_links(TARGETS echoslice_daemon echosliced
-    FORBIDDEN echoslice_viewer
+  echoslice_forbid_links(TARGETS echoslice_daemon_core echoslice_daemon echosliced
+    FORBIDDEN echoslice_viewer echoslice_viewer_local
     REASON "the service does not link the viewer")
   message(STATUS "echoslice: dependency rules hold (cmake/EchosliceDependencyRules.cmake)")
 endfunction()

@@ -3,7 +3,7 @@
 # build instead of the first frame that needs it. Each stage is composed as
 # render/src/gl/shader_program.cpp composes it: #version, the variant's #defines,
 # common.glsl, then the file. The programs and their variants are those of
-# render/src/gl/volume_renderer.cpp (SliceVariant: every combination of its five features).
+# render/src/volume/volume_renderer.cpp (SliceVariant: every combination of its five features).
 # Run as: cmake -DVALIDATOR=… -DSHADER_DIR=… -DOUTPUT_DIR=… -DSTAMP=… -P validate_shaders.cmake
 cmake_minimum_required(VERSION 3.25)
 file(READ "${SHADER_DIR}/common.glsl" common)

@@ -4,18 +4,21 @@
 #   pipeline/  sources → queue → render thread → latest frame; status; process limits
 #   serve/     HTTP (MJPEG, PNG, WebSocket, the browser viewer) and the raw frame stream
 # echoslice (cli/) and echoslice-view (viewer/) link the library too.
+# Two libraries. echoslice::daemon_core is everything but the live pipeline and is GL-free:
+# the configuration, the controls, the status and its formats, the latest-frame slot and the
+# servers that read it — their tests and the remote viewer link it alone. echoslice::daemon
+# adds the pipeline: sources, the render thread (GL, through echoslice::render), process limits.
 find_package(JPEG REQUIRED)
-add_library(echoslice_daemon
+add_library(echoslice_daemon_core
+  src/config/config_value.cpp
+  src/config/render_keys.cpp
+  src/config/daemon_keys.cpp
   src/config/render_config.cpp
   src/config/config_changes.cpp
   src/config/daemon_config.cpp
   src/control/controls.cpp
-  src/pipeline/descriptor_budget.cpp
-  src/pipeline/source_factory.cpp
   src/pipeline/latest_frame.cpp
   src/pipeline/daemon_status.cpp
-  src/pipeline/live_daemon.cpp
-  src/pipeline/allocator_tuning.cpp
   # JPEG through libjpeg-turbo, PNG through OpenImageIO; HTTP and WebSocket through
   # Boost.Beast, the raw frame stream through Boost.Asio (both header-only).
   src/serve/frame_encoder.cpp
@@ -25,12 +28,25 @@ add_library(echoslice_daemon
   src/serve/frame_stream_server.cpp
   src/serve/web_assets.cpp
 )
+add_library(echoslice::daemon_core ALIAS echoslice_daemon_core)
+target_include_directories(echoslice_daemon_core PUBLIC include PRIVATE src)
+target_link_libraries(echoslice_daemon_core
+  PUBLIC echoslice::io echoslice::render_core echoslice::filter nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus Boost::headers
+          spdlog::spdlog Threads::Threads JPEG::JPEG PkgConfig::OpenImageIO)
+echoslice_target_defaults(echoslice_daemon_core)
+
+add_library(echoslice_daemon
+  src/pipeline/descriptor_budget.cpp
+  src/pipeline/source_factory.cpp
+  src/pipeline/live_daemon.cpp
+  src/pipeline/allocator_tuning.cpp
+)
 add_library(echoslice::daemon ALIAS echoslice_daemon)
 target_include_directories(echoslice_daemon PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_daemon
-  PUBLIC echoslice::io echoslice::render echoslice::filter
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Boost::headers
-          spdlog::spdlog Threads::Threads JPEG::JPEG PkgConfig::OpenImageIO)
+  PUBLIC echoslice::daemon_core echoslice::io echoslice::render echoslice::filter
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog Threads::Threads)
 echoslice_target_defaults(echoslice_daemon)
 
 # The browser viewer (GET /): daemon/web/ embedded at build time, as the presets are.
@@ -40,12 +56,12 @@ set(web_files
   ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.css
 )
 include(EmbedTextFiles)
-echoslice_embed_text_files(echoslice_daemon FUNCTION web_file FILES ${web_files})
+echoslice_embed_text_files(echoslice_daemon_core FUNCTION web_file FILES ${web_files})
 
 # The control API's transfer-function presets are config/transfer/*.toml, embedded so that
 # a remote command names a preset and never a file.
 file(GLOB transfer_presets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/transfer/*.toml)
-echoslice_embed_text_files(echoslice_daemon FUNCTION transfer_preset_text FILES ${transfer_presets})
+echoslice_embed_text_files(echoslice_daemon_core FUNCTION transfer_preset_text FILES ${transfer_presets})
 
 add_executable(echosliced src/echosliced_main.cpp)
 target_link_libraries(echosliced PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt spdlog::spdlog)

@@ -16,7 +16,11 @@ add_library(echoslice_io
   src/recordings/recording_support.cpp
   src/recordings/sonar_amplitude.cpp
   src/recordings/plus_calibration.cpp
+  src/recordings/plus_header.cpp
+  src/recordings/plus_frame_pose.cpp
   src/recordings/plus_sequence.cpp
+  src/recordings/kmall_datagrams.cpp
+  src/recordings/kmall_navigation.cpp
   src/recordings/kmall_reader.cpp
   src/recordings/recording.cpp
   # synthetic/: the built-in synthetic surveys (sonar, ultrasound).

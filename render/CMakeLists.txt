@@ -1,8 +1,19 @@
-# render: GL contexts (EGL headless, GLFW window), GL resources, shaders, passes. The only
-# module that includes GL headers — and only in src/: its public headers are GL-free.
+# render: three libraries, GL only in the two that need it —
+#   core/     (echoslice::render_core) what a frame is made of, GL-free: the camera, transfer
+#             functions, shadow colours (CIELAB), the occlusion kernel, outline bands,
+#             measures, the render settings, a window's input as values. The daemon's
+#             configuration and controls, the viewer's interaction and the GL-free tests link
+#             this alone.
+#   src/      (echoslice::render) the GL renderer: the EGL headless context (context/), GL
+#             objects, shaders, debug output and the asynchronous readback (gl/), the scan
+#             store's textures and the volume renderer (volume/). Its public headers are
+#             GL-free; GL headers only in src/.
+#   window/   (echoslice::render_window) a GLFW window, the frame presenter and the Dear ImGui
+#             panel: the viewer's; echosliced links none of it.
+add_subdirectory(core)
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
-find_package(glfw3 REQUIRED)
 
 set(shader_files
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl
@@ -42,35 +53,20 @@ add_custom_command(OUTPUT ${shader_stamp}
 add_custom_target(echoslice_shaders_validated DEPENDS ${shader_stamp})
 
 add_library(echoslice_render
-  src/camera.cpp
-  src/transfer_function.cpp
-  src/toml_document.cpp
-  src/occlusion_kernel.cpp
-  src/cielab.cpp
-  src/shadow_transfer.cpp
-  src/outline_bands.cpp
-  src/measures.cpp
-  src/headless_context.cpp
-  src/window_context.cpp
-  src/frame_presenter.cpp
-  src/gl_debug.cpp
-  src/shader_program.cpp
-  src/scan_store_gl.cpp
-  src/volume_renderer.cpp
-  src/async_readback.cpp
+  src/context/headless_context.cpp
+  src/gl/gl_debug.cpp
+  src/gl/shader_program.cpp
+  src/gl/async_readback.cpp
+  src/volume/scan_store_gl.cpp
+  src/volume/volume_renderer.cpp
   ${embedded}
 )
 add_library(echoslice::render ALIAS echoslice_render)
 target_include_directories(echoslice_render PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_render
-  PUBLIC echoslice::reconstruction echoslice::io_core glm::glm
-  PRIVATE PkgConfig::epoxy glfw fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus
-          PkgConfig::OpenImageIO)
+  PUBLIC echoslice::render_core echoslice::reconstruction echoslice::io_core glm::glm
+  PRIVATE PkgConfig::epoxy fmt::fmt spdlog::spdlog PkgConfig::OpenImageIO)
 echoslice_target_defaults(echoslice_render)
 add_dependencies(echoslice_render echoslice_shaders_validated)
 
-# The viewer's control panel (issue 9): Dear ImGui with its GLFW and OpenGL 3 backends, all in
-# Debian's static libimgui.a.
-pkg_check_modules(imgui REQUIRED IMPORTED_TARGET imgui)
-target_sources(echoslice_render PRIVATE src/window_ui.cpp)
-target_link_libraries(echoslice_render PRIVATE PkgConfig::imgui)
+add_subdirectory(window)

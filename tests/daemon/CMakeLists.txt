@@ -2,11 +2,12 @@
 # controls (no label), the HTTP and frame-stream servers with frames the test publishes
 # (network). The daemon itself run as a user runs it: it renders (gl), on sockets (network).
 add_executable(echoslice_daemon_tests config/render_config_test.cpp config/daemon_config_test.cpp
-  config/config_changes_test.cpp control/controls_test.cpp)
+  config/config_changes_test.cpp config/config_keys_test.cpp control/controls_test.cpp)
 target_include_directories(echoslice_daemon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_daemon_tests PRIVATE echoslice::daemon GTest::gmock GTest::gtest_main)
+target_link_libraries(echoslice_daemon_tests PRIVATE echoslice::daemon_core fmt::fmt GTest::gmock
+  GTest::gtest_main)
 target_compile_definitions(echoslice_daemon_tests PRIVATE
-  ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" ECHOSLICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 echoslice_target_defaults(echoslice_daemon_tests)
 gtest_discover_tests(echoslice_daemon_tests DISCOVERY_TIMEOUT 60)
 
@@ -67,7 +68,7 @@ echoslice_test_labels(echosliced_http_tests gl network)
 add_executable(echoslice_http_tests serve/http_server_test.cpp serve/http_control_test.cpp
   serve/frame_encoder_test.cpp)
 target_include_directories(echoslice_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_http_tests PRIVATE echoslice::daemon nlohmann_json::nlohmann_json
+target_link_libraries(echoslice_http_tests PRIVATE echoslice::daemon_core nlohmann_json::nlohmann_json
   PkgConfig::OpenImageIO Boost::headers Threads::Threads spdlog::spdlog GTest::gmock GTest::gtest_main)
 echoslice_target_defaults(echoslice_http_tests)
 gtest_discover_tests(echoslice_http_tests DISCOVERY_TIMEOUT 60)
@@ -88,7 +89,7 @@ endforeach()
 # The raw frame stream in process, frames published by the test (no GL context).
 add_executable(echoslice_frame_stream_tests serve/frame_stream_server_test.cpp)
 target_include_directories(echoslice_frame_stream_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_frame_stream_tests PRIVATE echoslice::daemon nlohmann_json::nlohmann_json
+target_link_libraries(echoslice_frame_stream_tests PRIVATE echoslice::daemon_core nlohmann_json::nlohmann_json
   PkgConfig::OpenImageIO
   Boost::headers Threads::Threads GTest::gmock GTest::gtest_main)
 echoslice_target_defaults(echoslice_frame_stream_tests)

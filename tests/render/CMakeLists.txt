@@ -9,7 +9,7 @@ add_executable(echoslice_render_tests
   measures_test.cpp
 )
 target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_render_tests PRIVATE echoslice::render GTest::gmock GTest::gtest_main)
+target_link_libraries(echoslice_render_tests PRIVATE echoslice::render_core GTest::gmock GTest::gtest_main)
 target_compile_definitions(echoslice_render_tests PRIVATE
   ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 echoslice_target_defaults(echoslice_render_tests)
@@ -36,7 +36,7 @@ echoslice_test_labels(echoslice_render_gl_tests gl)
 # scripts/install-deps.sh), with a server of its own.
 add_executable(echoslice_window_gl_tests window_context_gl_test.cpp)
 target_include_directories(echoslice_window_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_window_gl_tests PRIVATE echoslice::render GTest::gtest_main)
+target_link_libraries(echoslice_window_gl_tests PRIVATE echoslice::render_window echoslice::render GTest::gtest_main)
 echoslice_target_defaults(echoslice_window_gl_tests)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME WindowContextGL.OpensAnOpenGL45CoreWindowThatRenders

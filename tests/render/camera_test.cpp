@@ -1,6 +1,6 @@
 // The camera of docs/rendering.md: eye space, right = forward × up, pixel centres.
 
-#include "echoslice/render/camera.hpp"
+#include "echoslice/render/core/camera.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
 // CIELAB ↔ sRGB against published values, and the shadow palette's geometry (Paper B).
 
-#include "echoslice/render/cielab.hpp"
+#include "echoslice/render/core/cielab.hpp"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include "echoslice/reconstruction/hexahedron.hpp"
 #include "echoslice/reconstruction/plane_slicing.hpp"
 #include "echoslice/reconstruction/scan_pairing.hpp"
-#include "echoslice/render/occlusion_kernel.hpp"
+#include "echoslice/render/core/occlusion_kernel.hpp"
 
 namespace echoslice::testing {
 
@@ -408,8 +408,8 @@ ReferenceFrame render_reference(const std::vector<io::Scan>& scans, std::uint32_
           const glm::dvec2 lateral = origin + glm::dvec2(x + 0.5, y + 0.5) * texel - step_drift;
           const glm::dvec2 p = centre + lateral * ppm(middle);
           double mean = 0.0;
-          for (glm::dvec2 o : {glm::dvec2(-r, -r), glm::dvec2(r, -r), glm::dvec2(-r, r),
-                               glm::dvec2(r, r)}) {
+          for (glm::dvec2 o :
+               {glm::dvec2(-r, -r), glm::dvec2(r, -r), glm::dvec2(-r, r), glm::dvec2(r, r)}) {
             mean += 0.25 * sample(step_alpha, settings.width, settings.height, p + o);
           }
           occlusion[std::size_t{y} * gw + x] = blurred[std::size_t{y} * gw + x] + mean;

@@ -9,7 +9,7 @@
 
 #include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/io/core/scan.hpp"
-#include "echoslice/render/render_settings.hpp"
+#include "echoslice/render/core/render_settings.hpp"
 
 namespace echoslice::testing {
 

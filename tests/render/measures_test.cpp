@@ -2,7 +2,7 @@
 // values, and their drawing (lines and DejaVu Sans text through OpenImageIO) at the pixels
 // an orthographic projection puts them.
 
-#include "echoslice/render/measures.hpp"
+#include "echoslice/render/core/measures.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // G_ε against a brute-force cone–plane intersection, and its weights' defining properties.
 
-#include "echoslice/render/occlusion_kernel.hpp"
+#include "echoslice/render/core/occlusion_kernel.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,10 +1,10 @@
 // Shadow transfer functions: the file format, the presets and their meaning.
 
-#include "echoslice/render/shadow_transfer.hpp"
+#include "echoslice/render/core/shadow_transfer.hpp"
 
 #include <gtest/gtest.h>
 
-#include "echoslice/render/cielab.hpp"
+#include "echoslice/render/core/cielab.hpp"
 
 namespace echoslice::render {
 namespace {
@@ -71,6 +71,8 @@ TEST(ShadowTransfer, BadFilesSayWhatAndWhere) {
            Case{"[palette]\nobject = [60, 0, 0]\nradius = 55\nhue = [-16, -39]\nindex = 7",
                 "palette.index must lie in [0, 5]"},
            Case{"points = [[0.0, 0, 0, 0, 0]]\n[palette]\nindex = 1", "either points"},
+           // Beyond 2^53: a number for the range check, not an exception out of the reader.
+           Case{"points = [[0.0, 9007199254740993, 0, 0, 0]]", "RGB components must lie in [0, 1]"},
        }) {
     auto f = ShadowTransferFunction::parse(c.text, "test.toml");
     ASSERT_FALSE(f.ok()) << c.text;

@@ -1,6 +1,6 @@
 // Transfer functions: the file format users write, piecewise-linear evaluation, errors.
 
-#include "echoslice/render/transfer_function.hpp"
+#include "echoslice/render/core/transfer_function.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -60,6 +60,17 @@ TEST(TransferFunction, ErrorsNameFileLineAndWhatIsAccepted) {
       "reference_spacing = 1\npoints = [[0, 0, 0, 0, 0]]\nopacity_scale = 2\n", "tf.toml");
   ASSERT_FALSE(typo.ok());
   EXPECT_THAT(typo.error().message, HasSubstr("tf.toml:3: unknown key 'opacity_scale'"));
+  // An integer beyond what a double holds exactly is a number like any other, judged by the
+  // range check, not an exception out of the reader (toml++ gives no value<double>() for it).
+  auto huge = TransferFunction::parse(
+      "reference_spacing = 1\npoints = [[0, 0, 0, 9007199254740993, 0]]\n", "tf.toml");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_THAT(huge.error().message,
+              HasSubstr("tf.toml:2: points[0][3] must be a number in [0, 1]"));
+  auto huge_spacing = TransferFunction::parse(
+      "reference_spacing = 9007199254740993\npoints = [[0, 0, 0, 0, 0]]\n", "tf.toml");
+  ASSERT_TRUE(huge_spacing.ok()) << huge_spacing.error().message;
+  EXPECT_DOUBLE_EQ(huge_spacing.value().reference_spacing_m(), 9007199254740992.0);
 }
 
 TEST(TransferFunction, ShippedPresetsEqualTheBuiltIns) {

@@ -1,6 +1,6 @@
 // The GLFW window context, on a real X server (Xvfb in CI: ctest runs this under xvfb-run).
 
-#include "echoslice/render/window_context.hpp"
+#include "echoslice/render/window/window_context.hpp"
 
 #include <gtest/gtest.h>
 

@@ -19,12 +19,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "echoslice/daemon/config/config_keys.hpp"
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/pipeline/allocator_tuning.hpp"
 #include "echoslice/io/core/rgba_image.hpp"
-#include "echoslice/render/frame_presenter.hpp"
-#include "echoslice/render/window_context.hpp"
-#include "echoslice/render/window_ui.hpp"
+#include "echoslice/render/window/frame_presenter.hpp"
+#include "echoslice/render/window/window_context.hpp"
+#include "echoslice/render/window/window_ui.hpp"
 #include "echoslice/viewer/interaction.hpp"
 #include "echoslice/viewer/local_backend.hpp"
 #include "echoslice/viewer/remote_backend.hpp"
@@ -88,10 +89,10 @@ void draw_panel(viewer::Interaction& interaction, const std::string& status,
     }
   }
   for (const auto& [label, key, on] :
-       {std::tuple{"shadows (h)", "light.enabled", state.shadows},
-        std::tuple{"outlines (o)", "outline.enabled", state.outlines},
-        std::tuple{"legend (l)", "measures.legend", state.legend},
-        std::tuple{"grid (g)", "measures.grid", state.grid}}) {
+       {std::tuple{"shadows (h)", daemon::keys::light_enabled, state.shadows},
+        std::tuple{"outlines (o)", daemon::keys::outline_enabled, state.outlines},
+        std::tuple{"legend (l)", daemon::keys::measures_legend, state.legend},
+        std::tuple{"grid (g)", daemon::keys::measures_grid, state.grid}}) {
     bool value = on;
     if (ImGui::Checkbox(label, &value)) interaction.set_toggle(key, value);
   }

@@ -6,11 +6,16 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "echoslice/daemon/config/config_keys.hpp"
+#include "echoslice/daemon/control/controls.hpp"
+
 namespace echoslice::viewer {
 
 namespace {
 
+using daemon::kThresholdKey;
 using nlohmann::json;
+namespace keys = daemon::keys;
 constexpr std::array<const char*, 3> kTransferPresets = {"default", "schools", "ultrasound"};
 constexpr std::array<const char*, 3> kShadowPresets = {"default", "black", "blue"};
 
@@ -29,26 +34,26 @@ Interaction::Interaction(InteractionOptions options) : options_(options) {}
 void Interaction::adopt(const std::string& controls_json) {
   const json c = json::parse(controls_json, nullptr, false);
   if (!c.is_object()) return;
-  state_.shadows = c.value("light.enabled", state_.shadows);
-  state_.outlines = c.value("outline.enabled", state_.outlines);
-  state_.legend = c.value("measures.legend", state_.legend);
-  state_.grid = c.value("measures.grid", state_.grid);
-  state_.light_tilt_deg = c.value("light.tilt", state_.light_tilt_deg);
-  state_.light_azimuth_deg = c.value("light.azimuth", state_.light_azimuth_deg);
-  state_.light_aperture_deg = c.value("light.aperture", state_.light_aperture_deg);
-  state_.threshold = c.value("render.threshold", state_.threshold);
-  state_.transfer_preset = c.value("render.transfer_function", state_.transfer_preset);
-  state_.shadow_preset = c.value("shadow.transfer_function", state_.shadow_preset);
+  state_.shadows = c.value(keys::light_enabled, state_.shadows);
+  state_.outlines = c.value(keys::outline_enabled, state_.outlines);
+  state_.legend = c.value(keys::measures_legend, state_.legend);
+  state_.grid = c.value(keys::measures_grid, state_.grid);
+  state_.light_tilt_deg = c.value(keys::light_tilt, state_.light_tilt_deg);
+  state_.light_azimuth_deg = c.value(keys::light_azimuth, state_.light_azimuth_deg);
+  state_.light_aperture_deg = c.value(keys::light_aperture, state_.light_aperture_deg);
+  state_.threshold = c.value(kThresholdKey, state_.threshold);
+  state_.transfer_preset = c.value(keys::render_transfer_function, state_.transfer_preset);
+  state_.shadow_preset = c.value(keys::shadow_transfer_function, state_.shadow_preset);
   if (!fast_) {  // while fast, the state shows the fast settings, not the full ones
-    quality_.planes = c.contains("render.planes") && c["render.planes"].is_number()
-                          ? c["render.planes"].dump()
+    quality_.planes = c.contains(keys::render_planes) && c[keys::render_planes].is_number()
+                          ? c[keys::render_planes].dump()
                           : "\"auto\"";
     quality_.sample_spacing_m.reset();
-    if (c.contains("render.sample_spacing") && c["render.sample_spacing"].is_number()) {
-      quality_.sample_spacing_m = c["render.sample_spacing"].get<double>();
+    if (c.contains(keys::render_sample_spacing) && c[keys::render_sample_spacing].is_number()) {
+      quality_.sample_spacing_m = c[keys::render_sample_spacing].get<double>();
     }
     quality_.shadow_buffer_divisor =
-        c.value("shadow.buffer_divisor", quality_.shadow_buffer_divisor);
+        c.value(keys::shadow_buffer_divisor, quality_.shadow_buffer_divisor);
   }
 }
 
@@ -66,8 +71,8 @@ void Interaction::handle(const render::InputEvent& event, const render::Presente
           fast_ = true;
           pending_.commands.push_back(
               json{{"set",
-                    {{"render.planes", options_.fast_planes},
-                     {"shadow.buffer_divisor", options_.fast_shadow_divisor}}}}
+                    {{keys::render_planes, options_.fast_planes},
+                     {keys::shadow_buffer_divisor, options_.fast_shadow_divisor}}}}
                   .dump());
         }
       } else if (!event.pressed && drag_ && drag_->button == event.button) {
@@ -127,27 +132,27 @@ Actions Interaction::flush() {
   if (!camera.empty()) pending_.commands.push_back(json{{"camera", camera}}.dump());
   if (light_moved_) {
     light_moved_ = false;
-    pending_.commands.push_back(
-        json{{"set",
-              {{"light.tilt", state_.light_tilt_deg}, {"light.azimuth", state_.light_azimuth_deg}}}}
-            .dump());
+    pending_.commands.push_back(json{{"set",
+                                      {{keys::light_tilt, state_.light_tilt_deg},
+                                       {keys::light_azimuth, state_.light_azimuth_deg}}}}
+                                    .dump());
   }
   if (flush_drag_) {
     flush_drag_ = false;
     drag_.reset();
     fast_ = false;
-    json full = {{"shadow.buffer_divisor", quality_.shadow_buffer_divisor}};
+    json full = {{keys::shadow_buffer_divisor, quality_.shadow_buffer_divisor}};
     if (quality_.sample_spacing_m) {
-      full["render.sample_spacing"] = *quality_.sample_spacing_m;
+      full[keys::render_sample_spacing] = *quality_.sample_spacing_m;
     } else {
-      full["render.planes"] = json::parse(quality_.planes);
+      full[keys::render_planes] = json::parse(quality_.planes);
     }
     pending_.commands.push_back(json{{"set", full}}.dump());
   }
   return std::exchange(pending_, {});
 }
 
-void Interaction::queue_set(const std::string& key, const std::string& json_value) {
+void Interaction::queue_set(std::string_view key, const std::string& json_value) {
   pending_.commands.push_back(fmt::format(R"({{"set": {{"{}": {}}}}})", key, json_value));
 }
 
@@ -156,32 +161,32 @@ void Interaction::set_light(double tilt_deg, double azimuth_deg, double aperture
   state_.light_azimuth_deg = azimuth_deg;
   state_.light_aperture_deg = aperture_deg;
   pending_.commands.push_back(json{{"set",
-                                    {{"light.tilt", tilt_deg},
-                                     {"light.azimuth", azimuth_deg},
-                                     {"light.aperture", aperture_deg}}}}
+                                    {{keys::light_tilt, tilt_deg},
+                                     {keys::light_azimuth, azimuth_deg},
+                                     {keys::light_aperture, aperture_deg}}}}
                                   .dump());
 }
 
 void Interaction::set_threshold(double threshold) {
   state_.threshold = std::clamp(threshold, 0.0, 1.0);
-  queue_set("render.threshold", json(state_.threshold).dump());
+  queue_set(kThresholdKey, json(state_.threshold).dump());
 }
 
 void Interaction::set_transfer_preset(const std::string& name) {
   state_.transfer_preset = name;
-  queue_set("render.transfer_function", json(name).dump());
+  queue_set(keys::render_transfer_function, json(name).dump());
 }
 
 void Interaction::set_shadow_preset(const std::string& name) {
   state_.shadow_preset = name;
-  queue_set("shadow.transfer_function", json(name).dump());
+  queue_set(keys::shadow_transfer_function, json(name).dump());
 }
 
-void Interaction::set_toggle(const std::string& key, bool on) {
-  if (key == "light.enabled") state_.shadows = on;
-  if (key == "outline.enabled") state_.outlines = on;
-  if (key == "measures.legend") state_.legend = on;
-  if (key == "measures.grid") state_.grid = on;
+void Interaction::set_toggle(std::string_view key, bool on) {
+  if (key == keys::light_enabled) state_.shadows = on;
+  if (key == keys::outline_enabled) state_.outlines = on;
+  if (key == keys::measures_legend) state_.legend = on;
+  if (key == keys::measures_grid) state_.grid = on;
   queue_set(key, on ? "true" : "false");
 }
 
@@ -199,16 +204,16 @@ void Interaction::key(char32_t codepoint) {
       pending_.toggle_panel = true;
       break;
     case U'h':
-      set_toggle("light.enabled", !state_.shadows);
+      set_toggle(keys::light_enabled, !state_.shadows);
       break;
     case U'o':
-      set_toggle("outline.enabled", !state_.outlines);
+      set_toggle(keys::outline_enabled, !state_.outlines);
       break;
     case U'l':
-      set_toggle("measures.legend", !state_.legend);
+      set_toggle(keys::measures_legend, !state_.legend);
       break;
     case U'g':
-      set_toggle("measures.grid", !state_.grid);
+      set_toggle(keys::measures_grid, !state_.grid);
       break;
     case U'r':
       reset_camera();

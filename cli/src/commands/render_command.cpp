@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "command.hpp"
+#include "echoslice/daemon/config/config_keys.hpp"
 #include "echoslice/daemon/config/render_config.hpp"
 #include "echoslice/io/recordings/recording.hpp"
 #include "echoslice/render/headless_context.hpp"
@@ -211,7 +212,7 @@ int run_render_flags(const RenderFlags& flags, const CLI::App& command) {
   const bool transfer_configured =
       !flags.transfer_file.empty() || !flags.config.empty() ||
       std::any_of(flags.sets.begin(), flags.sets.end(), [](const std::string& set) {
-        return set.rfind("render.transfer_function", 0) == 0;
+        return set.starts_with(daemon::keys::render_transfer_function);
       });
   // The built-in default is on the sonar's scale; a PLUS sequence (ultrasound) rendered
   // without a transfer function of its own gets the ultrasound preset.

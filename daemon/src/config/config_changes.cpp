@@ -1,8 +1,11 @@
 #include "echoslice/daemon/config/config_changes.hpp"
 
+#include <algorithm>
 #include <variant>
 
 #include <fmt/format.h>
+
+#include "config/key_access.hpp"
 
 namespace echoslice::daemon {
 
@@ -47,34 +50,25 @@ std::vector<std::string> restart_only_changes(const DaemonConfig& running,
     for (const SourceConfig& s : c.sources) ids.push_back(source_identity(s));
     return ids;
   };
-  if (sources_of(running) != sources_of(next) || running.default_kind != next.default_kind)
-    changed.emplace_back("[[source]]");
-  if (running.queue_capacity != next.queue_capacity ||
-      running.decoder.max_body_bytes != next.decoder.max_body_bytes)
-    changed.emplace_back("[ingest]");
-  if (running.max_frame_rate_hz != next.max_frame_rate_hz ||
-      running.status_interval_s != next.status_interval_s ||
-      running.render_delay_s != next.render_delay_s)
-    changed.emplace_back("[daemon]");
-  const FrameStreamConfig& a = running.frame_stream;
-  const FrameStreamConfig& b = next.frame_stream;
-  if (running.frame_file != next.frame_file ||
-      running.frame_file_interval_s != next.frame_file_interval_s ||
-      running.status_file != next.status_file || a.enabled != b.enabled || a.address != b.address ||
-      a.port != b.port || a.max_clients != b.max_clients || a.format != b.format)
-    changed.emplace_back("[output]");
-  const HttpConfig& h = running.http;
-  const HttpConfig& n = next.http;
-  if (h.enabled != n.enabled || h.address != n.address || h.port != n.port ||
-      h.max_clients != n.max_clients || h.jpeg_quality != n.jpeg_quality ||
-      h.control_token != n.control_token || h.max_requests_per_s != n.max_requests_per_s)
-    changed.emplace_back("[http]");
-  if (running.render.time_to_live_s != next.render.time_to_live_s ||
-      running.render.tile_grid != next.render.tile_grid ||
-      running.render.limits.max_width != next.render.limits.max_width ||
-      running.render.limits.max_height != next.render.limits.max_height ||
-      running.render.limits.orthonormal_tolerance != next.render.limits.orthonormal_tolerance)
-    changed.emplace_back("store.time_to_live_s, [scan]");
+  if (sources_of(running) != sources_of(next)) changed.emplace_back("[[source]]");
+  // The daemon's sections are all restart-only but for run_for_s (Once): named by section.
+  for (std::size_t i = 0; i < kDaemonKeys.size(); ++i) {
+    if (kDaemonKeys[i].reload != KeyReload::Restart) continue;
+    const config::KeyAccess<DaemonConfig>& key = config::kDaemonKeyAccess[i];
+    const std::string section = fmt::format("[{}]", section_of(kDaemonKeys[i].name));
+    if (key.get(running) != key.get(next) &&
+        std::find(changed.begin(), changed.end(), section) == changed.end()) {
+      changed.push_back(section);
+    }
+  }
+  // Render keys mostly reload; the few that do not are named by key.
+  for (std::size_t i = 0; i < kRenderKeys.size(); ++i) {
+    if (kRenderKeys[i].reload != KeyReload::Restart) continue;
+    const config::KeyAccess<RenderOptions>& key = config::kRenderKeyAccess[i];
+    if (key.get(running.render) != key.get(next.render)) {
+      changed.emplace_back(kRenderKeys[i].name);
+    }
+  }
   return changed;
 }
 

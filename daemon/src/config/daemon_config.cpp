@@ -1,13 +1,14 @@
 #include "echoslice/daemon/config/daemon_config.hpp"
 
-#include <charconv>
-#include <functional>
+#include <algorithm>
 #include <map>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <toml++/toml.h>
 
-#include "config_values.hpp"
+#include "config/key_access.hpp"
 
 namespace echoslice::daemon {
 
@@ -15,148 +16,19 @@ namespace {
 
 using namespace config;
 
-const std::vector<std::string>& kDaemonSections = kDaemonOnlySections;
-
-using Setter = std::function<void(const toml::node&, const Where&, DaemonConfig&,
-                                  const std::filesystem::path& base)>;
-
-double non_negative_number(const toml::node& node, const Where& where) {
-  const double value = finite_number(node, where);
-  if (value < 0.0) fail(where, "must be a number ≥ 0");
-  return value;
-}
-
-std::filesystem::path path_or_none(const toml::node& node, const Where& where,
-                                   const std::filesystem::path& base) {
-  const std::string value = text(node, where, "a path, or \"\" for none");
-  if (value.empty()) return {};
-  const std::filesystem::path path(value);
-  return path.is_absolute() ? path : base / path;
-}
-
-TcpListenSource endpoint(const std::string& value, const Where& where);
-
-const std::map<std::string, Setter, std::less<>>& setters() {
-  static const std::map<std::string, Setter, std::less<>> kSetters = {
-      {"daemon.max_frame_rate_hz",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.max_frame_rate_hz = positive_number(n, w);
-       }},
-      {"daemon.status_interval_s",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.status_interval_s = non_negative_number(n, w);
-       }},
-      {"daemon.run_for_s", [](const auto& n, const auto& w, auto& c,
-                              const auto&) { c.run_for_s = positive_number(n, w); }},
-      {"daemon.render_delay_s",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.render_delay_s = non_negative_number(n, w);
-         if (c.render_delay_s > 60.0) fail(w, "must be at most 60 (seconds)");
-       }},
-      {"ingest.queue_capacity",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.queue_capacity = positive_integer(n, w, 1u << 16);
-       }},
-      {"ingest.max_frame_bytes",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.decoder.max_body_bytes = positive_integer(n, w, 1u << 30);
-       }},
-      {"ingest.default_source",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         const auto kind = io::parse_synthetic_kind(text(n, w, "\"sonar\" or \"ultrasound\""));
-         if (!kind) fail(w, "must be \"sonar\" or \"ultrasound\"");
-         c.default_kind = *kind;
-       }},
-      // Outputs are relative to the working directory (the service's state directory), not
-      // to the configuration's folder (often read-only, /etc).
-      {"output.frame_file", [](const auto& n, const auto& w, auto& c,
-                               const auto&) { c.frame_file = path_or_none(n, w, {}); }},
-      {"output.frame_file_interval_s",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.frame_file_interval_s = non_negative_number(n, w);
-       }},
-      {"output.status_file", [](const auto& n, const auto& w, auto& c,
-                                const auto&) { c.status_file = path_or_none(n, w, {}); }},
-      {"output.frame_stream",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no frame stream");
-         c.frame_stream.enabled = !value.empty();
-         if (!c.frame_stream.enabled) return;
-         const TcpListenSource at = endpoint(value, w);
-         c.frame_stream.address = at.address;
-         c.frame_stream.port = at.port;
-       }},
-      {"output.frame_stream_format",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         const auto format = parse_frame_pixel_format(text(n, w, "\"jpeg\" or \"rgba\""));
-         if (!format) fail(w, "must be \"jpeg\" or \"rgba\"");
-         c.frame_stream.format = *format;
-       }},
-      {"output.frame_stream_max_clients",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.frame_stream.max_clients = positive_integer(n, w, 1024);
-       }},
-      {"http.listen",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no HTTP server");
-         c.http.enabled = !value.empty();
-         if (!c.http.enabled) return;
-         const TcpListenSource at = endpoint(value, w);
-         c.http.address = at.address;
-         c.http.port = at.port;
-       }},
-      {"http.max_clients", [](const auto& n, const auto& w, auto& c,
-                              const auto&) { c.http.max_clients = positive_integer(n, w, 4096); }},
-      {"http.jpeg_quality", [](const auto& n, const auto& w, auto& c,
-                               const auto&) { c.http.jpeg_quality = positive_integer(n, w, 100); }},
-      {"http.control_token",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         const std::string token = text(n, w, "a token string");
-         if (token.size() < 16 || token.find_first_of(" \t\r\n") != std::string::npos) {
-           fail(w,
-                "must be at least 16 characters without spaces (e.g. from `openssl rand -hex 16`)");
-         }
-         c.http.control_token = token;
-       }},
-      {"http.max_requests_per_s",
-       [](const auto& n, const auto& w, auto& c, const auto&) {
-         c.http.max_requests_per_s = positive_integer(n, w, 100000);
-       }},
-  };
-  return kSetters;
-}
-
+// In alphabetical order, the easier to scan for a near miss.
 std::string daemon_keys() {
-  std::string keys;
-  for (const auto& [key, setter] : setters()) keys += (keys.empty() ? "" : ", ") + key;
-  return keys;
+  std::vector<std::string_view> names;
+  for (const ConfigKey& key : kDaemonKeys) names.push_back(key.name);
+  std::sort(names.begin(), names.end());
+  return fmt::format("{}", fmt::join(names, ", "));
 }
 
-void apply(const std::string& key, const toml::node& node, const Where& where, DaemonConfig& config,
-           const std::filesystem::path& base) {
-  const auto it = setters().find(key);
-  if (it == setters().end()) fail(where, fmt::format("unknown key (known: {})", daemon_keys()));
-  it->second(node, where, config, base);
-}
-
-// "ADDRESS:PORT" (the address may be an IPv6 literal in brackets).
-TcpListenSource endpoint(const std::string& value, const Where& where) {
-  const auto colon = value.rfind(':');
-  std::uint16_t port = 0;
-  if (colon == std::string::npos || colon == 0) {
-    fail(where, fmt::format("\"{}\" must be ADDRESS:PORT, e.g. \"127.0.0.1:5600\"", value));
-  }
-  const char* first = value.data() + colon + 1;
-  const char* last = value.data() + value.size();
-  const auto [end, ec] = std::from_chars(first, last, port);
-  if (ec != std::errc() || end != last || first == last) {
-    fail(where, fmt::format("\"{}\": the port must be a number from 0 to 65535", value));
-  }
-  std::string address = value.substr(0, colon);
-  if (address.size() > 2 && address.front() == '[' && address.back() == ']') {
-    address = address.substr(1, address.size() - 2);
-  }
-  return {address, port, {}};
+void apply(const std::string& key, const ConfigValue& value, const Where& where,
+           DaemonConfig& config, const std::filesystem::path& base) {
+  const auto index = daemon_key_index(key);
+  if (!index) fail(where, fmt::format("unknown key (known: {})", daemon_keys()));
+  kDaemonKeyAccess[*index].set(value, where, config, base);
 }
 
 // The keys a source's table may hold, by type; every other key is an error.
@@ -441,14 +313,6 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
   return source;
 }
 
-toml::table parse_toml_value(std::string_view value) {
-  try {
-    return toml::parse("value = " + std::string(value));
-  } catch (const toml::parse_error&) {
-    return toml::table{{"value", std::string(value)}};  // a bare word is a string
-  }
-}
-
 }  // namespace
 
 DaemonConfig default_daemon_config() {
@@ -459,7 +323,9 @@ DaemonConfig default_daemon_config() {
 
 void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& config) {
   apply_render_config_file(file, config.render);
-  const toml::table table = toml::parse_file(file.string());  // parsed without error above
+  auto parsed = io::parse_toml_file(file);  // parsed without error above, unless it changed
+  if (!parsed) throw ConfigError(parsed.error().message);
+  const toml::table& table = parsed.value();
   const std::filesystem::path base = file.parent_path();
   for (const auto& [section, node] : table) {
     const std::string name(section.str());
@@ -477,9 +343,7 @@ void apply_daemon_config_file(const std::filesystem::path& file, DaemonConfig& c
       }
       continue;
     }
-    if (std::find(kDaemonSections.begin(), kDaemonSections.end(), name) == kDaemonSections.end()) {
-      continue;  // a render section, applied above
-    }
+    if (!is_daemon_section(name)) continue;  // a render section, applied above
     const toml::table* keys = node.as_table();
     if (keys == nullptr)
       fail({file.string(), line, name}, fmt::format("must be a section [{}]", name));
@@ -496,8 +360,7 @@ void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
   const auto equals = assignment.find('=');
   const std::string key(assignment.substr(0, std::min(equals, assignment.size())));
   const std::string section = key.substr(0, key.find('.'));
-  if (std::find(kDaemonSections.begin(), kDaemonSections.end(), section) == kDaemonSections.end() ||
-      equals == std::string_view::npos) {
+  if (!is_daemon_section(section) || equals == std::string_view::npos) {
     apply_render_override(assignment, config.render);
     config.decoder.scan = config.render.limits;
     return;
@@ -506,22 +369,20 @@ void apply_daemon_override(std::string_view assignment, DaemonConfig& config) {
     throw ConfigError(
         fmt::format("--set {}: sources are added with --source '{{type = ...}}'", assignment));
   }
-  const toml::table parsed = parse_toml_value(assignment.substr(equals + 1));
+  const toml::table parsed = parse_assigned_value(assignment.substr(equals + 1));
   apply(key, *parsed.get("value"), {"--set", std::nullopt, key}, config,
         std::filesystem::current_path());
 }
 
 void add_daemon_source(std::string_view inline_table, DaemonConfig& config) {
-  toml::table parsed;
-  try {
-    parsed = toml::parse("value = " + std::string(inline_table));
-  } catch (const toml::parse_error& error) {
+  auto parsed = io::parse_toml("value = " + std::string(inline_table), "--source");
+  if (!parsed) {
     throw ConfigError(
         fmt::format("--source {}: not a TOML inline table ({}; an inline table is one line: "
                     "'{{type = \"tcp\", listen = \"127.0.0.1:5600\"}}')",
-                    inline_table, error.description()));
+                    inline_table, parsed.error().message));
   }
-  const toml::table* table = parsed.get("value")->as_table();
+  const toml::table* table = parsed.value().get("value")->as_table();
   if (table == nullptr) {
     throw ConfigError(
         fmt::format("--source {}: expected a TOML inline table, e.g. '{{type = \"tcp\", listen = "

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "echoslice/daemon/config/config_keys.hpp"
 #include "echoslice/daemon/config/render_config.hpp"
 
 namespace echoslice::daemon {
@@ -20,25 +21,24 @@ namespace {
 
 using nlohmann::json;
 
-// Keys a command may set, passed on to the configuration's own checks (render_config.cpp).
-// Not here: paths (render.transfer_function takes preset names only, below), and what
-// needs a new store (render.tiles, store.time_to_live_s) or new validation (scan.*).
-constexpr std::array kConfigurationKeys = {"light.enabled",           "light.tilt",
-                                           "light.azimuth",           "light.aperture",
-                                           "light.falloff",           "render.skip",
-                                           "render.skip_tolerance",   "render.compositing",
-                                           "render.planes",           "render.sample_spacing",
-                                           "render.background",       "render.width",
-                                           "render.height",           "shadow.buffer_divisor",
-                                           "shadow.planes_per_step",  "outline.enabled",
-                                           "outline.threshold",       "outline.bands",
-                                           "outline.band_duration_s", "outline.scale_px",
-                                           "outline.colours",         "measures.legend",
-                                           "measures.depth_axis",     "measures.grid",
-                                           "measures.grid_depth_m",   "camera.eye",
-                                           "camera.target",           "camera.up",
-                                           "camera.fov_deg",          "camera.ortho_height_m",
-                                           "store.capacity"};
+// A command sets the keys config_keys.inc marks Set, with the configuration's own checks
+// (render_config.cpp), and names a preset for those marked Preset — never a file. Not here:
+// what needs a new store or new validation (render.tiles, store.time_to_live_s, scan.*).
+const ConfigKey* control_key(std::string_view name) {
+  const auto key = std::find_if(kRenderKeys.begin(), kRenderKeys.end(),
+                                [&](const ConfigKey& k) { return k.name == name; });
+  return key == kRenderKeys.end() || key->control == KeyControl::No ? nullptr : &*key;
+}
+
+std::string control_key_names() {
+  std::string names;
+  for (const ConfigKey& key : kRenderKeys) {
+    if (key.control != KeyControl::No)
+      names += fmt::format("{}{}", names.empty() ? "" : ", ", key.name);
+  }
+  return names + ", " + std::string(kThresholdKey);
+}
+
 constexpr std::array kTransferPresets = {"default", "schools", "ultrasound"};
 constexpr std::array kShadowPresets = {"default", "black", "blue"};
 // A frame far larger than a viewer's window costs every client; the configuration may
@@ -72,8 +72,6 @@ double finite(const json& value, const std::string& where, double lo, double hi)
   }
   return value.get<double>();
 }
-
-json vector_json(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
 
 }  // namespace
 
@@ -120,13 +118,14 @@ ControlReply Controls::apply(std::string_view json_text,
         refuse_with(R"("set" must be an object of configuration keys and values)");
       }
       for (const auto& [key, value] : set.items()) {
-        if (key == "render.planes" && value == "auto") {
+        const ConfigKey* config_key = control_key(key);
+        if (key == keys::render_planes && value == "auto") {
           // Back to the spacing the data's resolution gives (the viewer's full quality).
           options.settings.planes.reset();
           options.settings.sample_spacing_m.reset();
-        } else if (key == "render.threshold") {
+        } else if (key == kThresholdKey) {
           threshold = finite(value, key, 0.0, 1.0);
-        } else if (key == "render.transfer_function") {
+        } else if (key == keys::render_transfer_function) {
           const std::string name = value.is_string() ? value.get<std::string>() : value.dump();
           if (!listed(kTransferPresets, name)) {
             refuse_with(fmt::format(
@@ -139,7 +138,7 @@ ControlReply Controls::apply(std::string_view json_text,
           if (!preset) refuse_with(fmt::format("{}: {}", key, preset.error().message));
           base = preset.value();
           transfer_name = name;
-        } else if (key == "shadow.transfer_function") {
+        } else if (key == keys::shadow_transfer_function) {
           const std::string name = value.is_string() ? value.get<std::string>() : value.dump();
           auto preset = render::ShadowTransferFunction::preset(name);
           if (!listed(kShadowPresets, name) || !preset) {
@@ -150,32 +149,30 @@ ControlReply Controls::apply(std::string_view json_text,
           }
           options.settings.shadows.transfer = preset.value();
           shadow_name = name;
-        } else if (listed(kConfigurationKeys, key)) {
+        } else if (config_key != nullptr && config_key->control == KeyControl::Set) {
           if (!(value.is_number() || value.is_boolean() || value.is_string() || value.is_array())) {
             refuse_with(
                 fmt::format("{}: {} is not a value (a number, true/false, a string or "
                             "an array)",
                             key, value.dump()));
           }
-          if (key.starts_with("camera.")) explicit_camera();
+          if (section_of(key) == section_of(keys::camera_eye)) explicit_camera();
           try {
-            apply_render_value("control", key, value.dump(), options);
+            apply_render_json_value("control", key, value, options);
           } catch (const ConfigError& error) {
             refuse_with(error.what());
           }
           // Of the two ways to space the planes the last one set wins.
-          if (key == "render.planes") options.settings.sample_spacing_m.reset();
-          if (key == "camera.fov_deg") options.settings.camera->ortho_height_m.reset();
-          if ((key == "render.width" || key == "render.height") &&
+          if (key == keys::render_planes) options.settings.sample_spacing_m.reset();
+          if (key == keys::camera_fov_deg) options.settings.camera->ortho_height_m.reset();
+          if ((key == keys::render_width || key == keys::render_height) &&
               std::max(options.settings.width, options.settings.height) > kLargestControlledSide) {
             refuse_with(fmt::format("{}: at most {} pixels over the control API", key,
                                     kLargestControlledSide));
           }
         } else {
-          refuse_with(fmt::format(
-              "set: \"{}\" is not a key the control API sets (keys: {}, render.threshold, "
-              "render.transfer_function, shadow.transfer_function)",
-              key, joined(kConfigurationKeys)));
+          refuse_with(fmt::format("set: \"{}\" is not a key the control API sets (keys: {})", key,
+                                  control_key_names()));
         }
       }
     }
@@ -259,49 +256,19 @@ std::uint64_t Controls::version() const {
 std::string Controls::state_json() const {
   std::lock_guard lock(mutex_);
   const render::RenderSettings& s = options_.settings;
-  json state = {
-      {"version", version_},
-      {"light.enabled", s.light.enabled},
-      {"light.tilt", s.light.tilt_deg},
-      {"light.azimuth", s.light.azimuth_deg},
-      {"light.aperture", s.light.aperture_deg},
-      {"light.falloff", s.light.falloff == render::Falloff::Gaussian ? "gaussian" : "linear"},
-      {"render.threshold", threshold_},
-      {"render.transfer_function", transfer_name_},
-      {"shadow.transfer_function", shadow_name_},
-      {"render.skip", s.skip},
-      {"render.compositing",
-       s.compositing == render::Compositing::AlphaBlend ? "alpha" : "overwrite"},
-      {"render.width", s.width},
-      {"render.height", s.height},
-      {"render.background", vector_json(s.background)},
-      {"render.planes", s.planes ? json(*s.planes) : json(nullptr)},
-      {"render.sample_spacing", s.sample_spacing_m ? json(*s.sample_spacing_m) : json(nullptr)},
-      {"render.skip_tolerance", s.skip_tolerance_m ? json(*s.skip_tolerance_m) : json(nullptr)},
-      {"shadow.buffer_divisor", s.shadows.buffer_divisor},
-      {"outline.enabled", s.outlines.enabled},
-      {"outline.threshold", s.outlines.threshold},
-      {"outline.bands", s.outlines.bands},
-      {"outline.band_duration_s", s.outlines.band_duration_s},
-      {"outline.scale_px", s.outlines.scale_px},
-      {"measures.legend", s.measures.legend},
-      {"measures.depth_axis", s.measures.depth_axis},
-      {"measures.grid", s.measures.grid},
-      {"measures.grid_depth_m",
-       s.measures.grid_depth_m ? json(*s.measures.grid_depth_m) : json(nullptr)},
-      {"store.capacity", options_.capacity.value_or(256u)},
-  };
-  if (s.camera) {
-    state["camera"] = "explicit";
-    state["camera.eye"] = vector_json(s.camera->eye);
-    state["camera.target"] = vector_json(s.camera->target);
-    state["camera.up"] = vector_json(s.camera->up);
-    state["camera.fov_deg"] = s.camera->vertical_fov_deg;
-    state["camera.ortho_height_m"] =
-        s.camera->ortho_height_m ? json(*s.camera->ortho_height_m) : json(nullptr);
-  } else {
-    state["camera"] = "default";  // framing the live scans, following them as they grow
+  // Every key a command sets, as the configuration reads it back; presets by name; camera
+  // keys only for an explicit camera.
+  json state = {{"version", version_},
+                {kThresholdKey, threshold_},
+                {keys::render_transfer_function, transfer_name_},
+                {keys::shadow_transfer_function, shadow_name_},
+                {"camera", s.camera ? "explicit" : "default"}};
+  for (const ConfigKey& key : kRenderKeys) {
+    if (key.control != KeyControl::Set) continue;
+    if (!s.camera && section_of(key.name) == section_of(keys::camera_eye)) continue;
+    state[std::string(key.name)] = render_key_value(key.name, options_);
   }
+  if (!options_.capacity) state[std::string(keys::store_capacity)] = 256u;
   return state.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "echoslice/daemon/pipeline/live_daemon.hpp"
+#include "echoslice/daemon/pipeline/daemon_status.hpp"
 
 namespace echoslice::daemon {
 

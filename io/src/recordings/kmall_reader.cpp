@@ -1,198 +1,32 @@
+// The KMALL reader: indexes every datagram of the .kmall and .kmwcd, keeps the pings, fixes,
+// attitude and installation, and builds each ping's scan from its #MWC amplitudes.
+
 #include "echoslice/io/recordings/kmall_reader.hpp"
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <numeric>
 #include <optional>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
 #include "echoslice/io/core/timestamp_order.hpp"
+#include "kmall_datagrams.hpp"
+#include "kmall_navigation.hpp"
 #include "recording_support.hpp"
 
 namespace echoslice::io {
 
 namespace {
 
-constexpr std::uint32_t kHeaderBytes = 20;
 constexpr std::uint32_t kLargestDatagram = 64u << 20;  // far above any real one
-constexpr double kDeg = M_PI / 180.0;
-
-// Newest datagram versions whose layout this reader knows (EMdgmFormat.h Rev I). Newer ones
-// keep the old fields in place and grow by their size fields, but the format promises nothing,
-// so they are skipped and counted rather than guessed at.
-std::optional<int> known_version(const std::string& type) {
-  if (type == "#MWC") return 2;
-  if (type == "#SPO") return 0;
-  if (type == "#SKM") return 1;
-  if (type == "#IIP") return 0;
-  return std::nullopt;
-}
-
-// Little-endian fields of one datagram, bounds-checked.
-class Bytes {
- public:
-  explicit Bytes(std::vector<std::uint8_t> data) : data_(std::move(data)) {}
-  std::size_t size() const { return data_.size(); }
-  bool has(std::size_t offset, std::size_t count) const {
-    return offset <= data_.size() && count <= data_.size() - offset;
-  }
-  std::uint64_t unsigned_at(std::size_t offset, int bytes) const {
-    std::uint64_t value = 0;
-    for (int i = bytes - 1; i >= 0; --i)
-      value = (value << 8) | data_[offset + static_cast<std::size_t>(i)];
-    return value;
-  }
-  std::uint8_t u8(std::size_t o) const { return data_[o]; }
-  std::int8_t i8(std::size_t o) const { return static_cast<std::int8_t>(data_[o]); }
-  std::uint16_t u16(std::size_t o) const { return static_cast<std::uint16_t>(unsigned_at(o, 2)); }
-  std::uint32_t u32(std::size_t o) const { return static_cast<std::uint32_t>(unsigned_at(o, 4)); }
-  float f32(std::size_t o) const { return std::bit_cast<float>(u32(o)); }
-  double f64(std::size_t o) const { return std::bit_cast<double>(unsigned_at(o, 8)); }
-  const std::uint8_t* data() const { return data_.data(); }
-
- private:
-  std::vector<std::uint8_t> data_;
-};
-
-double header_time_s(const Bytes& b) { return b.u32(12) + b.u32(16) * 1e-9; }
-
-// The parsed #MWC; amplitudes (int8, 0.5 dB) only when asked for.
-struct MwcContents {
-  KmallPing ping;
-  std::vector<std::vector<std::int8_t>> amplitudes;
-};
-
-Result<MwcContents> parse_mwc(const Bytes& b, bool with_amplitudes, const std::string& where) {
-  MwcContents out;
-  KmallPing& ping = out.ping;
-  const std::size_t end = b.size() - 4;  // the repeated length
-  auto short_of = [&](const char* part) {
-    return Error{
-        fmt::format("{}: #MWC ends inside its {} (datagram of {} bytes)", where, part, b.size())};
-  };
-  ping.time_s = header_time_s(b);
-  std::size_t o = kHeaderBytes;
-  if (!b.has(o, 4)) return short_of("partition");
-  const std::uint16_t parts = b.u16(o);
-  if (parts > 1) {
-    return Error{fmt::format(
-        "{}: #MWC is part {} of {} of a ping (partitioned datagrams are joined before logging; "
-        "this one was not)",
-        where, b.u16(o + 2), parts)};
-  }
-  o += 4;
-  if (!b.has(o, 12)) return short_of("common part");
-  const std::uint16_t common_bytes = b.u16(o);
-  ping.ping_count = b.u16(o + 2);
-  ping.rx_fans = b.u8(o + 4);
-  ping.rx_fan_index = b.u8(o + 5);
-  ping.rx_transducer_index = b.u8(o + 9);
-  o += common_bytes;
-  if (!b.has(o, 12)) return short_of("tx info");
-  const std::uint16_t tx_bytes = b.u16(o);
-  const std::uint16_t sectors = b.u16(o + 2);
-  const std::uint16_t sector_bytes = b.u16(o + 4);
-  ping.heave_m = b.f32(o + 8);
-  o += tx_bytes + static_cast<std::size_t>(sectors) * sector_bytes;
-  if (!b.has(o, 16)) return short_of("rx info");
-  const std::uint16_t rx_bytes = b.u16(o);
-  const std::uint16_t beams = b.u16(o + 2);
-  const std::uint8_t beam_entry_bytes = b.u8(o + 4);
-  ping.phase_flag = b.u8(o + 5);
-  ping.sample_rate_hz = b.f32(o + 8);
-  ping.sound_speed_m_s = b.f32(o + 12);
-  o += rx_bytes;
-  if (beam_entry_bytes < 12) {
-    return Error{fmt::format("{}: #MWC beam entries of {} bytes (at least 12 expected)", where,
-                             beam_entry_bytes)};
-  }
-  const std::size_t phase_bytes = ping.phase_flag == 1 ? 1 : ping.phase_flag == 2 ? 2 : 0;
-  ping.beam_angles_deg.reserve(beams);
-  for (std::uint16_t beam = 0; beam < beams; ++beam) {
-    if (!b.has(o, beam_entry_bytes) || o + beam_entry_bytes > end) {
-      return short_of(fmt::format("beam {} of {}", beam, beams).c_str());
-    }
-    ping.beam_angles_deg.push_back(b.f32(o));
-    ping.start_samples.push_back(b.u16(o + 4));
-    const std::uint16_t samples = b.u16(o + 10);
-    ping.sample_counts.push_back(samples);
-    o += beam_entry_bytes;
-    if (o + static_cast<std::size_t>(samples) * (1 + phase_bytes) > end) {
-      return short_of(fmt::format("samples of beam {} of {}", beam, beams).c_str());
-    }
-    if (with_amplitudes) {
-      const auto* first = reinterpret_cast<const std::int8_t*>(b.data() + o);
-      out.amplitudes.emplace_back(first, first + samples);
-    }
-    o += static_cast<std::size_t>(samples) * (1 + phase_bytes);
-  }
-  return out;
-}
-
-// "A:k=v;k=v,B:k=v" → the key-value pairs of entry `name`.
-std::map<std::string, std::string> iip_entry(const std::string& text, const std::string& name) {
-  std::map<std::string, std::string> out;
-  const std::string key = name + ":";
-  std::size_t at = 0;
-  for (;; ++at) {
-    at = text.find(key, at);
-    if (at == std::string::npos) return out;
-    if (at == 0 || text[at - 1] == ',' || text[at - 1] == '\n' || text[at - 1] == '\r') break;
-  }
-  const std::size_t begin = at + key.size();
-  const std::size_t stop = text.find(',', begin);
-  const std::string body =
-      text.substr(begin, stop == std::string::npos ? std::string::npos : stop - begin);
-  std::istringstream in(body);
-  std::string pair;
-  while (std::getline(in, pair, ';')) {
-    const std::size_t eq = pair.find('=');
-    if (eq != std::string::npos) out[pair.substr(0, eq)] = pair.substr(eq + 1);
-  }
-  return out;
-}
-
-// Rotation vessel → north-east-down for roll, pitch, heading (Kongsberg: right-handed about
-// x forward, y starboard, z down; applied heading · pitch · roll).
-glm::dmat3 vessel_to_ned(double roll_deg, double pitch_deg, double heading_deg) {
-  const double r = roll_deg * kDeg, p = pitch_deg * kDeg, h = heading_deg * kDeg;
-  // GLM is column-major: each glm::dmat3(...) below lists columns.
-  const glm::dmat3 rz(std::cos(h), std::sin(h), 0, -std::sin(h), std::cos(h), 0, 0, 0, 1);
-  const glm::dmat3 ry(std::cos(p), 0, -std::sin(p), 0, 1, 0, std::sin(p), 0, std::cos(p));
-  const glm::dmat3 rx(1, 0, 0, 0, std::cos(r), std::sin(r), 0, -std::sin(r), std::cos(r));
-  return rz * ry * rx;
-}
-
-// north-east-down → east-north-up.
-glm::dvec3 ned_to_enu(const glm::dvec3& ned) { return {ned.y, ned.x, -ned.z}; }
-
-double lerp(double a, double b, double t) { return a + (b - a) * t; }
 
 }  // namespace
-
-glm::dvec2 KmallReader::east_north_m(double latitude_deg, double longitude_deg) const {
-  // WGS84 radii of curvature at the origin: meridian M and prime vertical N.
-  constexpr double kA = 6378137.0;
-  constexpr double kF = 1.0 / 298.257223563;
-  constexpr double kE2 = kF * (2.0 - kF);
-  const double s = std::sin(origin_lat_deg_ * kDeg);
-  const double w = std::sqrt(1.0 - kE2 * s * s);
-  const double m = kA * (1.0 - kE2) / (w * w * w);
-  const double n = kA / w;
-  double dlon = longitude_deg - origin_lon_deg_;
-  if (dlon > 180.0) dlon -= 360.0;
-  if (dlon < -180.0) dlon += 360.0;
-  return {dlon * kDeg * n * std::cos(origin_lat_deg_ * kDeg),
-          (latitude_deg - origin_lat_deg_) * kDeg * m};
-}
 
 void KmallReader::index_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -200,16 +34,16 @@ void KmallReader::index_file(const std::filesystem::path& file) {
   const std::uint64_t file_size = std::filesystem::file_size(file, ec);
   std::uint64_t offset = 0;
   while (offset < file_size) {
-    std::uint8_t head[kHeaderBytes] = {};
+    std::uint8_t head[detail::kHeaderBytes] = {};
     in.seekg(static_cast<std::streamoff>(offset));
-    in.read(reinterpret_cast<char*>(head), kHeaderBytes);
+    in.read(reinterpret_cast<char*>(head), detail::kHeaderBytes);
     const auto got = static_cast<std::size_t>(in.gcount());
     std::string type = "(unknown)";
     if (got >= 8) type = std::string(reinterpret_cast<const char*>(head + 4), 4);
     std::uint32_t size = 0;
     if (got >= 4)
       size = head[0] | head[1] << 8 | head[2] << 16 | static_cast<std::uint32_t>(head[3]) << 24;
-    if (got < kHeaderBytes) {
+    if (got < detail::kHeaderBytes) {
       problems_.push_back(fmt::format(
           "{}: truncated at byte {}: datagram {} has {} of its 20 header bytes (the file ends; "
           "what came before is kept)",
@@ -220,7 +54,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
     const bool type_ok = type[0] == '#' && std::all_of(type.begin() + 1, type.end(), [](char c) {
                            return (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
                          });
-    if (!type_ok || size < kHeaderBytes + 4 || size > kLargestDatagram) {
+    if (!type_ok || size < detail::kHeaderBytes + 4 || size > kLargestDatagram) {
       problems_.push_back(fmt::format(
           "{}: at byte {}: no datagram there (type \"{}\", length {}; a datagram starts with "
           "its length ≥ 24 and a type #XXX); reading stops, what came before is kept",
@@ -237,7 +71,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
     }
     const int version = head[8];
     const std::string where = fmt::format("{}: byte {}", file.string(), offset);
-    const std::optional<int> known = known_version(type);
+    const std::optional<int> known = detail::known_version(type);
     if (!known) {
       ++ignored_[type];
     } else if (version > *known) {
@@ -247,7 +81,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
       std::vector<std::uint8_t> data(size);
       in.seekg(static_cast<std::streamoff>(offset));
       in.read(reinterpret_cast<char*>(data.data()), size);
-      Bytes b(std::move(data));
+      detail::KmallDatagram b(std::move(data));
       if (b.u32(size - 4) != size) {
         problems_.push_back(fmt::format(
             "{}: datagram {} of {} bytes ends with length {} (the two must agree); reading "
@@ -257,7 +91,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
         return;
       }
       if (type == "#MWC") {
-        auto parsed = parse_mwc(b, false, where);
+        auto parsed = detail::parse_mwc(b, false, where);
         if (!parsed) {
           problems_.push_back(parsed.error().message);
           ++skipped_pings_;
@@ -269,7 +103,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
         }
       } else if (type == "#SPO") {
         const std::size_t common = b.has(20, 2) ? b.u16(20) : 0;
-        const std::size_t o = kHeaderBytes + common;
+        const std::size_t o = detail::kHeaderBytes + common;
         if (common < 8 || !b.has(o, 40)) {
           problems_.push_back(fmt::format("{}: #SPO too short for its position fields", where));
         } else if (b.u16(24) & 0x10) {
@@ -277,7 +111,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
         } else {
           KmallPosition p;
           p.time_s = b.u32(o) + b.u32(o + 4) * 1e-9;
-          if (p.time_s == 0.0) p.time_s = header_time_s(b);
+          if (p.time_s == 0.0) p.time_s = detail::header_time_s(b);
           p.latitude_deg = b.f64(o + 12);
           p.longitude_deg = b.f64(o + 20);
           p.speed_m_s = b.f32(o + 28);
@@ -297,7 +131,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
           const std::size_t count = b.u16(26);
           const std::size_t stride = b.u16(28);
           for (std::size_t i = 0; i < count; ++i) {
-            const std::size_t o = kHeaderBytes + info + i * stride;
+            const std::size_t o = detail::kHeaderBytes + info + i * stride;
             if (stride < 56 || !b.has(o, 56) || o + 56 > size - 4) {
               problems_.push_back(fmt::format("{}: #SKM sample {} of {} lies beyond the datagram",
                                               where, i, count));
@@ -318,13 +152,13 @@ void KmallReader::index_file(const std::filesystem::path& file) {
           }
         }
       } else if (type == "#IIP" && !have_installation_) {
-        const std::size_t start = kHeaderBytes + 6;
+        const std::size_t start = detail::kHeaderBytes + 6;
         std::string text(reinterpret_cast<const char*>(b.data() + start), size - 4 - start);
         text = text.substr(0, text.find('\0'));
         installation_.text = text;
         for (const char* name :
              {"TRAI_HD1", "TRAI_HD2", "TRAI_RX1", "TRAI_RX2", "TRAI_TX1", "TRAI_TX2"}) {
-          auto entry = iip_entry(text, name);
+          auto entry = detail::iip_entry(text, name);
           auto number = [&](const char* key) {
             auto it = entry.find(key);
             auto value = it == entry.end() ? std::nullopt : detail::parse_double(it->second);
@@ -333,7 +167,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
           if (!entry.empty())
             installation_.transducers_m[name] = {number("X"), number("Y"), number("Z")};
         }
-        if (auto emxi = iip_entry(text, "EMXI"); emxi.count("SWLZ")) {
+        if (auto emxi = detail::iip_entry(text, "EMXI"); emxi.count("SWLZ")) {
           installation_.water_line_z_m = detail::parse_double(emxi["SWLZ"]).value_or(0.0);
         }
         have_installation_ = true;
@@ -430,73 +264,6 @@ Result<KmallReader> KmallReader::open(const std::filesystem::path& file) {
   return reader;
 }
 
-Result<KmallNavigation> KmallReader::navigation(const KmallPing& ping) const {
-  KmallNavigation nav;
-  const double t = ping.time_s;
-  // Position: linear between the fixes around t; beyond them, dead reckoning from the nearest
-  // fix with its speed and course over ground (held when those are unavailable).
-  glm::dvec2 en(0.0);
-  if (!positions_.empty()) {
-    auto after =
-        std::lower_bound(positions_.begin(), positions_.end(), t,
-                         [](const KmallPosition& p, double time) { return p.time_s < time; });
-    if (after != positions_.begin() && after != positions_.end()) {
-      const auto i = static_cast<std::size_t>(after - positions_.begin());
-      const double f =
-          (t - positions_[i - 1].time_s) / (positions_[i].time_s - positions_[i - 1].time_s);
-      en = positions_en_m_[i - 1] + (positions_en_m_[i] - positions_en_m_[i - 1]) * f;
-    } else {
-      const std::size_t i = after == positions_.end() ? positions_.size() - 1 : 0;
-      const KmallPosition& p = positions_[i];
-      const double dt = t - p.time_s;
-      en = positions_en_m_[i];
-      if (p.speed_m_s >= 0.0 && p.course_deg >= 0.0) {
-        en += glm::dvec2(std::sin(p.course_deg * kDeg), std::cos(p.course_deg * kDeg)) *
-              (p.speed_m_s * dt);
-      }
-      nav.position_extrapolated_s = std::abs(dt);
-    }
-  }
-  // Attitude: linear between samples (heading along the shorter way round), held beyond them.
-  if (!attitudes_.empty()) {
-    auto after =
-        std::lower_bound(attitudes_.begin(), attitudes_.end(), t,
-                         [](const KmallAttitude& a, double time) { return a.time_s < time; });
-    if (after == attitudes_.begin() || after == attitudes_.end()) {
-      const KmallAttitude& a = after == attitudes_.end() ? attitudes_.back() : attitudes_.front();
-      nav.roll_deg = a.roll_deg;
-      nav.pitch_deg = a.pitch_deg;
-      nav.heading_deg = a.heading_deg;
-      nav.heave_m = a.heave_m;
-    } else {
-      const KmallAttitude& a = *(after - 1);
-      const KmallAttitude& b = *after;
-      const double f = (t - a.time_s) / (b.time_s - a.time_s);
-      nav.roll_deg = lerp(a.roll_deg, b.roll_deg, f);
-      nav.pitch_deg = lerp(a.pitch_deg, b.pitch_deg, f);
-      double turn = std::remainder(b.heading_deg - a.heading_deg, 360.0);
-      nav.heading_deg = std::fmod(a.heading_deg + turn * f + 360.0, 360.0);
-      nav.heave_m = lerp(a.heave_m, b.heave_m, f);
-    }
-  } else {
-    nav.heave_m = ping.heave_m;
-  }
-  // The reference point sits water_line_z above the water line (world z = 0), heave down.
-  nav.reference_enu_m = {en.x, en.y, installation_.water_line_z_m - nav.heave_m};
-  glm::dvec3 lever(0.0);
-  const std::string index = std::to_string(ping.rx_transducer_index + 1);
-  for (const std::string& name : {"TRAI_RX" + index, "TRAI_HD" + index}) {
-    if (auto it = installation_.transducers_m.find(name); it != installation_.transducers_m.end()) {
-      lever = it->second;
-      break;
-    }
-  }
-  nav.transducer_enu_m =
-      nav.reference_enu_m +
-      ned_to_enu(vessel_to_ned(nav.roll_deg, nav.pitch_deg, nav.heading_deg) * lever);
-  return nav;
-}
-
 Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& options) const {
   const KmallPing& info = pings_.at(ping_index);
   const std::string where =
@@ -510,7 +277,7 @@ Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& optio
       return Error{fmt::format("{}: the file changed since it was opened", where)};
     }
   }
-  auto parsed = parse_mwc(Bytes(std::move(data)), true, where);
+  auto parsed = detail::parse_mwc(detail::KmallDatagram(std::move(data)), true, where);
   if (!parsed) return parsed.error();
   const KmallPing& ping = parsed->ping;
   const std::size_t beams = ping.beam_angles_deg.size();
@@ -552,10 +319,10 @@ Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& optio
   scan.timestamp_s = ping.time_s;
   // Plane x → starboard, plane y → down, plane normal → forward; the beam angles are re
   // vertical (roll already applied by the beamformer), so heading and pitch turn the fan.
-  const glm::dmat3 to_ned = vessel_to_ned(0.0, nav->pitch_deg, nav->heading_deg);
-  const glm::dvec3 x = ned_to_enu(to_ned * glm::dvec3(0, 1, 0));
-  const glm::dvec3 y = ned_to_enu(to_ned * glm::dvec3(0, 0, 1));
-  const glm::dvec3 z = ned_to_enu(to_ned * glm::dvec3(1, 0, 0));
+  const glm::dmat3 to_ned = detail::vessel_to_ned(0.0, nav->pitch_deg, nav->heading_deg);
+  const glm::dvec3 x = detail::ned_to_enu(to_ned * glm::dvec3(0, 1, 0));
+  const glm::dvec3 y = detail::ned_to_enu(to_ned * glm::dvec3(0, 0, 1));
+  const glm::dvec3 z = detail::ned_to_enu(to_ned * glm::dvec3(1, 0, 0));
   scan.pose = glm::dmat4(glm::dvec4(x, 0), glm::dvec4(y, 0), glm::dvec4(z, 0),
                          glm::dvec4(nav->transducer_enu_m, 1));
   scan.geometry = fan;

@@ -1,191 +1,24 @@
+// The PLUS sequence reader: checks the header's image fields, then streams the frames (raw or
+// inflated), byte-swapped and fan-clipped as needed, each posed and validated.
+
 #include "echoslice/io/recordings/plus_sequence.hpp"
 
 #include <algorithm>
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <zlib.h>
-#include <glm/geometric.hpp>
-#include <glm/matrix.hpp>
 
 #include "echoslice/io/core/timestamp_order.hpp"
+#include "plus_header.hpp"
 #include "recording_support.hpp"
 
 namespace echoslice::io {
 
 namespace {
-
-std::string trimmed(std::string_view text) {
-  std::size_t begin = 0;
-  std::size_t end = text.size();
-  while (begin < end && std::isspace(static_cast<unsigned char>(text[begin]))) ++begin;
-  while (end > begin && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
-  return std::string(text.substr(begin, end - begin));
-}
-
-std::vector<std::string> words(const std::string& text) {
-  std::istringstream in(text);
-  std::vector<std::string> out;
-  std::string word;
-  while (in >> word) out.push_back(word);
-  return out;
-}
-
-std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
-
-// The numbers of a header value, or none when any word is not a finite number.
-std::optional<std::vector<double>> numbers(const std::string& value) {
-  std::vector<double> out;
-  for (const std::string& word : words(value)) {
-    auto number = detail::parse_double(word);
-    if (!number) return std::nullopt;
-    out.push_back(*number);
-  }
-  return out;
-}
-
-struct Header {
-  std::map<std::string, std::string> fields;  // everything but the frame fields
-  std::map<std::size_t, std::map<std::string, std::string>> frames;
-  std::uint64_t data_offset = 0;
-  bool nrrd = false;
-};
-
-// Seq_FrameNNNN_Name → (NNNN, Name).
-bool split_frame_key(const std::string& key, std::size_t& frame, std::string& name) {
-  static constexpr std::string_view kPrefix = "Seq_Frame";
-  if (key.rfind(kPrefix, 0) != 0) return false;
-  std::size_t i = kPrefix.size();
-  std::size_t digits_end = i;
-  while (digits_end < key.size() && std::isdigit(static_cast<unsigned char>(key[digits_end]))) {
-    ++digits_end;
-  }
-  if (digits_end == i || digits_end >= key.size() || key[digits_end] != '_') return false;
-  // More digits than a size holds is no frame of a file that fits on a disk: a plain field.
-  const auto [end, error] = std::from_chars(key.data() + i, key.data() + digits_end, frame);
-  if (error != std::errc() || end != key.data() + digits_end) return false;
-  name = key.substr(digits_end + 1);
-  return !name.empty();
-}
-
-void add_field(Header& header, const std::string& key, const std::string& value) {
-  std::size_t frame = 0;
-  std::string name;
-  if (split_frame_key(key, frame, name)) {
-    header.frames[frame][name] = value;
-  } else {
-    header.fields[key] = value;
-  }
-}
-
-// MetaImage: `Key = Value` lines up to and including ElementDataFile. NRRD: a magic line,
-// `key: value` fields and `key:=value` pairs up to a blank line.
-Result<Header> read_header(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{fmt::format("{}: cannot open for reading", file.string())};
-  Header header;
-  std::string line;
-  std::uint64_t offset = 0;
-  int line_number = 0;
-  bool first = true;
-  while (std::getline(in, line)) {
-    ++line_number;
-    offset += line.size() + 1;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (first) {
-      first = false;
-      if (line.rfind("NRRD", 0) == 0) {
-        header.nrrd = true;
-        continue;
-      }
-    }
-    if (header.nrrd) {
-      if (line.empty()) {
-        header.data_offset = offset;
-        return header;
-      }
-      if (line[0] == '#') continue;
-      if (const std::size_t pair = line.find(":="); pair != std::string::npos) {
-        add_field(header, trimmed(line.substr(0, pair)), trimmed(line.substr(pair + 2)));
-      } else if (const std::size_t colon = line.find(": "); colon != std::string::npos) {
-        header.fields[lower(trimmed(line.substr(0, colon)))] = trimmed(line.substr(colon + 2));
-      } else {
-        return Error{
-            fmt::format("{}:{}: NRRD header line is neither `field: value` nor "
-                        "`key:=value`: {:.60}",
-                        file.string(), line_number, line)};
-      }
-      continue;
-    }
-    const std::size_t equals = line.find('=');
-    if (equals == std::string::npos) {
-      return Error{
-          fmt::format("{}:{}: header line is not `Key = Value` (a MetaImage header ends with "
-                      "ElementDataFile): {:.60}",
-                      file.string(), line_number, line)};
-    }
-    const std::string key = trimmed(line.substr(0, equals));
-    const std::string value = trimmed(line.substr(equals + 1));
-    add_field(header, key, value);
-    if (key == "ElementDataFile") {
-      header.data_offset = offset;
-      return header;
-    }
-  }
-  return Error{
-      fmt::format("{}: the header never ends ({}; the file holds no pixel data)", file.string(),
-                  header.nrrd ? "no blank line after the NRRD fields" : "no ElementDataFile line")};
-}
-
-std::optional<PixelFormat> metaimage_type(const std::string& type) {
-  if (type == "MET_UCHAR") return PixelFormat::U8;
-  if (type == "MET_USHORT") return PixelFormat::U16;
-  if (type == "MET_FLOAT") return PixelFormat::F32;
-  return std::nullopt;
-}
-
-std::optional<PixelFormat> nrrd_type(const std::string& type) {
-  const std::string t = lower(type);
-  if (t == "uchar" || t == "unsigned char" || t == "uint8" || t == "uint8_t") {
-    return PixelFormat::U8;
-  }
-  if (t == "ushort" || t == "unsigned short" || t == "unsigned short int" || t == "uint16" ||
-      t == "uint16_t") {
-    return PixelFormat::U16;
-  }
-  if (t == "float") return PixelFormat::F32;
-  return std::nullopt;
-}
-
-Result<glm::dmat4> transform_of(const std::map<std::string, std::string>& fields,
-                                const std::string& name, const std::string& where) {
-  auto it = fields.find(name);
-  if (it == fields.end()) return Error{fmt::format("{}: no {}", where, name)};
-  auto values = numbers(it->second);
-  if (!values || values->size() != 16) {
-    return Error{fmt::format("{}: {} must be 16 numbers, is \"{:.80}\"", where, name, it->second)};
-  }
-  glm::dmat4 m(1.0);
-  for (int i = 0; i < 16; ++i) set_pose_element(m, i, (*values)[static_cast<std::size_t>(i)]);
-  return m;
-}
-
-// A status field that is absent counts as OK (PLUS omits it for some devices).
-Status status_ok(const std::map<std::string, std::string>& fields, const std::string& name,
-                 const std::string& where) {
-  auto it = fields.find(name);
-  if (it == fields.end() || it->second == "OK") return Success{};
-  return Error{fmt::format("{}: {} is {} (only OK frames are used)", where, name, it->second)};
-}
 
 // Pixel data of consecutive frames, raw or through zlib (zlib or gzip headers).
 class FrameStream {
@@ -291,42 +124,11 @@ void swap_in_place(std::vector<std::uint8_t>& bytes, std::size_t element) {
 
 }  // namespace
 
-PlusFramePose plus_frame_pose(const glm::dmat4& probe_to_reference_mm,
-                              const glm::dmat4& image_to_probe_mm) {
-  PlusFramePose out;
-  const glm::dmat4 image_to_reference_mm = probe_to_reference_mm * image_to_probe_mm;
-  out.image_to_reference_mm = image_to_reference_mm;
-  const glm::dvec3 c0(image_to_reference_mm[0]);
-  const glm::dvec3 c1(image_to_reference_mm[1]);
-  const glm::dvec3 c2(image_to_reference_mm[2]);
-  // The scale is the calibration's: trackers are rigid, and their six-digit matrices would
-  // otherwise make every frame's spacing differ in the seventh digit.
-  out.spacing_m = {glm::length(glm::dvec3(image_to_probe_mm[0])) / 1000.0,
-                   glm::length(glm::dvec3(image_to_probe_mm[1])) / 1000.0};
-  const glm::dvec3 a = glm::normalize(c0);
-  const glm::dvec3 b = glm::normalize(c1);
-  out.shear_deg = 90.0 - std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0)) * 180.0 / M_PI;
-  // a + b and a − b are perpendicular for unit a, b; their bisectors are the nearest
-  // perpendicular pair, each axis turned by half the shear.
-  const glm::dvec3 p = glm::normalize(a + b);
-  const glm::dvec3 q = glm::normalize(a - b);
-  const glm::dvec3 e0 = glm::normalize(p + q);
-  const glm::dvec3 e1 = glm::normalize(p - q);
-  glm::dvec3 e2 = glm::cross(e0, e1);
-  if (glm::dot(e2, c2) < 0.0) e2 = -e2;
-  out.pose = glm::dmat4(1.0);
-  out.pose[0] = glm::dvec4(e0, 0.0);
-  out.pose[1] = glm::dvec4(e1, 0.0);
-  out.pose[2] = glm::dvec4(e2, 0.0);
-  out.pose[3] = glm::dvec4(glm::dvec3(image_to_reference_mm[3]) / 1000.0, 1.0);
-  return out;
-}
-
 Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path& file,
                                                     std::optional<PlusCalibration> calibration) {
-  auto header = read_header(file);
+  auto header = detail::read_header(file);
   if (!header) return header.error();
-  Header& h = header.value();
+  detail::PlusHeader& h = header.value();
   PlusSequenceReader reader;
   reader.file_ = file;
   reader.calibration_ = std::move(calibration);
@@ -338,16 +140,16 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
   std::string data_file_name;
   if (h.nrrd) {
     const std::string* type = field("type");
-    if (!type || !nrrd_type(*type)) {
+    if (!type || !detail::nrrd_type(*type)) {
       return Error{fmt::format("{}: NRRD type is \"{}\" (accepted: uchar, ushort, float)",
                                file.string(), type ? *type : "")};
     }
-    reader.pixel_format_ = *nrrd_type(*type);
+    reader.pixel_format_ = *detail::nrrd_type(*type);
     const std::string* size_field = field("sizes");
-    auto parsed = size_field ? numbers(*size_field) : std::nullopt;
+    auto parsed = size_field ? detail::numbers(*size_field) : std::nullopt;
     if (!parsed) return Error{fmt::format("{}: NRRD has no usable `sizes` field", file.string())};
     sizes = *parsed;
-    const std::string encoding = field("encoding") ? lower(*field("encoding")) : "raw";
+    const std::string encoding = field("encoding") ? detail::lower(*field("encoding")) : "raw";
     if (encoding == "gzip" || encoding == "gz") {
       reader.compressed_ = true;
     } else if (encoding != "raw") {
@@ -358,7 +160,7 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
       reader.swap_bytes_ = (*endian == "big") != (std::endian::native == std::endian::big);
     }
     if (const std::string* spacings = field("spacings")) {
-      if (auto s = numbers(*spacings); s && s->size() >= 2) {
+      if (auto s = detail::numbers(*spacings); s && s->size() >= 2) {
         reader.element_spacing_mm_ = {(*s)[0], (*s)[1]};
       }
     }
@@ -367,23 +169,23 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
     }
   } else {
     const std::string* type = field("ElementType");
-    if (!type || !metaimage_type(*type)) {
+    if (!type || !detail::metaimage_type(*type)) {
       return Error{
           fmt::format("{}: ElementType is \"{}\" (accepted: MET_UCHAR, MET_USHORT, MET_FLOAT)",
                       file.string(), type ? *type : "")};
     }
-    reader.pixel_format_ = *metaimage_type(*type);
+    reader.pixel_format_ = *detail::metaimage_type(*type);
     if (const std::string* channels = field("ElementNumberOfChannels");
         channels && *channels != "1") {
       return Error{fmt::format("{}: ElementNumberOfChannels is {} (only 1 is accepted)",
                                file.string(), *channels)};
     }
     const std::string* dims = field("DimSize");
-    auto parsed = dims ? numbers(*dims) : std::nullopt;
+    auto parsed = dims ? detail::numbers(*dims) : std::nullopt;
     if (!parsed) return Error{fmt::format("{}: no usable DimSize", file.string())};
     sizes = *parsed;
     const std::string* compressed = field("CompressedData");
-    reader.compressed_ = compressed && lower(*compressed) == "true";
+    reader.compressed_ = compressed && detail::lower(*compressed) == "true";
     if (const std::string* csize = field("CompressedDataSize"); reader.compressed_ && csize) {
       if (auto n = detail::parse_double(*csize); n && *n > 0) {
         reader.compressed_size_ = static_cast<std::uint64_t>(*n);
@@ -392,10 +194,11 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
     const std::string* msb = field("BinaryDataByteOrderMSB");
     if (!msb) msb = field("ElementByteOrderMSB");
     if (msb) {
-      reader.swap_bytes_ = (lower(*msb) == "true") != (std::endian::native == std::endian::big);
+      reader.swap_bytes_ =
+          (detail::lower(*msb) == "true") != (std::endian::native == std::endian::big);
     }
     if (const std::string* spacing = field("ElementSpacing")) {
-      if (auto s = numbers(*spacing); s && s->size() >= 2) {
+      if (auto s = detail::numbers(*spacing); s && s->size() >= 2) {
         reader.element_spacing_mm_ = {(*s)[0], (*s)[1]};
       }
     }
@@ -482,47 +285,6 @@ Result<double> PlusSequenceReader::frame_timestamp_s(std::size_t i) const {
                              it->second)};
   }
   return *value;
-}
-
-Result<PlusFramePose> PlusSequenceReader::frame_pose(std::size_t i) const {
-  const auto& fields = frames_.at(i);
-  const std::string where = fmt::format("{}: frame {}", file_.string(), i);
-  if (Status image = status_ok(fields, "ImageStatus", where); !image) return image.error();
-  glm::dmat4 probe_to_reference(1.0);
-  if (fields.count("ProbeToTrackerTransform") && fields.count("ReferenceToTrackerTransform")) {
-    for (const char* name :
-         {"ProbeToTrackerTransformStatus", "ReferenceToTrackerTransformStatus"}) {
-      if (Status ok = status_ok(fields, name, where); !ok) return ok.error();
-    }
-    auto probe = transform_of(fields, "ProbeToTrackerTransform", where);
-    if (!probe) return probe.error();
-    auto reference = transform_of(fields, "ReferenceToTrackerTransform", where);
-    if (!reference) return reference.error();
-    if (std::abs(glm::determinant(reference.value())) < 1e-12) {
-      return Error{fmt::format("{}: ReferenceToTrackerTransform is singular", where)};
-    }
-    probe_to_reference = glm::inverse(reference.value()) * probe.value();
-  } else if (fields.count("ProbeToReferenceTransform")) {
-    if (Status ok = status_ok(fields, "ProbeToReferenceTransformStatus", where); !ok) {
-      return ok.error();
-    }
-    auto direct = transform_of(fields, "ProbeToReferenceTransform", where);
-    if (!direct) return direct.error();
-    probe_to_reference = direct.value();
-  } else {
-    return Error{
-        fmt::format("{}: no ProbeToTrackerTransform with ReferenceToTrackerTransform, nor "
-                    "ProbeToReferenceTransform",
-                    where)};
-  }
-  glm::dmat4 image_to_probe(1.0);
-  if (calibration_) {
-    image_to_probe = calibration_->image_to_probe_mm;
-  } else {
-    image_to_probe[0][0] = element_spacing_mm_[0];
-    image_to_probe[1][1] = element_spacing_mm_[1];
-  }
-  return plus_frame_pose(probe_to_reference, image_to_probe);
 }
 
 SurveyReadReport PlusSequenceReader::read(const std::function<void(Scan&&)>& on_scan,

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "bitmap_file.hpp"
-#include "echoslice/io/survey/toml_number.hpp"
+#include "echoslice/io/core/toml_reading.hpp"
 #include "toml_support.hpp"
 
 namespace echoslice::io {

@@ -6,8 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "echoslice/io/survey/toml_number.hpp"
-
 namespace echoslice::io::detail {
 
 namespace {
@@ -70,30 +68,6 @@ Result<std::vector<double>> number_array(const toml::table& table, std::string_v
 }
 
 }  // namespace
-
-std::string location(const std::filesystem::path& file, std::optional<int> line) {
-  if (line) return fmt::format("{}:{}: ", file.string(), *line);
-  return fmt::format("{}: ", file.string());
-}
-
-std::optional<int> line_of(const toml::node& node) {
-  const auto line = node.source().begin.line;
-  if (line == 0) return std::nullopt;
-  return static_cast<int>(line);
-}
-
-Result<toml::table> parse_toml_file(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
-    return Error{fmt::format("{}: no such file", file.string())};
-  }
-  try {
-    return toml::parse_file(file.string());
-  } catch (const toml::parse_error& error) {
-    return Error{fmt::format("{}:{}: not valid TOML: {}", file.string(), error.source().begin.line,
-                             error.description())};
-  }
-}
 
 Result<double> number_at(const toml::table& table, std::string_view key,
                          const std::filesystem::path& file, std::string_view field,

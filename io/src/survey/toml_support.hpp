@@ -1,6 +1,6 @@
 #pragma once
-// Shared pieces of the survey TOML files: parsing with located errors, the [geometry] table
-// in both directions, number formatting that round-trips.
+// Shared pieces of the survey TOML files: numbers and unknown keys with located errors, the
+// [geometry] table in both directions, number formatting that round-trips.
 
 #include <filesystem>
 #include <map>
@@ -12,14 +12,14 @@
 
 #include "echoslice/io/core/result.hpp"
 #include "echoslice/io/core/scan_geometry.hpp"
+#include "echoslice/io/core/toml_reading.hpp"
 
 namespace echoslice::io::detail {
 
-// "path:line: " (or "path: " when the line is unknown).
-std::string location(const std::filesystem::path& file, std::optional<int> line);
-std::optional<int> line_of(const toml::node& node);
-
-Result<toml::table> parse_toml_file(const std::filesystem::path& file);
+// Parsing, locations and lines are io/core's (toml_reading.hpp), named here for the readers.
+using io::line_of;
+using io::location;
+using io::parse_toml_file;
 
 // A number (integer or float) or an error naming the key, its line and its actual type.
 Result<double> number_at(const toml::table& table, std::string_view key,

@@ -1,5 +1,6 @@
-// Which sections of a reloaded configuration need a restart (config_changes.hpp): each is
-// named when, and only when, one of its keys changed; render keys never are.
+// Which parts of a reloaded configuration need a restart (config_changes.hpp): a daemon section
+// is named when, and only when, one of its keys changed; the render keys that need a new
+// store or new checks by key; the others never.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -31,7 +32,14 @@ TEST(ConfigChanges, RenderKeysReloadAndEachRestartOnlySectionIsNamedWhenItChange
   EXPECT_THAT(changed_by("daemon.max_frame_rate_hz=2"), ElementsAre("[daemon]"));
   EXPECT_THAT(changed_by("output.frame_file=other.png"), ElementsAre("[output]"));
   EXPECT_THAT(changed_by("http.listen=127.0.0.1:8081"), ElementsAre("[http]"));
-  EXPECT_THAT(changed_by("store.time_to_live_s=30"), ElementsAre("store.time_to_live_s, [scan]"));
+  EXPECT_THAT(changed_by("ingest.default_source=ultrasound"), ElementsAre("[ingest]"));
+  EXPECT_THAT(changed_by("output.frame_stream=127.0.0.1:9091"), ElementsAre("[output]"));
+  // The render keys a reload cannot take are named one by one.
+  EXPECT_THAT(changed_by("store.time_to_live_s=30"), ElementsAre("store.time_to_live_s"));
+  EXPECT_THAT(changed_by("render.tiles=4"), ElementsAre("render.tiles"));
+  EXPECT_THAT(changed_by("scan.max_width=640"), ElementsAre("scan.max_width"));
+  // run_for_s bounds one run: a reload neither takes nor names it.
+  EXPECT_THAT(changed_by("daemon.run_for_s=5"), IsEmpty());
 
   // A source's address, or its filter, is a change; the same source again is not.
   DaemonConfig moved = default_daemon_config();

@@ -13,7 +13,7 @@
 #include "echoslice/io/core/scan.hpp"
 #include "echoslice/io/core/scan_bounds.hpp"
 #include "echoslice/reconstruction/scan_store.hpp"
-#include "echoslice/render/render_settings.hpp"
+#include "echoslice/render/core/render_settings.hpp"
 
 namespace echoslice::render {
 

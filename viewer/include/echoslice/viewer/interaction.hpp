@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "echoslice/render/frame_presenter.hpp"
-#include "echoslice/render/window_context.hpp"
+#include "echoslice/render/core/window_input.hpp"
 
 namespace echoslice::viewer {
 
@@ -72,7 +72,7 @@ class Interaction {
   void set_threshold(double threshold);
   void set_transfer_preset(const std::string& name);
   void set_shadow_preset(const std::string& name);
-  void set_toggle(const std::string& key, bool on);  // light.enabled, outline.enabled, …
+  void set_toggle(std::string_view key, bool on);  // light.enabled, outline.enabled, …
   void reset_camera();
 
   const ViewState& state() const { return state_; }
@@ -88,7 +88,7 @@ class Interaction {
     double x, y;  // where the cursor was at the last flush
   };
   void key(char32_t codepoint);
-  void queue_set(const std::string& key, const std::string& json_value);
+  void queue_set(std::string_view key, const std::string& json_value);
 
   InteractionOptions options_;
   ViewState state_;

@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "echoslice/io/core/scan_validator.hpp"
-#include "echoslice/render/render_settings.hpp"
+#include "echoslice/render/core/render_settings.hpp"
 
 namespace echoslice::daemon {
 

@@ -12,10 +12,14 @@
 #include <string_view>
 
 #include "echoslice/daemon/config/render_options.hpp"
-#include "echoslice/render/camera.hpp"
-#include "echoslice/render/render_settings.hpp"
+#include "echoslice/render/core/camera.hpp"
+#include "echoslice/render/core/render_settings.hpp"
 
 namespace echoslice::daemon {
+
+// Not a configuration key: the control API's threshold on the transfer function in force
+// (opacity 0 below it), which the viewer's slider sets.
+inline constexpr std::string_view kThresholdKey = "render.threshold";
 
 // What the render thread renders with; `version` counts accepted commands (0: the
 // configuration's settings).

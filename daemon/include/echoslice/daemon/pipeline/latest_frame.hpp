@@ -11,7 +11,7 @@
 #include <mutex>
 
 #include "echoslice/io/core/rgba_image.hpp"
-#include "echoslice/render/camera.hpp"
+#include "echoslice/render/core/camera.hpp"
 
 namespace echoslice::daemon {
 

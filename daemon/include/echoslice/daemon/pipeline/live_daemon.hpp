@@ -17,102 +17,10 @@
 
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/control/controls.hpp"
+#include "echoslice/daemon/pipeline/daemon_status.hpp"
 #include "echoslice/daemon/pipeline/latest_frame.hpp"
 
 namespace echoslice::daemon {
-
-struct SourceStatus {
-  std::string description;
-  bool running = true;
-  std::uint64_t connections = 0;
-  std::uint64_t bytes = 0;
-  std::uint64_t accepted = 0;
-  std::array<std::uint64_t, io::kFrameRejectionCount> rejected{};
-  std::uint64_t rejected_total = 0;
-  double accepted_per_s = 0.0;  // over the last status interval
-  double megabytes_per_s = 0.0;
-  std::uint64_t filtered = 0;  // through the source's filter stage (none: 0)
-  double mean_filter_ms = 0.0;
-  // A listening source (io::SourceCounters says which): connections open, refused over
-  // source.max_connections, closed after source.idle_timeout_s, accepts failed.
-  bool listens = false;
-  std::uint64_t connections_open = 0;
-  std::uint64_t connections_refused = 0;
-  std::uint64_t connections_idle_closed = 0;
-  std::uint64_t accept_failures = 0;
-  // A source that reassembles datagrams (UDP): what its reassembly holds now, and its bounds.
-  bool reassembles = false;
-  std::uint64_t reassembly_bytes = 0;
-  std::uint64_t reassembly_scans = 0;
-};
-
-// The HTTP server's side (http_server.hpp).
-struct HttpStatus {
-  std::string url;                   // "http://ADDRESS:PORT/" with the port actually bound
-  std::uint32_t clients = 0;         // connections open now
-  std::uint32_t stream_clients = 0;  // of them, on /stream.mjpg
-  std::uint64_t requests = 0;
-  std::uint64_t refused_clients = 0;  // over http.max_clients
-  std::uint64_t bad_requests = 0;     // answered 4xx
-  std::uint64_t stream_parts = 0;     // MJPEG parts sent, all clients
-  std::uint32_t websocket_clients = 0;
-  std::uint64_t websocket_frames = 0;  // frames sent, all WebSocket clients
-  std::uint64_t rate_limited = 0;      // requests and commands answered 429
-  std::uint64_t jpeg_encoded = 0;
-  double last_jpeg_ms = 0.0;
-  std::uint64_t png_encoded = 0;
-  double last_png_ms = 0.0;
-};
-
-// The raw frame stream's side (frame_stream_server.hpp).
-struct FrameStreamStatus {
-  std::string address;  // "ADDRESS:PORT" with the port actually bound
-  std::uint32_t clients = 0;
-  std::uint64_t refused_clients = 0;  // over output.frame_stream_max_clients
-  std::uint64_t bad_commands = 0;     // client bytes that were not a command (connection closed)
-  std::uint64_t frames_sent = 0;      // all clients
-  std::uint64_t bytes_sent = 0;
-  std::uint64_t jpeg_encoded = 0;
-  double last_jpeg_ms = 0.0;
-};
-
-struct DaemonStatus {
-  double uptime_s = 0.0;
-  std::string renderer;  // GL_RENDERER
-  std::vector<SourceStatus> sources;
-  std::size_t queued = 0;
-  std::uint64_t stored = 0;   // scans that entered the store
-  std::uint64_t refused = 0;  // scans the store refused (out of time order, too large)
-  // Of the stored, those evicted while still queued: a store's worth of newer scans arrived
-  // while one frame rendered, so no frame could have shown them (ScanQueue superseding).
-  std::uint64_t superseded = 0;
-  std::uint32_t live_scans = 0;
-  std::uint64_t frames = 0;
-  std::uint64_t scans_without_own_frame = 0;  // frames skipped because the renderer lagged
-  double frames_per_s = 0.0;
-  double last_render_ms = 0.0;
-  double newest_scan_time_s = 0.0;
-  // Seconds since a scan last entered the store, by this machine's clock (the scans' own
-  // times may be a replay's or a simulation's); negative before the first.
-  double newest_scan_age_s = -1.0;
-  // The control API (controls.hpp): the settings in force as a JSON object, commands taken
-  // and refused, and the version the newest frame was rendered with.
-  std::string controls_json = "{}";
-  std::uint64_t control_accepted = 0;
-  std::uint64_t control_refused = 0;
-  std::uint64_t rendered_settings_version = 0;
-  // Configuration reloads (SIGHUP): applied, refused (the file unusable), the last refusal.
-  std::uint64_t reloads_applied = 0;
-  std::uint64_t reloads_failed = 0;
-  std::string last_reload_error;
-  std::optional<HttpStatus> http;                 // none: no HTTP server
-  std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
-};
-
-std::string status_json(const DaemonStatus& status);
-std::string status_line(const DaemonStatus& status);
-// Prometheus text exposition format (version 0.0.4).
-std::string metrics_text(const DaemonStatus& status);
 
 class LiveDaemon {
  public:

@@ -9,8 +9,8 @@
 #include <memory>
 
 #include "echoslice/daemon/config/daemon_config.hpp"
+#include "echoslice/daemon/pipeline/daemon_status.hpp"
 #include "echoslice/daemon/pipeline/latest_frame.hpp"
-#include "echoslice/daemon/pipeline/live_daemon.hpp"
 
 namespace echoslice::daemon {
 

@@ -12,8 +12,8 @@
 
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/control/controls.hpp"
+#include "echoslice/daemon/pipeline/daemon_status.hpp"
 #include "echoslice/daemon/pipeline/latest_frame.hpp"
-#include "echoslice/daemon/pipeline/live_daemon.hpp"
 
 namespace echoslice::daemon {
 

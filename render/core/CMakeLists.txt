@@ -1,0 +1,18 @@
+# render/core: what a frame is made of, without GL (see ../CMakeLists.txt). Its own include
+# root, so that a module linking only the core cannot include the renderer's headers.
+add_library(echoslice_render_core
+  src/camera.cpp
+  src/transfer_function.cpp
+  src/occlusion_kernel.cpp
+  src/cielab.cpp
+  src/shadow_transfer.cpp
+  src/outline_bands.cpp
+  src/measures.cpp
+  src/window_input.cpp
+)
+add_library(echoslice::render_core ALIAS echoslice_render_core)
+target_include_directories(echoslice_render_core PUBLIC include PRIVATE src)
+target_link_libraries(echoslice_render_core
+  PUBLIC echoslice::reconstruction echoslice::io_core glm::glm
+  PRIVATE fmt::fmt PkgConfig::OpenImageIO)
+echoslice_target_defaults(echoslice_render_core)
