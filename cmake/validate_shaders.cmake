@@ -2,10 +2,11 @@
 # (Debian glslang-tools) at build time: a shader that does not compile or link fails the
 # build instead of the first frame that needs it. Each stage is composed as
 # render/src/gl/shader_program.cpp composes it: #version, the variant's #defines,
-# common.glsl, then the file. The programs and their variants are those of
+# bindings.h, common.glsl, then the file. The programs and their variants are those of
 # render/src/volume/volume_renderer.cpp (SliceVariant: every combination of its five features).
 # Run as: cmake -DVALIDATOR=… -DSHADER_DIR=… -DOUTPUT_DIR=… -DSTAMP=… -P validate_shaders.cmake
 cmake_minimum_required(VERSION 3.25)
+file(READ "${SHADER_DIR}/bindings.h" bindings)
 file(READ "${SHADER_DIR}/common.glsl" common)
 set(checked 0)
 
@@ -22,7 +23,7 @@ function(check_program name defines)
   foreach(stage IN LISTS ARGN)
     file(READ "${SHADER_DIR}/${stage}" body)
     set(composed "${OUTPUT_DIR}/${name}/${tag}/${stage}")
-    file(WRITE "${composed}" "${header}${common}\n#line 1\n${body}")
+    file(WRITE "${composed}" "${header}${bindings}\n${common}\n#line 1\n${body}")
     list(APPEND files "${composed}")
   endforeach()
   execute_process(COMMAND "${VALIDATOR}" -l ${files}
@@ -37,7 +38,7 @@ endfunction()
 # The slice program: 2^5 variants.
 set(features SHADOWS OUTLINES MIXED_FACES FAN_FACES CARTESIAN_FACES)
 foreach(index RANGE 31)
-  set(defines "")
+  set(defines SLICE)
   set(bit 0)
   foreach(feature IN LISTS features)
     math(EXPR selected "(${index} >> ${bit}) & 1")

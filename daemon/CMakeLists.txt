@@ -8,7 +8,7 @@
 # the configuration, the controls, the status and its formats, the latest-frame slot and the
 # servers that read it — their tests and the remote viewer link it alone. echoslice::daemon
 # adds the pipeline: sources, the render thread (GL, through echoslice::render), process limits.
-find_package(JPEG REQUIRED)
+pkg_check_modules(turbojpeg REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(echoslice_daemon_core
   src/config/config_value.cpp
   src/config/render_keys.cpp
@@ -19,11 +19,14 @@ add_library(echoslice_daemon_core
   src/control/controls.cpp
   src/pipeline/latest_frame.cpp
   src/pipeline/daemon_status.cpp
-  # JPEG through libjpeg-turbo, PNG through OpenImageIO; HTTP and WebSocket through
+  # JPEG through TurboJPEG (libjpeg-turbo), PNG through OpenImageIO; HTTP and WebSocket through
   # Boost.Beast, the raw frame stream through Boost.Asio (both header-only).
   src/serve/frame_encoder.cpp
   src/serve/encoded_frames.cpp
   src/serve/http_server.cpp
+  src/serve/http/http_session.cpp
+  src/serve/http/http_session_mjpeg.cpp
+  src/serve/http/websocket_session.cpp
   src/serve/frame_stream_protocol.cpp
   src/serve/frame_stream_server.cpp
   src/serve/web_assets.cpp
@@ -33,13 +36,16 @@ target_include_directories(echoslice_daemon_core PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_daemon_core
   PUBLIC echoslice::io echoslice::render_core echoslice::filter nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus Boost::headers
-          spdlog::spdlog Threads::Threads JPEG::JPEG PkgConfig::OpenImageIO)
+          spdlog::spdlog Threads::Threads PkgConfig::turbojpeg PkgConfig::OpenImageIO)
 echoslice_target_defaults(echoslice_daemon_core)
 
 add_library(echoslice_daemon
   src/pipeline/descriptor_budget.cpp
   src/pipeline/source_factory.cpp
   src/pipeline/live_daemon.cpp
+  src/pipeline/render_worker.cpp
+  src/pipeline/frame_file_writer.cpp
+  src/pipeline/status_counters.cpp
   src/pipeline/allocator_tuning.cpp
 )
 add_library(echoslice::daemon ALIAS echoslice_daemon)

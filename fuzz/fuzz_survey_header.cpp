@@ -15,7 +15,7 @@
 #include "echoslice/io/survey/scan_files.hpp"
 #include "echoslice/io/survey/survey_manifest.hpp"
 #include "fuzz_input_file.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace {
 

@@ -21,7 +21,7 @@
 #include "echoslice/io/survey/survey_manifest.hpp"
 #include "echoslice/io/wire/udp_fragments.hpp"
 #include "echoslice/io/wire/wire_protocol.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace {
 

@@ -16,6 +16,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
 
 set(shader_files
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/bindings.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/slice.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/slice.geom
@@ -58,11 +59,16 @@ add_library(echoslice_render
   src/gl/shader_program.cpp
   src/gl/async_readback.cpp
   src/volume/scan_store_gl.cpp
+  src/volume/visible_set.cpp
+  src/volume/outline_pass.cpp
+  src/volume/shading_pass.cpp
+  src/volume/slice_frame.cpp
   src/volume/volume_renderer.cpp
   ${embedded}
 )
 add_library(echoslice::render ALIAS echoslice_render)
-target_include_directories(echoslice_render PUBLIC include PRIVATE src)
+# PRIVATE shaders: bindings.h, which the C++ and the shaders share.
+target_include_directories(echoslice_render PUBLIC include PRIVATE src shaders)
 target_link_libraries(echoslice_render
   PUBLIC echoslice::render_core echoslice::reconstruction echoslice::io_core glm::glm
   PRIVATE PkgConfig::epoxy fmt::fmt spdlog::spdlog PkgConfig::OpenImageIO)

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libglm-dev libglfw3-dev libimgui-dev libegl-dev libgl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
   libopenimageio-dev openimageio-tools libimath-dev fonts-dejavu-core
-  libusb-1.0-0-dev libboost-dev libboost-system-dev libjpeg62-turbo-dev
+  libusb-1.0-0-dev libboost-dev libboost-system-dev libturbojpeg0-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   zlib1g-dev libpugixml-dev libopenigtlink-dev
   libgtest-dev libgmock-dev xvfb xauth clang libclang-rt-14-dev glslang-tools

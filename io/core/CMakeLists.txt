@@ -1,8 +1,9 @@
 # io/core: the scan model — a scan and its geometry, pixel formats, bounds, validation,
-# timestamp order, the bounded scan queue, results, assertions, RGBA images — and reading the
-# TOML files users write. Everything that reconstruction, render and filter need from io,
-# without the readers, sources and their libraries (libusb, OpenIGTLink, pugixml). Its own
-# include root, so that a module linking only the core cannot include the rest of io.
+# timestamp order, the bounded scan queue, results, assertions, RGBA images, little-endian
+# fields (Boost.Endian) — and reading the TOML files users write. Everything that
+# reconstruction, render and filter need from io, without the readers, sources and their
+# libraries (libusb, OpenIGTLink, pugixml). Its own include root, so that a module linking only
+# the core cannot include the rest of io.
 add_library(echoslice_io_core
   src/assert.cpp
   src/pixel_format.cpp
@@ -18,6 +19,6 @@ add_library(echoslice_io_core
 add_library(echoslice::io_core ALIAS echoslice_io_core)
 target_include_directories(echoslice_io_core PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_io_core
-  PUBLIC glm::glm tomlplusplus::tomlplusplus
+  PUBLIC glm::glm tomlplusplus::tomlplusplus Boost::headers
   PRIVATE fmt::fmt PkgConfig::OpenImageIO Threads::Threads)
 echoslice_target_defaults(echoslice_io_core)

@@ -9,6 +9,7 @@ add_library(echoslice_render_core
   src/outline_bands.cpp
   src/measures.cpp
   src/window_input.cpp
+  src/frame_plan.cpp
 )
 add_library(echoslice::render_core ALIAS echoslice_render_core)
 target_include_directories(echoslice_render_core PUBLIC include PRIVATE src)

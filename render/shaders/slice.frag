@@ -17,15 +17,11 @@ flat in vec4 g_newer_valid;
 flat in ivec4 g_newer_kind;
 #endif
 
-uniform sampler3D u_volume;      // n + 1 layers; the parity layer n duplicates layer 0
-uniform sampler1D u_transfer;    // RGBA at intensities i / (size − 1)
-uniform int u_layers;            // n
-uniform vec3 u_texture_size;     // width, height, n + 1
-uniform float u_spacing_ratio;   // plane spacing / transfer function reference spacing
-uniform bool u_perspective;
-uniform vec2 u_viewport;         // width, height in pixels
-uniform vec2 u_tan_half_fov;     // horizontal, vertical: eye-space x/−z, y/−z at the edges
-uniform bool u_overwrite;        // a clear newest sample still hides older ones (depth write)
+// n + 1 layers; the parity layer n duplicates layer 0.
+layout(binding = ECHOSLICE_VOLUME_UNIT) uniform sampler3D u_volume;
+// RGBA at intensities i / (size − 1).
+layout(binding = ECHOSLICE_TRANSFER_UNIT) uniform sampler1D u_transfer;
+// The frame's values: SliceFrame (common.glsl).
 
 layout(location = 0) out vec4 o_colour;
 
@@ -33,8 +29,6 @@ layout(location = 0) out vec4 o_colour;
 // Temporal outlines (docs/rendering.md): membership (the sample reaches the threshold,
 // whatever the transfer function makes of it) and its recency, blended with MAX.
 flat in vec2 g_ages;
-uniform float u_threshold;
-uniform float u_outline_window;  // seconds: bands × band duration
 layout(location = 2) out vec2 o_member;  // 1, T for members; 0, −1 else
 #endif
 
@@ -42,16 +36,9 @@ layout(location = 2) out vec2 o_member;  // 1, T for members; 0, −1 else
 // Multidirectional occlusion shading (docs/rendering.md, "Shading"): B = G_ε * O of the
 // previous step on the light-aligned occlusion grid; λ = 1 / (1 + B), S = 1 − λ.
 flat in float g_depth;
-uniform sampler2D u_occlusion;        // B, bilinear, zero beyond its edges
-uniform sampler1D u_shadow_transfer;  // S → shadow colour, blend
-uniform vec2 u_frame_centre;          // pixels
-uniform float u_focal_px;             // perspective: pixels per metre at 1 m; else per metre
-uniform vec2 u_drift;                 // lateral metres per metre of traversal, to the light
-uniform float u_traversal_sign;       // +1 front to back, −1 back to front
-uniform float u_reference_s;          // traversal coordinate where the grid is unsheared
-uniform vec2 u_grid_origin;           // metres
-uniform float u_grid_texel;           // metres per grid texel
-uniform vec2 u_grid_size;             // allocated texels
+// B, bilinear, zero beyond its edges; S → shadow colour, blend.
+layout(binding = ECHOSLICE_OCCLUSION_UNIT) uniform sampler2D u_occlusion;
+layout(binding = ECHOSLICE_SHADOW_TRANSFER_UNIT) uniform sampler1D u_shadow_transfer;
 layout(location = 1) out float o_alpha;  // this step's opacity, summed into O
 const float kShadowSize = 256.0;
 #endif

@@ -8,12 +8,7 @@ layout(triangle_strip, max_vertices = 12) out;
 flat in int v_hexahedron[];
 flat in int v_plane[];
 
-uniform mat4 u_view_projection;  // frame-origin-relative world → clip
-uniform mat4 u_view;             // frame-origin-relative world → eye
-uniform float u_first_depth;     // eye-space distance of plane 0
-uniform float u_spacing;         // distance between planes
-uniform int u_plane_count;
-uniform bool u_back_to_front;  // planes drawn far to near (a light behind the volume)
+// The frame's values: SliceFrame (common.glsl).
 
 out vec4 g_planes;  // the point on the older (xy) and newer (zw) faces, plane coordinates
 out float g_w;      // 0 on the older face, 1 on the newer
@@ -31,7 +26,6 @@ flat out vec4 g_newer_valid;
 flat out ivec4 g_newer_kind;
 #endif
 
-uniform int u_layers;
 
 const int kEdges[24] = int[](0, 1, 1, 2, 2, 3, 3, 0, 4, 5, 5, 6, 6, 7, 7, 4, 0, 4, 1, 5, 2, 6, 3, 7);
 

@@ -1,7 +1,7 @@
 // One point per (hexahedron, plane) pair that may intersect, from the frame's work list:
 // plane-major (front plane first), newest hexahedron first within a plane, so draw order
 // is compositing order. The geometry shader does the work.
-layout(std430, binding = 2) readonly buffer WorkList { uvec2 work[]; };  // hexahedron, plane
+layout(std430, binding = ECHOSLICE_WORK_LIST_BINDING) readonly buffer WorkList { uvec2 work[]; };  // hexahedron, plane
 
 flat out int v_hexahedron;
 flat out int v_plane;

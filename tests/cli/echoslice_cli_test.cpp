@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "echoslice/io/core/rgba_image.hpp"
-#include "run_command.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/run_command.hpp"
 
 namespace {
 

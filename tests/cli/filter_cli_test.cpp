@@ -7,9 +7,9 @@
 
 #include "echoslice/io/survey/survey_reader.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
-#include "run_command.hpp"
-#include "scan_factory.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/run_command.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace {
 

@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/core/rgba_image.hpp"
-#include "run_command.hpp"
-#include "shared_data.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/shared_data.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/run_command.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include "echoslice/io/sources/tcp_scan_server.hpp"
 #include "echoslice/io/sources/udp_scan_receiver.hpp"
 #include "echoslice/io/survey/survey_reader.hpp"
-#include "run_command.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/run_command.hpp"
 
 namespace echoslice {
 namespace {

@@ -20,11 +20,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
-#include "echosliced_status.hpp"
-#include "http_client.hpp"
-#include "scan_sender.hpp"
-#include "temp_dir.hpp"
+#include "clients/http_client.hpp"
+#include "clients/scan_sender.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
+#include "process/echosliced_status.hpp"
 
 namespace echoslice {
 namespace {

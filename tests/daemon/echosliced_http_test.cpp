@@ -23,12 +23,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
-#include "daemon_http_port.hpp"
-#include "http_client.hpp"
-#include "run_command.hpp"
-#include "temp_dir.hpp"
-#include "websocket_client.hpp"
+#include "clients/http_client.hpp"
+#include "clients/websocket_client.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
+#include "process/daemon_http_port.hpp"
+#include "process/run_command.hpp"
 
 namespace echoslice {
 namespace {

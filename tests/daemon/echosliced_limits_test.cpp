@@ -21,13 +21,13 @@
 #include <boost/asio.hpp>
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
-#include "daemon_http_port.hpp"
-#include "echosliced_status.hpp"
-#include "http_client.hpp"
-#include "reference_wire_encoder.hpp"
-#include "scan_sender.hpp"
-#include "temp_dir.hpp"
+#include "clients/http_client.hpp"
+#include "clients/scan_sender.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
+#include "process/daemon_http_port.hpp"
+#include "process/echosliced_status.hpp"
+#include "reference/reference_wire_encoder.hpp"
 
 namespace echoslice {
 namespace {

@@ -20,14 +20,14 @@
 #include <boost/asio.hpp>
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
+#include "clients/frame_stream_client.hpp"
+#include "clients/igtl_test_server.hpp"
 #include "echoslice/io/wire/wire_protocol.hpp"
-#include "echosliced_status.hpp"
-#include "frame_stream_client.hpp"
-#include "igtl_test_server.hpp"
-#include "run_command.hpp"
-#include "scan_factory.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
+#include "process/echosliced_status.hpp"
+#include "process/run_command.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::filter {
 namespace {

@@ -17,7 +17,7 @@
 #include "echoslice/filter/float_image.hpp"
 #include "echoslice/filter/reference_filter_3d.hpp"
 #include "echoslice/filter/scan_stack.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::filter {
 namespace {

@@ -14,7 +14,7 @@
 
 #include "echoslice/filter/reference_filter.hpp"
 #include "echoslice/filter/speckle_phantom.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::filter {
 namespace {

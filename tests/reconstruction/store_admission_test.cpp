@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/reconstruction/store_admission.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::reconstruction {
 namespace {

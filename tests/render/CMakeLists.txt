@@ -7,6 +7,7 @@ add_executable(echoslice_render_tests
   cielab_test.cpp
   shadow_transfer_test.cpp
   measures_test.cpp
+  frame_plan_test.cpp
 )
 target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_render_tests PRIVATE echoslice::render_core GTest::gmock GTest::gtest_main)

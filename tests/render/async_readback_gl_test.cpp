@@ -9,7 +9,7 @@
 
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
 #include "echoslice/render/volume_renderer.hpp"
-#include "headless_gl_test.hpp"
+#include "fixtures/headless_gl_test.hpp"
 
 namespace echoslice::render {
 namespace {

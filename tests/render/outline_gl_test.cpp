@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/render/volume_renderer.hpp"
-#include "headless_gl_test.hpp"
-#include "scan_factory.hpp"
+#include "fixtures/headless_gl_test.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::render {
 namespace {

@@ -10,9 +10,9 @@
 
 #include "cpu_reference.hpp"
 #include "echoslice/render/volume_renderer.hpp"
-#include "headless_gl_test.hpp"
-#include "image_compare.hpp"
-#include "scan_factory.hpp"
+#include "fixtures/headless_gl_test.hpp"
+#include "reference/image_compare.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::render {
 namespace {

@@ -24,10 +24,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
-#include "http_client.hpp"
-#include "scan_sender.hpp"
-#include "temp_dir.hpp"
+#include "clients/http_client.hpp"
+#include "clients/scan_sender.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::viewer {
 namespace {

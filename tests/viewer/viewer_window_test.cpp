@@ -10,12 +10,12 @@
 #include <signal.h>
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
-#include "daemon_http_port.hpp"
+#include "clients/http_client.hpp"
 #include "echoslice/io/core/rgba_image.hpp"
-#include "http_client.hpp"
-#include "image_compare.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
+#include "process/daemon_http_port.hpp"
+#include "reference/image_compare.hpp"
 
 namespace echoslice {
 namespace {

@@ -1,30 +1,27 @@
 #include "echoslice/daemon/serve/frame_encoder.hpp"
 
-#include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <vector>
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
-#include <jpeglib.h>
-#include <csetjmp>
+#include <turbojpeg.h>
 
 namespace echoslice::daemon {
 
 namespace {
 
-// libjpeg's default error handler exits the process; this one returns to encode_jpeg.
-struct JpegErrors {
-  jpeg_error_mgr manager;
-  std::jmp_buf back;
-  char message[JMSG_LENGTH_MAX];
+// A TurboJPEG instance, destroyed with its owner; its errors are values (tjGetErrorStr2), not
+// the jumps of libjpeg's own API.
+struct TurboJpegDeleter {
+  void operator()(void* handle) const { tjDestroy(handle); }
 };
+using TurboJpeg = std::unique_ptr<void, TurboJpegDeleter>;
 
-[[noreturn]] void jpeg_failed(j_common_ptr info) {
-  auto* errors = reinterpret_cast<JpegErrors*>(info->err);
-  (*info->err->format_message)(info, errors->message);
-  std::longjmp(errors->back, 1);
+io::Error turbojpeg_error(tjhandle handle) {
+  return io::Error{fmt::format("jpeg: {}", tjGetErrorStr2(handle))};
 }
 
 }  // namespace
@@ -36,36 +33,19 @@ io::Result<std::string> encode_jpeg(const io::RgbaImage& image, int quality) {
         fmt::format("jpeg: a {}×{} image with {} bytes (must be 4 per pixel, not empty)",
                     image.width, image.height, image.pixels.size())};
   }
-  // No object with a destructor between setjmp and the longjmp's return.
-  jpeg_compress_struct info{};
-  JpegErrors errors{};
+  const TurboJpeg compressor(tjInitCompress());
+  if (!compressor) return io::Error{fmt::format("jpeg: {}", tjGetErrorStr2(nullptr))};
   unsigned char* out = nullptr;
   unsigned long size = 0;
-  info.err = jpeg_std_error(&errors.manager);
-  errors.manager.error_exit = jpeg_failed;
-  if (setjmp(errors.back) != 0) {
-    jpeg_destroy_compress(&info);
-    std::free(out);
-    return io::Error{fmt::format("jpeg: {}", errors.message)};
+  // 4:2:0, as libjpeg's defaults; the alpha channel is dropped.
+  if (tjCompress2(compressor.get(), image.pixels.data(), static_cast<int>(image.width), 0,
+                  static_cast<int>(image.height), TJPF_RGBA, &out, &size, TJSAMP_420, quality,
+                  0) != 0) {
+    tjFree(out);
+    return turbojpeg_error(compressor.get());
   }
-  jpeg_create_compress(&info);
-  jpeg_mem_dest(&info, &out, &size);
-  info.image_width = image.width;
-  info.image_height = image.height;
-  info.input_components = 4;
-  info.in_color_space = JCS_EXT_RGBA;  // libjpeg-turbo drops alpha itself
-  jpeg_set_defaults(&info);
-  jpeg_set_quality(&info, quality, TRUE);
-  jpeg_start_compress(&info, TRUE);
-  while (info.next_scanline < info.image_height) {
-    // libjpeg's API is not const-correct; it only reads the row.
-    JSAMPROW row = const_cast<JSAMPROW>(image.at(0, info.next_scanline));
-    jpeg_write_scanlines(&info, &row, 1);
-  }
-  jpeg_finish_compress(&info);
-  jpeg_destroy_compress(&info);
   std::string bytes(reinterpret_cast<const char*>(out), size);
-  std::free(out);
+  tjFree(out);
   return bytes;
 }
 
@@ -89,61 +69,33 @@ io::Result<std::string> encode_png(const io::RgbaImage& image) {
   return std::string(buffer.begin(), buffer.end());
 }
 
-namespace {
-
-// One step of a decompression, returning false when libjpeg failed: each step has its own
-// setjmp, and no C++ object lives in a frame libjpeg may jump out of.
-template <class Step>
-bool jpeg_step(JpegErrors& errors, Step&& step) {
-  if (setjmp(errors.back) != 0) return false;
-  step();
-  return true;
-}
-
-}  // namespace
-
 io::Result<io::RgbaImage> decode_jpeg(std::string_view bytes, std::uint32_t max_side) {
-  jpeg_decompress_struct info{};
-  JpegErrors errors{};
-  info.err = jpeg_std_error(&errors.manager);
-  errors.manager.error_exit = jpeg_failed;
-  const auto failed = [&] {
-    jpeg_destroy_decompress(&info);
-    return io::Error{fmt::format("jpeg: {}", errors.message)};
-  };
-  if (!jpeg_step(errors, [&] {
-        jpeg_create_decompress(&info);
-        // libjpeg's API is not const-correct; it only reads the input.
-        jpeg_mem_src(&info, reinterpret_cast<const unsigned char*>(bytes.data()),
-                     static_cast<unsigned long>(bytes.size()));
-        jpeg_read_header(&info, TRUE);
-      })) {
-    return failed();
+  const TurboJpeg decompressor(tjInitDecompress());
+  if (!decompressor) return io::Error{fmt::format("jpeg: {}", tjGetErrorStr2(nullptr))};
+  // TurboJPEG's API is not const-correct; it only reads the input.
+  auto* const data = reinterpret_cast<unsigned char*>(const_cast<char*>(bytes.data()));
+  const auto size = static_cast<unsigned long>(bytes.size());
+  int width = 0, height = 0, subsampling = 0, colour_space = 0;
+  if (tjDecompressHeader3(decompressor.get(), data, size, &width, &height, &subsampling,
+                          &colour_space) != 0) {
+    return turbojpeg_error(decompressor.get());
   }
-  if (info.image_width == 0 || info.image_height == 0 || info.image_width > max_side ||
-      info.image_height > max_side) {
-    const std::uint32_t w = info.image_width, h = info.image_height;
-    jpeg_destroy_decompress(&info);
-    return io::Error{fmt::format("jpeg: {}×{} pixels (at most {} a side)", w, h, max_side)};
+  if (width <= 0 || height <= 0 || static_cast<std::uint32_t>(width) > max_side ||
+      static_cast<std::uint32_t>(height) > max_side) {
+    return io::Error{fmt::format("jpeg: {}×{} pixels (at most {} a side)", width, height,
+                                 max_side)};
   }
   io::RgbaImage image;
-  image.width = info.image_width;
-  image.height = info.image_height;
+  image.width = static_cast<std::uint32_t>(width);
+  image.height = static_cast<std::uint32_t>(height);
   image.pixels.resize(std::size_t{4} * image.width * image.height);
-  unsigned char* const pixels = image.pixels.data();
-  const std::size_t row_bytes = std::size_t{4} * image.width;
-  if (!jpeg_step(errors, [&] {
-        info.out_color_space = JCS_EXT_RGBA;  // libjpeg-turbo adds the alpha (255)
-        jpeg_start_decompress(&info);
-        while (info.output_scanline < info.output_height) {
-          JSAMPROW row = pixels + info.output_scanline * row_bytes;
-          jpeg_read_scanlines(&info, &row, 1);
-        }
-        jpeg_finish_decompress(&info);
-      })) {
-    return failed();
+  // RGBA with alpha 255. A warning (data that ends early) leaves the rest grey, as libjpeg
+  // does; an error is refused.
+  if (tjDecompress2(decompressor.get(), data, size, image.pixels.data(), width, 0, height,
+                    TJPF_RGBA, 0) != 0 &&
+      tjGetErrorCode(decompressor.get()) == TJERR_FATAL) {
+    return turbojpeg_error(decompressor.get());
   }
-  jpeg_destroy_decompress(&info);
   return image;
 }
 

@@ -4,26 +4,11 @@
 
 #include <fmt/format.h>
 
+#include "echoslice/io/core/little_endian.hpp"
+
 namespace echoslice::daemon {
 
 namespace {
-
-// Little-endian whatever the host: the wire format is fixed, the machines are not.
-template <class T>
-void put(std::uint8_t* at, T value) {
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &value, sizeof(T));
-  for (std::size_t i = 0; i < sizeof(T); ++i) at[i] = static_cast<std::uint8_t>(bits >> (8 * i));
-}
-
-template <class T>
-T get(const std::uint8_t* at) {
-  std::uint64_t bits = 0;
-  for (std::size_t i = 0; i < sizeof(T); ++i) bits |= std::uint64_t{at[i]} << (8 * i);
-  T value;
-  std::memcpy(&value, &bits, sizeof(T));
-  return value;
-}
 
 bool valid_format(std::uint8_t code) {
   return code == static_cast<std::uint8_t>(FramePixelFormat::Jpeg) ||
@@ -36,10 +21,10 @@ std::string with_text(const char* magic, std::size_t header_bytes, std::uint8_t 
   std::string message(header_bytes + text.size(), '\0');
   auto* at = reinterpret_cast<std::uint8_t*>(message.data());
   std::memcpy(at, magic, 4);
-  put<std::uint16_t>(at + 4, kFrameStreamVersion);
-  put<std::uint16_t>(at + 6, static_cast<std::uint16_t>(header_bytes));
+  io::store_little<std::uint16_t>(at + 4, kFrameStreamVersion);
+  io::store_little<std::uint16_t>(at + 6, static_cast<std::uint16_t>(header_bytes));
   if (header_bytes == kHelloHeaderBytes) at[8] = format;  // 9–11 reserved, zero
-  put<std::uint32_t>(at + header_bytes - 4, static_cast<std::uint32_t>(text.size()));
+  io::store_little<std::uint32_t>(at + header_bytes - 4, static_cast<std::uint32_t>(text.size()));
   std::memcpy(at + header_bytes, text.data(), text.size());
   return message;
 }
@@ -68,23 +53,23 @@ std::array<std::uint8_t, kFrameHeaderBytes> encode_frame_header(const StreamFram
   std::array<std::uint8_t, kFrameHeaderBytes> bytes{};
   std::uint8_t* at = bytes.data();
   std::memcpy(at, "ESLF", 4);
-  put<std::uint16_t>(at + 4, kFrameStreamVersion);
-  put<std::uint16_t>(at + 6, static_cast<std::uint16_t>(kFrameHeaderBytes));
-  put<std::uint64_t>(at + 8, h.number);
-  put<std::uint32_t>(at + 16, h.width);
-  put<std::uint32_t>(at + 20, h.height);
+  io::store_little<std::uint16_t>(at + 4, kFrameStreamVersion);
+  io::store_little<std::uint16_t>(at + 6, static_cast<std::uint16_t>(kFrameHeaderBytes));
+  io::store_little<std::uint64_t>(at + 8, h.number);
+  io::store_little<std::uint32_t>(at + 16, h.width);
+  io::store_little<std::uint32_t>(at + 20, h.height);
   at[24] = static_cast<std::uint8_t>(h.format);  // 25–27 reserved, zero
-  put<std::uint32_t>(at + 28, h.scans);
-  put<double>(at + 32, h.oldest_scan_time_s);
-  put<double>(at + 40, h.newest_scan_time_s);
-  put<std::uint64_t>(at + 48, h.payload_bytes);
+  io::store_little<std::uint32_t>(at + 28, h.scans);
+  io::store_little<double>(at + 32, h.oldest_scan_time_s);
+  io::store_little<double>(at + 40, h.newest_scan_time_s);
+  io::store_little<std::uint64_t>(at + 48, h.payload_bytes);
   return bytes;
 }
 
 std::array<std::uint8_t, kCommandBytes> encode_command(FramePixelFormat format) {
   std::array<std::uint8_t, kCommandBytes> bytes{};
   std::memcpy(bytes.data(), "ESLC", 4);
-  put<std::uint16_t>(bytes.data() + 4, kFrameStreamVersion);
+  io::store_little<std::uint16_t>(bytes.data() + 4, kFrameStreamVersion);
   bytes[6] = static_cast<std::uint8_t>(format);  // 7 reserved, zero
   return bytes;
 }
@@ -94,12 +79,12 @@ std::optional<StreamFrameHeader> decode_frame_header(const std::uint8_t* at, std
     error = "not a frame header (magic is not \"ESLF\")";
     return std::nullopt;
   }
-  if (const auto version = get<std::uint16_t>(at + 4); version != kFrameStreamVersion) {
+  if (const auto version = io::load_little<std::uint16_t>(at + 4); version != kFrameStreamVersion) {
     error =
         fmt::format("frame header version {} (this reader knows {})", version, kFrameStreamVersion);
     return std::nullopt;
   }
-  if (const auto length = get<std::uint16_t>(at + 6); length != kFrameHeaderBytes) {
+  if (const auto length = io::load_little<std::uint16_t>(at + 6); length != kFrameHeaderBytes) {
     error = fmt::format("frame header length {} (must be {})", length, kFrameHeaderBytes);
     return std::nullopt;
   }
@@ -108,14 +93,14 @@ std::optional<StreamFrameHeader> decode_frame_header(const std::uint8_t* at, std
     return std::nullopt;
   }
   StreamFrameHeader h;
-  h.number = get<std::uint64_t>(at + 8);
-  h.width = get<std::uint32_t>(at + 16);
-  h.height = get<std::uint32_t>(at + 20);
+  h.number = io::load_little<std::uint64_t>(at + 8);
+  h.width = io::load_little<std::uint32_t>(at + 16);
+  h.height = io::load_little<std::uint32_t>(at + 20);
   h.format = static_cast<FramePixelFormat>(at[24]);
-  h.scans = get<std::uint32_t>(at + 28);
-  h.oldest_scan_time_s = get<double>(at + 32);
-  h.newest_scan_time_s = get<double>(at + 40);
-  h.payload_bytes = get<std::uint64_t>(at + 48);
+  h.scans = io::load_little<std::uint32_t>(at + 28);
+  h.oldest_scan_time_s = io::load_little<double>(at + 32);
+  h.newest_scan_time_s = io::load_little<double>(at + 40);
+  h.payload_bytes = io::load_little<std::uint64_t>(at + 48);
   return h;
 }
 
@@ -127,7 +112,7 @@ std::optional<FramePixelFormat> decode_command(const std::uint8_t* at, std::stri
         at[0], at[1], at[2], at[3]);
     return std::nullopt;
   }
-  if (const auto version = get<std::uint16_t>(at + 4); version != kFrameStreamVersion) {
+  if (const auto version = io::load_little<std::uint16_t>(at + 4); version != kFrameStreamVersion) {
     error = fmt::format("command version {} (the server knows {})", version, kFrameStreamVersion);
     return std::nullopt;
   }

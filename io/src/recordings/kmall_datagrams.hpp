@@ -2,7 +2,6 @@
 // The datagram layer of KMALL recordings (EMdgmFormat.h Rev I): the common header, bounds-checked
 // little-endian fields, and the contents of #MWC water column and #IIP installation text.
 
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -10,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "echoslice/io/core/little_endian.hpp"
 #include "echoslice/io/core/result.hpp"
 #include "echoslice/io/recordings/kmall_reader.hpp"
 
@@ -30,18 +30,12 @@ class KmallDatagram {
   bool has(std::size_t offset, std::size_t count) const {
     return offset <= data_.size() && count <= data_.size() - offset;
   }
-  std::uint64_t unsigned_at(std::size_t offset, int bytes) const {
-    std::uint64_t value = 0;
-    for (int i = bytes - 1; i >= 0; --i)
-      value = (value << 8) | data_[offset + static_cast<std::size_t>(i)];
-    return value;
-  }
   std::uint8_t u8(std::size_t o) const { return data_[o]; }
   std::int8_t i8(std::size_t o) const { return static_cast<std::int8_t>(data_[o]); }
-  std::uint16_t u16(std::size_t o) const { return static_cast<std::uint16_t>(unsigned_at(o, 2)); }
-  std::uint32_t u32(std::size_t o) const { return static_cast<std::uint32_t>(unsigned_at(o, 4)); }
-  float f32(std::size_t o) const { return std::bit_cast<float>(u32(o)); }
-  double f64(std::size_t o) const { return std::bit_cast<double>(unsigned_at(o, 8)); }
+  std::uint16_t u16(std::size_t o) const { return load_little<std::uint16_t>(data_.data() + o); }
+  std::uint32_t u32(std::size_t o) const { return load_little<std::uint32_t>(data_.data() + o); }
+  float f32(std::size_t o) const { return load_little<float>(data_.data() + o); }
+  double f64(std::size_t o) const { return load_little<double>(data_.data() + o); }
   const std::uint8_t* data() const { return data_.data(); }
 
  private:

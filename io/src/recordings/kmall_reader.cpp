@@ -15,6 +15,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include "echoslice/io/core/little_endian.hpp"
 #include "echoslice/io/core/timestamp_order.hpp"
 #include "kmall_datagrams.hpp"
 #include "kmall_navigation.hpp"
@@ -41,8 +42,7 @@ void KmallReader::index_file(const std::filesystem::path& file) {
     std::string type = "(unknown)";
     if (got >= 8) type = std::string(reinterpret_cast<const char*>(head + 4), 4);
     std::uint32_t size = 0;
-    if (got >= 4)
-      size = head[0] | head[1] << 8 | head[2] << 16 | static_cast<std::uint32_t>(head[3]) << 24;
+    if (got >= 4) size = load_little<std::uint32_t>(head);
     if (got < detail::kHeaderBytes) {
       problems_.push_back(fmt::format(
           "{}: truncated at byte {}: datagram {} has {} of its 20 header bytes (the file ends; "
@@ -355,7 +355,7 @@ Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& optio
 SurveyReadReport KmallReader::read(const KmallOptions& options,
                                    const std::function<void(Scan&&)>& on_scan,
                                    const std::function<void(std::size_t)>& on_progress,
-                                   const ValidationLimits& limits) const {
+                                   const ValidationLimits& limits, std::stop_token stop) const {
   SurveyReadReport report;
   report.warnings = warnings_;
   report.problems = problems_;
@@ -363,6 +363,7 @@ SurveyReadReport KmallReader::read(const KmallOptions& options,
   TimestampOrder order;
   double worst_extrapolation_s = 0.0;
   for (std::size_t i = 0; i < pings_.size(); ++i) {
+    if (stop.stop_requested()) break;
     const KmallPing& ping = pings_[i];
     const std::string where =
         fmt::format("{}: byte {}: #MWC ping {}", ping.file.string(), ping.offset, ping.ping_count);

@@ -289,7 +289,8 @@ Result<double> PlusSequenceReader::frame_timestamp_s(std::size_t i) const {
 
 SurveyReadReport PlusSequenceReader::read(const std::function<void(Scan&&)>& on_scan,
                                           const std::function<void(std::size_t)>& on_progress,
-                                          const ValidationLimits& limits) const {
+                                          const ValidationLimits& limits,
+                                          std::stop_token stop) const {
   SurveyReadReport report;
   report.warnings = warnings_;
   const std::size_t frame_bytes =
@@ -350,6 +351,7 @@ SurveyReadReport PlusSequenceReader::read(const std::function<void(Scan&&)>& on_
 
   std::vector<std::uint8_t> frame(frame_bytes);
   for (std::size_t i = 0; i < frames_.size(); ++i) {
+    if (stop.stop_requested()) break;
     if (Status got = stream.next(frame, i, frames_.size()); !got) {
       report.problems.push_back(got.error().message);
       report.skipped += frames_.size() - i;

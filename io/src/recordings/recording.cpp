@@ -27,19 +27,20 @@ const char* to_string(RecordingFormat format) {
 }
 
 SurveyReadReport Recording::read(const std::function<void(Scan&&)>& on_scan,
-                                 const std::function<void(std::size_t)>& on_progress) const {
+                                 const std::function<void(std::size_t)>& on_progress,
+                                 std::stop_token stop) const {
   ECHOSLICE_ASSERT(source_ != nullptr, "Recording::read on a moved-from recording");
   const RecordingOptions& options = source_->options;
   return std::visit(
       [&](const auto& reader) -> SurveyReadReport {
         using Reader = std::decay_t<decltype(reader)>;
         if constexpr (std::is_same_v<Reader, SurveyReader>) {
-          return read_scans(reader, on_scan, on_progress);
+          return read_scans(reader, on_scan, on_progress, stop);
         } else if constexpr (std::is_same_v<Reader, PlusSequenceReader>) {
-          return reader.read(on_scan, on_progress, options.limits);
+          return reader.read(on_scan, on_progress, options.limits, stop);
         } else {
           return reader.read(KmallOptions{options.db_range, options.sonar_pixel_format}, on_scan,
-                             on_progress, options.limits);
+                             on_progress, options.limits, stop);
         }
       },
       source_->reader);

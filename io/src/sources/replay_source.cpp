@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <stop_token>
 #include <thread>
 #include <variant>
 
@@ -25,10 +26,6 @@ namespace {
 // bound on how long stop() takes while the queue is full.
 constexpr std::chrono::milliseconds kPushSlice{10};
 
-// Thrown from the scan callback to leave Recording::read, which has no way to stop early;
-// caught on the replay thread, never beyond it.
-struct ReplayStopped {};
-
 }  // namespace
 
 struct ReplaySource::Impl {
@@ -41,50 +38,48 @@ struct ReplaySource::Impl {
   std::atomic<bool> running{true};
   std::atomic<std::uint64_t> passes{0};
 
+  // Waits for a scan's time; woken by a stop (condition_variable_any's stop_token wait).
   std::mutex mutex;
-  std::condition_variable wake;
-  bool stopping = false;  // under mutex
-  std::thread thread;
+  std::condition_variable_any wake;
+  std::jthread thread;  // request_stop(): stop(); the replay ends before the next scan
 
   Impl(ScanQueue& q, ReplayOptions o, std::function<void(const Rejected&)> report, Recording r)
       : queue(q), options(std::move(o)), on_rejected(std::move(report)), recording(std::move(r)) {}
-
-  bool stop_requested() {
-    std::lock_guard lock(mutex);
-    return stopping;
-  }
 
   void reject(const Rejected& r) {
     if (on_rejected) on_rejected(r);  // reported before counted: a counter seen, its report made
     counters.count_rejection(r.reason);
   }
 
-  // Waits until the scan is due, then hands it over; throws ReplayStopped on stop().
-  void deliver(Scan&& scan, ReplayClock& clock) {
+  // Waits until the scan is due, then hands it over; false (the scan not handed over) once
+  // the replay is to end.
+  bool deliver(Scan&& scan, ReplayClock& clock, std::stop_token stop) {
     const auto due = clock.due(scan.timestamp_s, ReplayClock::Clock::now());
     {
       std::unique_lock lock(mutex);
-      if (wake.wait_until(lock, due, [&] { return stopping; })) throw ReplayStopped{};
+      wake.wait_until(lock, stop, due, [] { return false; });
     }
+    if (stop.stop_requested()) return false;
     const std::size_t bytes = scan.pixels.size();
     // Counted before the hand-over, so whoever takes the scan sees it counted.
     counters.accepted.fetch_add(1);
     for (;;) {
       const PushResult pushed = queue.try_push_for(std::move(scan), kPushSlice);
       if (pushed == PushResult::Pushed) break;
-      if (pushed == PushResult::Closed || stop_requested()) {
+      if (pushed == PushResult::Closed || stop.stop_requested()) {
         counters.accepted.fetch_sub(1);  // shutting down: not handed over
-        throw ReplayStopped{};
+        return false;
       }
     }
     counters.bytes.fetch_add(bytes);
+    return true;
   }
 
   // One pass over a survey, scan by scan, so that a bad scan is reported when it is reached.
-  void read_survey(const std::function<void(Scan&&)>& on_scan, bool report) {
+  void read_survey(const std::function<void(Scan&&)>& on_scan, bool report, std::stop_token stop) {
     TimestampOrder order;
     for (std::size_t i = 0; i < survey->entries().size(); ++i) {
-      if (stop_requested()) throw ReplayStopped{};
+      if (stop.stop_requested()) return;
       const ScanFilePair& files = survey->entries()[i];
       auto read = detail::read_scan_pair(files, survey->manifest(), options.recording.limits);
       if (auto* rejected = std::get_if<Rejected>(&read)) {
@@ -105,40 +100,44 @@ struct ReplaySource::Impl {
 
   // One pass over a PLUS sequence or KMALL recording. Their readers report problems when the
   // pass ends; a truncated file is Unreadable, everything else a scan that failed its checks.
-  void read_recording(const std::function<void(Scan&&)>& on_scan, bool report) {
-    const SurveyReadReport result = recording.read(on_scan);
-    if (!report) return;
+  void read_recording(const std::function<void(Scan&&)>& on_scan, bool report,
+                      std::stop_token stop) {
+    const SurveyReadReport result = recording.read(on_scan, {}, stop);
+    if (!report || stop.stop_requested()) return;
     for (const std::string& problem : result.problems) {
       const bool truncated = problem.find("truncated") != std::string::npos;
       reject({truncated ? FrameRejection::Unreadable : FrameRejection::InvalidScan, problem});
     }
   }
 
-  void run() {
+  // The replay thread. It ends at stop() (the thread's stop token) or when the queue closes;
+  // either stops `ending`, which the readers and the waits look at before each scan.
+  void run(std::stop_token stopped) {
+    std::stop_source ending;
+    const std::stop_callback forward(stopped, [&] { ending.request_stop(); });
+    const std::stop_token stop = ending.get_token();
     ReplayClock clock(options.speed);
     ReplayLoop loop;
-    try {
-      for (std::uint64_t pass = 0;; ++pass) {
-        // A recording without one valid scan would loop without ever waiting.
-        if (pass > 0 && loop.scans() == 0) break;
-        passes.store(pass + 1);
-        counters.connections.fetch_add(1);  // the recording opened again
-        const auto on_scan = [&](Scan&& scan) {
-          if (pass == 0) {
-            loop.observe(scan);
-          } else {
-            loop.shift(scan, pass);
-          }
-          deliver(std::move(scan), clock);
-        };
-        if (survey) {
-          read_survey(on_scan, pass == 0);
+    for (std::uint64_t pass = 0; !stop.stop_requested(); ++pass) {
+      // A recording without one valid scan would loop without ever waiting.
+      if (pass > 0 && loop.scans() == 0) break;
+      passes.store(pass + 1);
+      counters.connections.fetch_add(1);  // the recording opened again
+      const auto on_scan = [&](Scan&& scan) {
+        if (stop.stop_requested()) return;  // a reader's last scans before it looks
+        if (pass == 0) {
+          loop.observe(scan);
         } else {
-          read_recording(on_scan, pass == 0);
+          loop.shift(scan, pass);
         }
-        if (!options.loop || stop_requested()) break;
+        if (!deliver(std::move(scan), clock, stop)) ending.request_stop();
+      };
+      if (survey) {
+        read_survey(on_scan, pass == 0, stop);
+      } else {
+        read_recording(on_scan, pass == 0, stop);
       }
-    } catch (const ReplayStopped&) {
+      if (!options.loop) break;
     }
     running.store(false);
   }
@@ -161,17 +160,13 @@ ReplaySource::ReplaySource(const std::filesystem::path& input, ScanQueue& queue,
     if (!survey) throw std::runtime_error(survey.error().message);
     impl_->survey = std::move(survey.value());
   }
-  impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->thread = std::jthread([this](std::stop_token stop) { impl_->run(stop); });
 }
 
 ReplaySource::~ReplaySource() { stop(); }
 
 void ReplaySource::stop() {
-  {
-    std::lock_guard lock(impl_->mutex);
-    impl_->stopping = true;
-  }
-  impl_->wake.notify_all();
+  impl_->thread.request_stop();
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 

@@ -101,11 +101,13 @@ Result<ScanRead> SurveyReader::read(std::size_t index) const {
 }
 
 SurveyReadReport read_scans(const SurveyReader& reader, const std::function<void(Scan&&)>& on_scan,
-                            const std::function<void(std::size_t)>& on_progress) {
+                            const std::function<void(std::size_t)>& on_progress,
+                            std::stop_token stop) {
   SurveyReadReport report;
   report.warnings = reader.warnings();
   TimestampOrder order;
   for (std::size_t i = 0; i < reader.entries().size(); ++i) {
+    if (stop.stop_requested()) break;
     auto read = reader.read(i);
     if (!read) {
       report.problems.push_back(read.error().message);

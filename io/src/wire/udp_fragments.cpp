@@ -1,35 +1,13 @@
 #include "echoslice/io/wire/udp_fragments.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <cstring>
 
 #include <fmt/format.h>
 
 #include "echoslice/io/core/assert.hpp"
+#include "echoslice/io/core/little_endian.hpp"
 
 namespace echoslice::io {
-
-namespace {
-
-static_assert(std::endian::native == std::endian::little,
-              "the fragment header is little-endian; a big-endian build needs byte swaps here");
-
-template <class T>
-void put(std::vector<std::uint8_t>& out, T value) {
-  std::uint8_t bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.insert(out.end(), bytes, bytes + sizeof(T));
-}
-
-template <class T>
-T get(const std::uint8_t* p) {
-  T value;
-  std::memcpy(&value, p, sizeof(T));
-  return value;
-}
-
-}  // namespace
 
 std::vector<std::vector<std::uint8_t>> fragment_frame(std::span<const std::uint8_t> frame,
                                                       std::uint32_t scan_id,
@@ -47,13 +25,13 @@ std::vector<std::vector<std::uint8_t>> fragment_frame(std::span<const std::uint8
     std::vector<std::uint8_t>& d = datagrams.emplace_back();
     d.reserve(kFragmentHeaderBytes + size);
     d.insert(d.end(), kFragmentMagic, kFragmentMagic + 4);
-    put<std::uint16_t>(d, kFragmentVersion);
-    put<std::uint16_t>(d, 0);
-    put<std::uint32_t>(d, scan_id);
-    put<std::uint32_t>(d, static_cast<std::uint32_t>(i));
-    put<std::uint32_t>(d, static_cast<std::uint32_t>(count));
-    put<std::uint32_t>(d, static_cast<std::uint32_t>(frame.size()));
-    put<std::uint32_t>(d, static_cast<std::uint32_t>(offset));
+    append_little<std::uint16_t>(d, kFragmentVersion);
+    append_little<std::uint16_t>(d, 0);
+    append_little<std::uint32_t>(d, scan_id);
+    append_little<std::uint32_t>(d, static_cast<std::uint32_t>(i));
+    append_little<std::uint32_t>(d, static_cast<std::uint32_t>(count));
+    append_little<std::uint32_t>(d, static_cast<std::uint32_t>(frame.size()));
+    append_little<std::uint32_t>(d, static_cast<std::uint32_t>(offset));
     d.insert(d.end(), frame.begin() + static_cast<std::ptrdiff_t>(offset),
              frame.begin() + static_cast<std::ptrdiff_t>(offset + size));
   }
@@ -74,18 +52,18 @@ std::variant<UdpFragment, FragmentProblem> parse_fragment(std::span<const std::u
                                        datagram.size(), kFragmentHeaderBytes)};
   }
   const std::uint8_t* p = datagram.data();
-  const auto version = get<std::uint16_t>(p + 4);
+  const auto version = load_little<std::uint16_t>(p + 4);
   if (version != kFragmentVersion) {
     return FragmentProblem{
         FrameRejection::BadVersion,
         fmt::format("fragment version {} (this reads version {})", version, kFragmentVersion)};
   }
   UdpFragment f;
-  f.scan_id = get<std::uint32_t>(p + 8);
-  f.index = get<std::uint32_t>(p + 12);
-  f.count = get<std::uint32_t>(p + 16);
-  f.frame_bytes = get<std::uint32_t>(p + 20);
-  f.offset = get<std::uint32_t>(p + 24);
+  f.scan_id = load_little<std::uint32_t>(p + 8);
+  f.index = load_little<std::uint32_t>(p + 12);
+  f.count = load_little<std::uint32_t>(p + 16);
+  f.frame_bytes = load_little<std::uint32_t>(p + 20);
+  f.offset = load_little<std::uint32_t>(p + 24);
   f.payload = datagram.subspan(kFragmentHeaderBytes);
   const auto malformed = [&](const std::string& why) {
     return FragmentProblem{FrameRejection::Malformed,

@@ -1,56 +1,16 @@
 #include "echoslice/io/wire/wire_protocol.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <cstring>
 
 #include <fmt/format.h>
 #include <zlib.h>
 
 #include "echoslice/io/core/assert.hpp"
+#include "echoslice/io/core/little_endian.hpp"
 
 namespace echoslice::io {
 
 namespace {
-
-static_assert(std::endian::native == std::endian::little,
-              "the wire protocol is little-endian; a big-endian build needs byte swaps here");
-
-class Writer {
- public:
-  template <class T>
-  void put(T value) {
-    const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
-  }
-  void put_bytes(const std::vector<std::uint8_t>& data) {
-    bytes_.insert(bytes_.end(), data.begin(), data.end());
-  }
-  std::vector<std::uint8_t>& bytes() { return bytes_; }
-
- private:
-  std::vector<std::uint8_t> bytes_;
-};
-
-class Reader {
- public:
-  Reader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
-  template <class T>
-  bool get(T& value) {
-    if (size_ - at_ < sizeof(T)) return false;
-    std::memcpy(&value, data_ + at_, sizeof(T));
-    at_ += sizeof(T);
-    return true;
-  }
-  std::size_t left() const { return size_ - at_; }
-  const std::uint8_t* here() const { return data_ + at_; }
-  void skip(std::size_t n) { at_ += n; }
-
- private:
-  const std::uint8_t* data_;
-  std::size_t size_;
-  std::size_t at_ = 0;
-};
 
 std::uint32_t crc_of(const std::uint8_t* data, std::size_t size) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -62,11 +22,6 @@ std::uint32_t crc_of(const std::uint8_t* data, std::size_t size) {
     size -= piece;
   }
   return static_cast<std::uint32_t>(crc);
-}
-
-std::uint16_t u16_at(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | p[1] << 8); }
-std::uint32_t u32_at(const std::uint8_t* p) {
-  return p[0] | p[1] << 8 | p[2] << 16 | static_cast<std::uint32_t>(p[3]) << 24;
 }
 
 }  // namespace
@@ -123,48 +78,48 @@ const char* to_string(FrameRejection reason) {
 }
 
 std::vector<std::uint8_t> encode_scan(const Scan& scan) {
-  Writer body;
-  body.put<std::uint64_t>(scan.sequence);
-  body.put<double>(scan.timestamp_s);
-  for (int i = 0; i < 16; ++i) body.put<double>(pose_element(scan.pose, i));
-  body.put<std::uint8_t>(wire_pixel_format(scan.pixel_format));
+  std::vector<std::uint8_t> body;
+  append_little<std::uint64_t>(body, scan.sequence);
+  append_little<double>(body, scan.timestamp_s);
+  for (int i = 0; i < 16; ++i) append_little<double>(body, pose_element(scan.pose, i));
+  append_little<std::uint8_t>(body, wire_pixel_format(scan.pixel_format));
   const bool fan = std::holds_alternative<FanGeometry>(scan.geometry);
-  body.put<std::uint8_t>(fan ? kWireFan : kWireCartesian);
-  body.put<std::uint16_t>(0);
-  body.put<std::uint32_t>(scan.width);
-  body.put<std::uint32_t>(scan.height);
+  append_little<std::uint8_t>(body, fan ? kWireFan : kWireCartesian);
+  append_little<std::uint16_t>(body, 0);
+  append_little<std::uint32_t>(body, scan.width);
+  append_little<std::uint32_t>(body, scan.height);
   const PixelRect valid = scan.valid_extent.value_or(PixelRect{});
-  body.put<std::uint32_t>(valid.x);
-  body.put<std::uint32_t>(valid.y);
-  body.put<std::uint32_t>(valid.width);
-  body.put<std::uint32_t>(valid.height);
+  append_little<std::uint32_t>(body, valid.x);
+  append_little<std::uint32_t>(body, valid.y);
+  append_little<std::uint32_t>(body, valid.width);
+  append_little<std::uint32_t>(body, valid.height);
   if (fan) {
     const auto& f = std::get<FanGeometry>(scan.geometry);
-    body.put<double>(f.angle_start_deg);
-    body.put<double>(f.angle_stop_deg);
-    body.put<double>(f.range_start_m);
-    body.put<double>(f.range_stop_m);
-    body.put<std::uint32_t>(static_cast<std::uint32_t>(f.beam_angles_deg.size()));
-    for (double a : f.beam_angles_deg) body.put<double>(a);
+    append_little<double>(body, f.angle_start_deg);
+    append_little<double>(body, f.angle_stop_deg);
+    append_little<double>(body, f.range_start_m);
+    append_little<double>(body, f.range_stop_m);
+    append_little<std::uint32_t>(body, static_cast<std::uint32_t>(f.beam_angles_deg.size()));
+    for (double a : f.beam_angles_deg) append_little<double>(body, a);
   } else {
     const auto& c = std::get<CartesianGeometry>(scan.geometry);
-    body.put<double>(c.spacing_m[0]);
-    body.put<double>(c.spacing_m[1]);
-    body.put<double>(c.origin_m[0]);
-    body.put<double>(c.origin_m[1]);
+    append_little<double>(body, c.spacing_m[0]);
+    append_little<double>(body, c.spacing_m[1]);
+    append_little<double>(body, c.origin_m[0]);
+    append_little<double>(body, c.origin_m[1]);
   }
-  body.put<std::uint64_t>(scan.pixels.size());
-  body.put_bytes(scan.pixels);
+  append_little<std::uint64_t>(body, scan.pixels.size());
+  body.insert(body.end(), scan.pixels.begin(), scan.pixels.end());
 
-  Writer frame;
-  for (std::uint8_t b : kFrameMagic) frame.put<std::uint8_t>(b);
-  frame.put<std::uint16_t>(kProtocolVersion);
-  frame.put<std::uint16_t>(kScanFrameKind);
-  ECHOSLICE_ASSERT(body.bytes().size() <= 0xffffffffu, "a frame body fits its u32 length");
-  frame.put<std::uint32_t>(static_cast<std::uint32_t>(body.bytes().size()));
-  frame.put<std::uint32_t>(crc_of(body.bytes().data(), body.bytes().size()));
-  frame.put_bytes(body.bytes());
-  return std::move(frame.bytes());
+  std::vector<std::uint8_t> frame;
+  for (std::uint8_t b : kFrameMagic) append_little<std::uint8_t>(frame, b);
+  append_little<std::uint16_t>(frame, kProtocolVersion);
+  append_little<std::uint16_t>(frame, kScanFrameKind);
+  ECHOSLICE_ASSERT(body.size() <= 0xffffffffu, "a frame body fits its u32 length");
+  append_little<std::uint32_t>(frame, static_cast<std::uint32_t>(body.size()));
+  append_little<std::uint32_t>(frame, crc_of(body.data(), body.size()));
+  frame.insert(frame.end(), body.begin(), body.end());
+  return frame;
 }
 
 FrameDecoder::FrameDecoder(DecoderLimits limits) : limits_(limits) {}
@@ -200,9 +155,9 @@ std::optional<DecodeEvent> FrameDecoder::next() {
   if (buffer_.size() < kFrameHeaderBytes) return std::nullopt;
   // A frame starts here: the garbage before it, if any, first.
   if (auto garbage = take_garbage()) return garbage;
-  const std::uint16_t version = u16_at(buffer_.data() + 4);
-  const std::uint16_t kind = u16_at(buffer_.data() + 6);
-  const std::uint32_t length = u32_at(buffer_.data() + 8);
+  const std::uint16_t version = load_little<std::uint16_t>(buffer_.data() + 4);
+  const std::uint16_t kind = load_little<std::uint16_t>(buffer_.data() + 6);
+  const std::uint32_t length = load_little<std::uint32_t>(buffer_.data() + 8);
   if (length > limits_.max_body_bytes) {
     // The length cannot be trusted: skip the magic and look for the next frame.
     Rejected r{FrameRejection::Oversized,
@@ -233,7 +188,7 @@ std::optional<DecodeEvent> FrameDecoder::next() {
     return skip(FrameRejection::UnknownKind,
                 fmt::format("frame kind {} (this reads {} = scan)", kind, kScanFrameKind));
   }
-  const std::uint32_t expected = u32_at(buffer_.data() + 12);
+  const std::uint32_t expected = load_little<std::uint32_t>(buffer_.data() + 12);
   const std::uint32_t actual = crc_of(buffer_.data() + kFrameHeaderBytes, length);
   if (expected != actual) {
     return skip(FrameRejection::BadChecksum,
@@ -247,7 +202,8 @@ std::optional<DecodeEvent> FrameDecoder::next() {
 std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   const std::uint64_t offset = consumed_;
   const std::size_t total = kFrameHeaderBytes + body_bytes;
-  Reader in(buffer_.data() + kFrameHeaderBytes, body_bytes);
+  const std::span<const std::uint8_t> body(buffer_.data() + kFrameHeaderBytes, body_bytes);
+  LittleEndianReader in(body);
   auto malformed = [&](const std::string& what) -> DecodeEvent {
     return Rejected{FrameRejection::Malformed,
                     fmt::format("stream byte {}: scan frame: {}", offset, what), offset, total};
@@ -257,14 +213,14 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   std::uint8_t format = 0, geometry = 0;
   std::uint16_t reserved = 0;
   PixelRect valid;
-  if (!in.get(scan.sequence) || !in.get(scan.timestamp_s)) return malformed("cut short");
+  if (!in.read(scan.sequence) || !in.read(scan.timestamp_s)) return malformed("cut short");
   for (double& v : pose) {
-    if (!in.get(v)) return malformed("cut short in the pose");
+    if (!in.read(v)) return malformed("cut short in the pose");
   }
   for (int i = 0; i < 16; ++i) set_pose_element(scan.pose, i, pose[i]);
-  if (!in.get(format) || !in.get(geometry) || !in.get(reserved) || !in.get(scan.width) ||
-      !in.get(scan.height) || !in.get(valid.x) || !in.get(valid.y) || !in.get(valid.width) ||
-      !in.get(valid.height)) {
+  if (!in.read(format) || !in.read(geometry) || !in.read(reserved) || !in.read(scan.width) ||
+      !in.read(scan.height) || !in.read(valid.x) || !in.read(valid.y) || !in.read(valid.width) ||
+      !in.read(valid.height)) {
     return malformed("cut short in the image description");
   }
   const std::optional<PixelFormat> pixel_format = pixel_format_from_wire(format);
@@ -288,20 +244,20 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   if (geometry == kWireFan) {
     FanGeometry f;
     std::uint32_t beams = 0;
-    if (!in.get(f.angle_start_deg) || !in.get(f.angle_stop_deg) || !in.get(f.range_start_m) ||
-        !in.get(f.range_stop_m) || !in.get(beams)) {
+    if (!in.read(f.angle_start_deg) || !in.read(f.angle_stop_deg) || !in.read(f.range_start_m) ||
+        !in.read(f.range_stop_m) || !in.read(beams)) {
       return malformed("cut short in the fan geometry");
     }
-    if (beams > in.left() / sizeof(double)) {
+    if (beams > in.remaining() / sizeof(double)) {
       return malformed(fmt::format("{} beam angles, more than the body holds", beams));
     }
     f.beam_angles_deg.resize(beams);
-    for (double& a : f.beam_angles_deg) in.get(a);
+    for (double& a : f.beam_angles_deg) in.read(a);
     scan.geometry = f;
   } else if (geometry == kWireCartesian) {
     CartesianGeometry c;
-    if (!in.get(c.spacing_m[0]) || !in.get(c.spacing_m[1]) || !in.get(c.origin_m[0]) ||
-        !in.get(c.origin_m[1])) {
+    if (!in.read(c.spacing_m[0]) || !in.read(c.spacing_m[1]) || !in.read(c.origin_m[0]) ||
+        !in.read(c.origin_m[1])) {
       return malformed("cut short in the Cartesian geometry");
     }
     scan.geometry = c;
@@ -309,9 +265,10 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
     return malformed(fmt::format("geometry type {} (0 cartesian, 1 fan)", geometry));
   }
   std::uint64_t payload = 0;
-  if (!in.get(payload)) return malformed("cut short before the payload size");
-  if (payload != in.left()) {
-    return malformed(fmt::format("payload of {} bytes announced, {} follow", payload, in.left()));
+  if (!in.read(payload)) return malformed("cut short before the payload size");
+  if (payload != in.remaining()) {
+    return malformed(
+        fmt::format("payload of {} bytes announced, {} follow", payload, in.remaining()));
   }
   const std::uint64_t expected =
       std::uint64_t{scan.width} * scan.height * bytes_per_pixel(scan.pixel_format);
@@ -319,7 +276,8 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
     return malformed(fmt::format("payload of {} bytes, {}×{} {} pixels need {}", payload,
                                  scan.width, scan.height, to_string(scan.pixel_format), expected));
   }
-  scan.pixels.assign(in.here(), in.here() + payload);
+  const std::uint8_t* here = body.data() + in.offset();
+  scan.pixels.assign(here, here + payload);
   const std::vector<ScanProblem> problems = validate_scan(scan, limits_.scan);
   if (!problems.empty()) {
     return Rejected{FrameRejection::InvalidScan,

@@ -29,7 +29,10 @@ GLProgram build_program(const std::vector<ShaderStage>& stages,
     if (body.empty()) throw std::runtime_error(fmt::format("no embedded shader {}", stage.file));
     std::string source = "#version 450 core\n";
     for (const std::string& define : defines) source += "#define " + define + "\n";
-    // Shared declarations come first; #line keeps the file's own line numbers in logs.
+    // Shared declarations come first: the binding points C++ shares (bindings.h), then
+    // common.glsl; #line keeps the file's own line numbers in logs.
+    source += std::string(shader_source("bindings.h"));
+    source += "\n";
     source += std::string(shader_source("common.glsl"));
     source += "\n#line 1\n";
     source += body;

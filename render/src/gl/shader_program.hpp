@@ -1,6 +1,7 @@
 #pragma once
 // Programs from the embedded shader files (render/shaders/), variants chosen by #defines
-// prepended at compile time, as magnum's shader library does.
+// prepended at compile time, as magnum's shader library does; then bindings.h (the binding
+// points C++ and GLSL share) and common.glsl.
 
 #include <string>
 #include <string_view>

@@ -5,7 +5,7 @@
 
 #include "config_error.hpp"
 #include "echoslice/daemon/config/render_config.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::daemon {
 namespace {

@@ -17,11 +17,11 @@
 #include <boost/asio.hpp>
 #include <nlohmann/json.hpp>
 
-#include "descriptor_exhaustion.hpp"
+#include "clients/frame_stream_client.hpp"
 #include "echoslice/daemon/serve/frame_stream_server.hpp"
-#include "frame_stream_client.hpp"
-#include "pattern_frame.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/descriptor_exhaustion.hpp"
+#include "reference/pattern_frame.hpp"
 
 namespace echoslice::daemon {
 namespace {

@@ -11,10 +11,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "clients/http_client.hpp"
+#include "clients/websocket_client.hpp"
 #include "echoslice/daemon/serve/http_server.hpp"
-#include "http_client.hpp"
-#include "temp_dir.hpp"
-#include "websocket_client.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::daemon {
 namespace {

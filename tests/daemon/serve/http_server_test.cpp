@@ -18,11 +18,11 @@
 #include <boost/asio.hpp>
 #include <nlohmann/json.hpp>
 
-#include "descriptor_exhaustion.hpp"
+#include "clients/http_client.hpp"
 #include "echoslice/daemon/serve/http_server.hpp"
-#include "http_client.hpp"
-#include "pattern_frame.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/descriptor_exhaustion.hpp"
+#include "reference/pattern_frame.hpp"
 
 namespace echoslice::daemon {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "echoslice/io/core/scan_bounds.hpp"
 #include "echoslice/io/core/scan_geometry.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

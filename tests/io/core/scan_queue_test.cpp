@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/core/scan_queue.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/core/scan_validator.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

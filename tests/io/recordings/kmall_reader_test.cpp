@@ -13,8 +13,8 @@
 
 #include "echoslice/io/recordings/kmall_reader.hpp"
 #include "echoslice/io/recordings/sonar_amplitude.hpp"
-#include "shared_data.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/shared_data.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -13,8 +13,8 @@
 #include "echoslice/io/recordings/plus_calibration.hpp"
 #include "echoslice/io/recordings/plus_sequence.hpp"
 #include "echoslice/io/recordings/recording.hpp"
-#include "shared_data.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/shared_data.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -26,12 +26,12 @@
 #include <sys/socket.h>
 #include <glm/mat4x4.hpp>
 
+#include "clients/igtl_test_server.hpp"
+#include "clients/source_waits.hpp"
 #include "echoslice/io/recordings/plus_calibration.hpp"
 #include "echoslice/io/recordings/plus_sequence.hpp"
 #include "echoslice/io/sources/igtl_client.hpp"
-#include "igtl_test_server.hpp"
-#include "shared_data.hpp"
-#include "source_waits.hpp"
+#include "fixtures/shared_data.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -12,14 +12,14 @@
 
 #include <gtest/gtest.h>
 
+#include "clients/source_waits.hpp"
 #include "echoslice/io/sources/replay_clock.hpp"
 #include "echoslice/io/sources/replay_source.hpp"
 #include "echoslice/io/survey/scan_files.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
-#include "shared_data.hpp"
-#include "source_waits.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/shared_data.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::io {
 namespace {

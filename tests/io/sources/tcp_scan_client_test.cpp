@@ -10,9 +10,9 @@
 #include <gtest/gtest.h>
 #include <boost/asio.hpp>
 
+#include "clients/source_waits.hpp"
 #include "echoslice/io/sources/tcp_scan_client.hpp"
-#include "scan_factory.hpp"
-#include "source_waits.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -15,10 +15,10 @@
 #include <gtest/gtest.h>
 #include <boost/asio.hpp>
 
-#include "descriptor_exhaustion.hpp"
+#include "clients/source_waits.hpp"
 #include "echoslice/io/sources/tcp_scan_server.hpp"
-#include "scan_factory.hpp"
-#include "source_waits.hpp"
+#include "process/descriptor_exhaustion.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

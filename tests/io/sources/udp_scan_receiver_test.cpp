@@ -14,11 +14,11 @@
 #include <gtest/gtest.h>
 #include <boost/asio.hpp>
 
+#include "clients/source_waits.hpp"
 #include "echoslice/io/sources/udp_scan_receiver.hpp"
 #include "echoslice/io/wire/udp_fragments.hpp"
 #include "echoslice/io/wire/udp_scan_sender.hpp"
-#include "scan_factory.hpp"
-#include "source_waits.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

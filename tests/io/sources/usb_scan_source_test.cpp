@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/sources/usb_scan_source.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -12,12 +12,12 @@
 
 #include <gtest/gtest.h>
 
+#include "clients/source_waits.hpp"
 #include "echoslice/io/sources/watched_directory_source.hpp"
 #include "echoslice/io/survey/scan_files.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
-#include "source_waits.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/survey/scan_files.hpp"
-#include "oiio_bitmaps.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "reference/oiio_bitmaps.hpp"
 
 namespace echoslice::io {
 namespace {

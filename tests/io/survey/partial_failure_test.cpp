@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/survey/survey_reader.hpp"
-#include "oiio_bitmaps.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "reference/oiio_bitmaps.hpp"
 
 namespace echoslice::io {
 namespace {

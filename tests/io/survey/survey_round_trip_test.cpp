@@ -9,8 +9,8 @@
 
 #include "echoslice/io/survey/survey_reader.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
-#include "scan_factory.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/survey/survey_summary.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

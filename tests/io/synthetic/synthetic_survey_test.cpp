@@ -12,7 +12,7 @@
 #include "echoslice/io/survey/survey_summary.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
 
 namespace echoslice::io {
 namespace {

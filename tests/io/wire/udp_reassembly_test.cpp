@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "echoslice/io/wire/udp_reassembly.hpp"
-#include "reference_wire_encoder.hpp"
+#include "reference/reference_wire_encoder.hpp"
 
 namespace echoslice::io {
 namespace {

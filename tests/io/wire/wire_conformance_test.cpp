@@ -23,12 +23,12 @@
 #include <gtest/gtest.h>
 #include <boost/asio.hpp>
 
+#include "clients/source_waits.hpp"
 #include "echoslice/io/core/scan.hpp"
 #include "echoslice/io/sources/tcp_scan_server.hpp"
 #include "echoslice/io/sources/udp_scan_receiver.hpp"
 #include "echoslice/io/wire/wire_protocol.hpp"
-#include "reference_wire_encoder.hpp"
-#include "source_waits.hpp"
+#include "reference/reference_wire_encoder.hpp"
 
 namespace echoslice::io {
 namespace {

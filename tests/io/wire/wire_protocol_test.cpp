@@ -11,7 +11,7 @@
 #include <zlib.h>
 
 #include "echoslice/io/wire/wire_protocol.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::io {
 namespace {

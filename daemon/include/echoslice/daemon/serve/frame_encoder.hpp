@@ -1,7 +1,7 @@
 #pragma once
 // Rendered frames as image files in memory, for the HTTP endpoints. JPEG through
-// libjpeg-turbo (1.8 ms for a 768×407 frame against OpenImageIO's 2.5 ms: docs/protocol.md,
-// "HTTP"), PNG through OpenImageIO.
+// libjpeg-turbo's TurboJPEG API (1.8 ms for a 768×407 frame against OpenImageIO's 2.5 ms:
+// docs/protocol.md, "HTTP"), PNG through OpenImageIO.
 
 #include <cstdint>
 #include <string>

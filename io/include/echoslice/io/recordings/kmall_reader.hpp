@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -110,10 +111,11 @@ class KmallReader {
   Result<KmallNavigation> navigation(const KmallPing& ping) const;
   Result<Scan> scan(std::size_t ping_index, const KmallOptions& options = {}) const;
 
-  // Every ping through validation and the TimestampOrder policy, in file order.
+  // Every ping through validation and the TimestampOrder policy, in file order; `stop` ends
+  // the pass before the next ping.
   SurveyReadReport read(const KmallOptions& options, const std::function<void(Scan&&)>& on_scan,
                         const std::function<void(std::size_t)>& on_progress = {},
-                        const ValidationLimits& limits = {}) const;
+                        const ValidationLimits& limits = {}, std::stop_token stop = {}) const;
 
  private:
   void index_file(const std::filesystem::path& file);

@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -65,9 +66,10 @@ class PlusSequenceReader {
   // Streams the frames in order through validation and the TimestampOrder policy. Frames with
   // an INVALID transform or image status are skipped and counted; a file that ends early is
   // one problem naming the byte offset and the frame, and the frames before it are delivered.
+  // `stop` ends the pass before the next frame.
   SurveyReadReport read(const std::function<void(Scan&&)>& on_scan,
                         const std::function<void(std::size_t)>& on_progress = {},
-                        const ValidationLimits& limits = {}) const;
+                        const ValidationLimits& limits = {}, std::stop_token stop = {}) const;
 
  private:
   std::filesystem::path file_;

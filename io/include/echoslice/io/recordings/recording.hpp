@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -40,9 +41,11 @@ class Recording {
   // name, description, provenance ([source]) for a survey written from it.
   const SurveyManifest& manifest() const { return manifest_; }
 
-  // Streams every scan: bad ones are reported, counted and skipped, like read_scans.
+  // Streams every scan: bad ones are reported, counted and skipped, like read_scans. `stop`
+  // ends the pass before the next scan (a replay stopped mid-recording).
   SurveyReadReport read(const std::function<void(Scan&&)>& on_scan,
-                        const std::function<void(std::size_t)>& on_progress = {}) const;
+                        const std::function<void(std::size_t)>& on_progress = {},
+                        std::stop_token stop = {}) const;
 
  private:
   friend Result<Recording> open_recording(const std::filesystem::path&, const RecordingOptions&);

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -53,9 +54,10 @@ struct SurveyReadReport {
 
 // Reads every scan in file-number order, skipping (and reporting) bad ones and those that
 // break the TimestampOrder policy; each accepted scan goes to `on_scan`, and `on_progress`
-// hears the number of entries done after each one.
+// hears the number of entries done after each one; `stop` ends the pass before the next.
 SurveyReadReport read_scans(const SurveyReader& reader, const std::function<void(Scan&&)>& on_scan,
-                            const std::function<void(std::size_t)>& on_progress = {});
+                            const std::function<void(std::size_t)>& on_progress = {},
+                            std::stop_token stop = {});
 
 struct LoadedSurvey {
   SurveyManifest manifest;

@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "child_process.hpp"
-#include "temp_dir.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/child_process.hpp"
 
 namespace echoslice::testing {
 

@@ -15,7 +15,7 @@
 #include <boost/asio.hpp>
 
 #include "echoslice/io/wire/wire_protocol.hpp"
-#include "scan_factory.hpp"
+#include "reference/scan_factory.hpp"
 
 namespace echoslice::testing {
 

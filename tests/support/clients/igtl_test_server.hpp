@@ -16,7 +16,7 @@
 
 #include "echoslice/io/recordings/plus_calibration.hpp"
 #include "echoslice/io/recordings/plus_sequence.hpp"
-#include "shared_data.hpp"
+#include "fixtures/shared_data.hpp"
 
 namespace echoslice::testing::igtl_server {
 

@@ -1,0 +1,179 @@
+// The render thread: the only one that touches GL. It takes every queued scan at once into
+// the store, applies control commands between frames, and renders a frame when scans arrived
+// or the settings changed, at most daemon.max_frame_rate_hz (live_daemon.hpp).
+
+#include <exception>
+
+#include <fmt/format.h>
+
+#include "echoslice/reconstruction/store_admission.hpp"
+#include "echoslice/render/headless_context.hpp"
+#include "pipeline/live_daemon_impl.hpp"
+
+namespace echoslice::daemon {
+
+// A control command's new settings, taken between frames. A capacity the context cannot
+// hold is refused here (the GL limit is known only on this thread) and the old one kept.
+void LiveDaemon::Impl::take_controls(ControlledSettings& current,
+                                     render::VolumeRenderer& renderer) {
+  std::optional<ControlledSettings> newer = controls.newer_than(current.version);
+  if (!newer) return;
+  if (newer->capacity != current.capacity) {
+    try {
+      renderer.set_capacity(newer->capacity);
+      queue.set_superseding_keep(newer->capacity);
+      spdlog::info("control: store capacity {} → {} scans", current.capacity, newer->capacity);
+    } catch (const std::exception& error) {
+      spdlog::error("control: store.capacity {} refused: {}", newer->capacity, error.what());
+      newer->capacity = current.capacity;
+    }
+  }
+  current = std::move(*newer);
+}
+
+void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
+  std::unique_ptr<render::HeadlessContext> context;
+  std::unique_ptr<render::VolumeRenderer> renderer;
+  const std::uint32_t capacity = config.render.capacity.value_or(256);
+  try {
+    context = render::HeadlessContext::create();
+    renderer = std::make_unique<render::VolumeRenderer>(capacity, config.render.time_to_live_s,
+                                                        config.render.tile_grid);
+    std::lock_guard lock(stats_mutex);
+    renderer_name = context->renderer();
+  } catch (...) {
+    ready.set_exception(std::current_exception());
+    return;
+  }
+  // The store's rule judges each scan as it is queued, so the queue knows which scans the
+  // store will keep and lets go of those it would evict unseen while a frame renders (on
+  // llvmpipe a frame holds this thread for all of its time): a slow frame costs frames,
+  // never ingest speed, and the queue holds at most a store's worth.
+  queue.supersede_beyond(capacity, [this, admission = reconstruction::StoreAdmission(
+                                              render::VolumeRenderer::largest_scan_side())](
+                                       const io::Scan& scan) mutable {
+    const io::Status admitted = admission.admit(scan);
+    if (!admitted) {
+      const std::uint64_t n = refused_on_arrival.fetch_add(1) + 1;
+      if (worth_a_log_line(n)) {
+        spdlog::warn("store refused a scan ({} refused on arrival so far): {}", n,
+                     admitted.error().message);
+      }
+    }
+    return static_cast<bool>(admitted);
+  });
+  ready.set_value();
+  const auto frame_period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / config.max_frame_rate_hz));
+  Clock::time_point next_frame = Clock::now();
+  std::uint64_t scans_since_frame = 0;
+  std::uint64_t refusals_logged = 0;
+  ControlledSettings current{config.render.settings, capacity, 0};
+  // Rendered, its pixels on their way back (VolumeRenderer::render_async): published as soon
+  // as the GPU is done, while the thread waits for scans in short steps meanwhile.
+  std::shared_ptr<Frame> in_flight;
+  Clock::time_point in_flight_since;
+  const auto publish_in_flight = [&] {
+    in_flight->image = std::move(*renderer->collect_frame());
+    in_flight->rendered_at = Clock::now();
+    in_flight->render_ms = 1e3 * seconds_between(in_flight_since, in_flight->rendered_at);
+    {
+      std::lock_guard lock(stats_mutex);
+      in_flight->number = ++frame_count;
+      last_render_ms = in_flight->render_ms;
+    }
+    frames.publish(std::move(in_flight));
+  };
+  // What is queued into the store, counted (the superseded too); returns how many.
+  const auto take_queued = [&](std::chrono::milliseconds wait) -> std::uint64_t {
+    const std::vector<io::Scan> batch = queue.take_all(wait);
+    const std::uint64_t let_go = queue.take_superseded();
+    if (let_go > 0) {
+      std::lock_guard lock(stats_mutex);
+      stored += let_go;
+      superseded += let_go;
+    }
+    if (batch.empty()) return let_go;
+    const std::vector<io::Status> inserted = renderer->insert_batch(batch);
+    std::uint64_t ok = 0;
+    for (const io::Status& status : inserted) {
+      if (status) {
+        ++ok;
+      } else if (worth_a_log_line(++refusals_logged)) {
+        spdlog::warn("store refused a scan ({} refused so far): {}", refusals_logged,
+                     status.error().message);
+      }
+    }
+    std::lock_guard lock(stats_mutex);
+    stored += ok;
+    refused += inserted.size() - ok;
+    live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
+    if (ok > 0) {
+      newest_scan_time_s = renderer->store().newest().timestamp_s;  // a refused one is not
+      last_stored_at = Clock::now();
+    }
+    return let_go + ok;
+  };
+  try {
+    while (!stopping.load()) {
+      if (in_flight && renderer->frame_ready()) publish_in_flight();
+      take_controls(current, *renderer);
+      // A frame is due when scans arrived or a command changed the settings since the last.
+      const bool settings_changed = current.version != rendered_settings_version;
+      // Wait for scans, but not past the next frame when one is already due.
+      const auto wait = in_flight ? std::chrono::milliseconds(1)
+                        : scans_since_frame > 0 || settings_changed
+                            ? std::chrono::duration_cast<std::chrono::milliseconds>(
+                                  std::max(Clock::duration::zero(), next_frame - Clock::now()))
+                            : std::chrono::milliseconds(100);
+      scans_since_frame += take_queued(std::max(wait, std::chrono::milliseconds(1)));
+      if (in_flight || (scans_since_frame == 0 && !settings_changed) || Clock::now() < next_frame) {
+        continue;
+      }
+      if (config.render_delay_s > 0.0) {  // fault injection: a slow GPU
+        std::this_thread::sleep_for(std::chrono::duration<double>(config.render_delay_s));
+      }
+      const auto begin = Clock::now();
+      auto frame = std::make_shared<Frame>();
+      renderer->render_async(current.settings);
+      frame->camera = current.settings.camera.value_or(render::default_camera(
+          renderer->live_bounds(),
+          static_cast<double>(current.settings.width) / current.settings.height));
+      frame->settings_version = current.version;
+      const reconstruction::ScanStore& store = renderer->store();
+      const std::vector<std::uint32_t> live = store.live_layers();
+      frame->scans = static_cast<std::uint32_t>(live.size());
+      if (!live.empty()) {
+        frame->oldest_scan_time_s = store.layer(live.front()).timestamp_s;
+        frame->newest_scan_time_s = store.layer(live.back()).timestamp_s;
+      }
+      {
+        std::lock_guard lock(stats_mutex);
+        if (scans_since_frame > 0) scans_without_own_frame += scans_since_frame - 1;
+        rendered_settings_version = current.version;
+      }
+      in_flight = std::move(frame);
+      in_flight_since = begin;
+      scans_since_frame = 0;
+      next_frame = std::max(next_frame + frame_period, begin);
+    }
+    if (in_flight) publish_in_flight();  // a clean stop publishes the last frame rendered
+    // And keeps every scan a source accepted: what is queued until stop() has stopped the
+    // sources and closes the queue enters the store (the status counts it), though no frame
+    // shows it. Once the queue is closed and empty nothing more can arrive.
+    std::uint64_t drained = 0;
+    for (;;) {
+      const bool closed = queue.closed();
+      const std::uint64_t taken = take_queued(std::chrono::milliseconds(10));
+      if (taken == 0 && closed && queue.size() == 0) break;
+      drained += taken;
+    }
+    if (drained > 0) spdlog::info("stop: {} queued scans entered the store", drained);
+  } catch (const std::exception& error) {
+    spdlog::error("render thread stopped: {}", error.what());
+    render_failed.store(true);
+    queue.close();  // nothing takes scans now: producers must not wait for room
+  }
+}
+
+}  // namespace echoslice::daemon
