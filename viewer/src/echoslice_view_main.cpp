@@ -21,6 +21,7 @@
 
 #include "echoslice/daemon/config/config_keys.hpp"
 #include "echoslice/daemon/config/daemon_config.hpp"
+#include "echoslice/daemon/control/controls.hpp"
 #include "echoslice/daemon/pipeline/allocator_tuning.hpp"
 #include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/render/window/frame_presenter.hpp"
@@ -74,8 +75,10 @@ void draw_panel(viewer::Interaction& interaction, const std::string& status,
   float threshold = static_cast<float>(state.threshold);
   if (ImGui::SliderFloat("threshold", &threshold, 0.0f, 1.0f, "%.2f"))
     interaction.set_threshold(threshold);
-  const std::vector<std::string> transfers = {"default", "schools", "ultrasound"};
-  const std::vector<std::string> shadows = {"default", "black", "blue"};
+  const std::vector<std::string> transfers(daemon::kTransferPresets.begin(),
+                                           daemon::kTransferPresets.end());
+  const std::vector<std::string> shadows(daemon::kShadowPresets.begin(),
+                                         daemon::kShadowPresets.end());
   for (const auto& [label, names, current, shadow] :
        {std::tuple{"transfer function", transfers, state.transfer_preset, false},
         std::tuple{"shadow colours", shadows, state.shadow_preset, true}}) {

@@ -16,8 +16,8 @@ namespace {
 using daemon::kThresholdKey;
 using nlohmann::json;
 namespace keys = daemon::keys;
-constexpr std::array<const char*, 3> kTransferPresets = {"default", "schools", "ultrasound"};
-constexpr std::array<const char*, 3> kShadowPresets = {"default", "black", "blue"};
+using daemon::kShadowPresets;
+using daemon::kTransferPresets;
 
 template <std::size_t N>
 std::string next_of(const std::array<const char*, N>& names, const std::string& current) {

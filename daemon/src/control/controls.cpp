@@ -39,8 +39,6 @@ std::string control_key_names() {
   return names + ", " + std::string(kThresholdKey);
 }
 
-constexpr std::array kTransferPresets = {"default", "schools", "ultrasound"};
-constexpr std::array kShadowPresets = {"default", "black", "blue"};
 // A frame far larger than a viewer's window costs every client; the configuration may
 // set more (up to 16384) for `echoslice render`.
 constexpr std::uint32_t kLargestControlledSide = 4096;

@@ -4,6 +4,7 @@
 // settings in force, all of it or none; the render thread takes the new settings between
 // frames (newer_than) and renders the next frame with them even when no scan arrived.
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <mutex>
@@ -20,6 +21,10 @@ namespace echoslice::daemon {
 // Not a configuration key: the control API's threshold on the transfer function in force
 // (opacity 0 below it), which the viewer's slider sets.
 inline constexpr std::string_view kThresholdKey = "render.threshold";
+// The presets a command names for render.transfer_function (config/transfer/*.toml, embedded)
+// and shadow.transfer_function (the built-in shadow colours); the viewer offers the same.
+inline constexpr std::array<const char*, 3> kTransferPresets = {"default", "schools", "ultrasound"};
+inline constexpr std::array<const char*, 3> kShadowPresets = {"default", "black", "blue"};
 
 // What the render thread renders with; `version` counts accepted commands (0: the
 // configuration's settings).
