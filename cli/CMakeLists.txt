@@ -1,6 +1,7 @@
 # cli: `echoslice`, the command-line toolkit — synth, info, send, render, convert, filter and
 # the benchmarks. A client of the libraries (and of the daemon's pipeline, which the ingest and
-# stream benchmarks run in process); nothing links it.
+# stream benchmarks run in process, the stream benchmark reading it through echoslice::client);
+# nothing links it.
 add_executable(echoslice
   src/echoslice_main.cpp
   src/progress.cpp
@@ -19,7 +20,7 @@ add_executable(echoslice
 )
 target_include_directories(echoslice PRIVATE src)
 target_link_libraries(echoslice PRIVATE echoslice::daemon echoslice::filter echoslice::io
-  CLI11::CLI11 fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers
+  echoslice::client CLI11::CLI11 fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers
   Threads::Threads)
 target_compile_definitions(echoslice PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")
 echoslice_target_defaults(echoslice)

@@ -90,5 +90,13 @@ controls, servers and the viewer's logic are GL-free")
   echoslice_forbid_links(TARGETS echoslice_daemon_core echoslice_daemon echosliced
     FORBIDDEN echoslice_viewer echoslice_viewer_local
     REASON "the service does not link the viewer")
+  # The client library is what a third party links to talk to echosliced: the protocols over
+  # sockets, on the scan model's little-endian fields; no GL, nothing of the daemon.
+  echoslice_forbid_links(TARGETS echoslice_client
+    FORBIDDEN echoslice_daemon_core echoslice_daemon echoslice_render echoslice_render_window
+              echoslice_render_core echoslice_viewer echoslice_viewer_local echoslice_io
+              PkgConfig::epoxy glfw PkgConfig::imgui
+    REASON "echoslice::client speaks docs/protocol.md from the other end: it links io/core, \
+Boost, fmt and nlohmann-json, no GL and no daemon library")
   message(STATUS "echoslice: dependency rules hold (cmake/EchosliceDependencyRules.cmake)")
 endfunction()

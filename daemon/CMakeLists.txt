@@ -43,6 +43,7 @@ add_library(echoslice_daemon
   src/pipeline/descriptor_budget.cpp
   src/pipeline/source_factory.cpp
   src/pipeline/live_daemon.cpp
+  src/pipeline/servers.cpp
   src/pipeline/render_worker.cpp
   src/pipeline/frame_file_writer.cpp
   src/pipeline/status_counters.cpp

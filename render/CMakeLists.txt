@@ -63,6 +63,8 @@ add_library(echoslice_render
   src/volume/outline_pass.cpp
   src/volume/shading_pass.cpp
   src/volume/slice_frame.cpp
+  src/volume/slice_pass.cpp
+  src/volume/composite_pass.cpp
   src/volume/volume_renderer.cpp
   ${embedded}
 )

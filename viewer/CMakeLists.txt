@@ -1,8 +1,9 @@
 # viewer: echoslice-view (issue 9), the window on the pipeline. Two libraries beneath it:
 # echoslice::viewer, GL-free — the interaction (input → control commands), the scripts and the
-# remote backend (a daemon's frame stream and control API); echoslice::viewer_local, the
-# pipeline in process (echoslice::daemon, which renders). The window, the frame display and
-# the panel's drawing come from echoslice::render_window.
+# remote backend (a daemon's frame stream and control API; their messages parsed by
+# echoslice::client); echoslice::viewer_local, the pipeline in process (echoslice::daemon,
+# which renders). The window, the frame display and the panel's drawing come from
+# echoslice::render_window.
 pkg_check_modules(imgui_viewer REQUIRED IMPORTED_TARGET imgui)
 add_library(echoslice_viewer
   src/interaction.cpp
@@ -13,7 +14,8 @@ add_library(echoslice::viewer ALIAS echoslice_viewer)
 target_include_directories(echoslice_viewer PUBLIC include)
 target_link_libraries(echoslice_viewer
   PUBLIC echoslice::daemon_core echoslice::render_core
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers Threads::Threads)
+  PRIVATE echoslice::client fmt::fmt nlohmann_json::nlohmann_json spdlog::spdlog Boost::headers
+          Threads::Threads)
 echoslice_target_defaults(echoslice_viewer)
 
 add_library(echoslice_viewer_local src/local_backend.cpp)

@@ -17,6 +17,7 @@
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/pipeline/allocator_tuning.hpp"
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
+#include "echoslice/daemon/pipeline/servers.hpp"
 
 namespace {
 
@@ -106,6 +107,7 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   try {
     daemon::LiveDaemon live(std::move(config));
+    daemon::start_servers(live);
     int received = 0;
     const int status = live.run([&] {
       const timespec now{0, 0};

@@ -5,7 +5,8 @@
 find_program(READELF readelf REQUIRED)
 set(gl_free_tests echoslice_io_core_tests echoslice_io_tests echoslice_io_stream_tests
   echoslice_reconstruction_tests echoslice_filter_tests echoslice_render_tests
-  echoslice_daemon_tests echoslice_http_tests echoslice_frame_stream_tests echoslice_viewer_tests)
+  echoslice_daemon_tests echoslice_http_tests echoslice_frame_stream_tests echoslice_viewer_tests
+  echoslice_client_tests)
 set(binaries "")
 foreach(test_program IN LISTS gl_free_tests)
   list(APPEND binaries "$<TARGET_FILE:${test_program}>")

@@ -43,6 +43,7 @@ add_executable(echoslice_io_stream_tests
   sources/igtl_client_test.cpp
   sources/udp_scan_receiver_test.cpp
   sources/usb_scan_source_test.cpp
+  sources/source_thread_test.cpp
 )
 target_include_directories(echoslice_io_stream_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_stream_tests PRIVATE

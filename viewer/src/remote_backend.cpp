@@ -1,3 +1,6 @@
+// RemoteBackend: a daemon's /ws and /status on a Boost.Asio thread of the backend's own. The
+// connection logic is here; the WebSocket's messages are parsed by echoslice::client.
+
 #include "echoslice/viewer/remote_backend.hpp"
 
 #include <deque>
@@ -7,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
+#include <variant>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -14,8 +18,8 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <nlohmann/json.hpp>
 
+#include "echoslice/client/websocket_messages.hpp"
 #include "echoslice/daemon/serve/frame_encoder.hpp"
 
 namespace echoslice::viewer {
@@ -28,7 +32,6 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 using asio::ip::tcp;
 using boost::system::error_code;
-using nlohmann::json;
 
 constexpr auto kRetry = std::chrono::seconds(2);
 constexpr auto kStatusEvery = std::chrono::seconds(1);
@@ -72,7 +75,7 @@ struct RemoteBackend::Impl {
   asio::steady_timer status_timer{context};
   std::optional<websocket::stream<beast::tcp_stream>> ws;
   beast::flat_buffer in;
-  std::optional<json> pending_header;  // a frame's header, its image next
+  std::optional<client::WebSocketFrameHeader> pending_header;  // its image next
   std::deque<std::string> outgoing;
   bool writing = false;
   bool connected = false;
@@ -118,9 +121,8 @@ struct RemoteBackend::Impl {
     timeouts.idle_timeout = std::chrono::seconds(30);
     timeouts.keep_alive_pings = true;
     ws->set_option(timeouts);
-    ws->read_message_max(64u << 20);  // a frame: a JPEG of up to 8192² pixels
-    const std::string target = token.empty() ? "/ws" : "/ws?token=" + token;
-    ws->async_handshake(address.host, target, [this](error_code ec) {
+    ws->read_message_max(client::kMaxWebSocketMessageBytes);
+    ws->async_handshake(address.host, client::websocket_target(token), [this](error_code ec) {
       if (ec) return lost(ec, "no WebSocket at /ws");
       connected = true;
       spdlog::info("remote {}: connected", where());
@@ -146,34 +148,30 @@ struct RemoteBackend::Impl {
   }
 
   void take_text(const std::string& data) {
-    const json message = json::parse(data, nullptr, false);
-    if (!message.is_object()) return say("a message that is not JSON from the daemon");
-    const std::string type = message.value("type", "");
-    if (type == "frame") {
-      pending_header = message;
-    } else if (type == "reply") {
+    auto message = client::parse_websocket_message(data);
+    if (!message) return say(message.error().message);
+    if (auto* header = std::get_if<client::WebSocketFrameHeader>(&*message)) {
+      pending_header = std::move(*header);
+    } else if (const auto* reply = std::get_if<client::WebSocketReply>(&*message)) {
       std::lock_guard lock(mutex);
       if (awaiting_replies > 0) --awaiting_replies;
-      if (message.value("ok", false)) {
-        accepted = std::max(accepted, message.value("version", std::uint64_t{0}));
+      if (reply->ok) {
+        accepted = std::max(accepted, reply->version);
       } else {
-        messages.push_back(message.value("error", std::string("refused")));
+        messages.push_back(reply->error);
       }
-    }
+    }  // a type this viewer does not know: a later daemon's, ignored
   }
 
-  void take_image(const json& header, const std::string& jpeg) {
+  void take_image(const client::WebSocketFrameHeader& header, const std::string& jpeg) {
     auto image = daemon::decode_jpeg(jpeg);
-    if (!image)
-      return say(fmt::format("frame {}: {}", header.value("number", 0), image.error().message));
+    if (!image) return say(fmt::format("frame {}: {}", header.number, image.error().message));
     auto frame = std::make_shared<daemon::Frame>();
-    frame->number = header.value("number", std::uint64_t{0});
+    frame->number = header.number;
     frame->image = std::move(image.value());
-    if (header.contains("scan_time_range") && header["scan_time_range"].size() == 2) {
-      frame->oldest_scan_time_s = header["scan_time_range"][0].get<double>();
-      frame->newest_scan_time_s = header["scan_time_range"][1].get<double>();
-    }
-    frame->settings_version = header.value("settings_version", std::uint64_t{0});
+    frame->oldest_scan_time_s = header.oldest_scan_time_s;
+    frame->newest_scan_time_s = header.newest_scan_time_s;
+    frame->settings_version = header.settings_version;
     frame->rendered_at = std::chrono::steady_clock::now();
     std::lock_guard lock(mutex);
     latest = std::move(frame);

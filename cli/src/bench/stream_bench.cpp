@@ -1,11 +1,17 @@
+// `echoslice bench stream` (stream_bench.hpp): the servers of the daemon in process, read by
+// the clients of echoslice::client, as a native client or a third party reads them.
+
 #include "bench/stream_bench.hpp"
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -18,11 +24,13 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/bench_support.hpp"
+#include "echoslice/client/frame_stream_reader.hpp"
+#include "echoslice/client/mjpeg_reader.hpp"
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/pipeline/latest_frame.hpp"
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
+#include "echoslice/daemon/pipeline/servers.hpp"
 #include "echoslice/daemon/serve/frame_encoder.hpp"
-#include "echoslice/daemon/serve/frame_stream_protocol.hpp"
 #include "echoslice/daemon/serve/frame_stream_server.hpp"
 #include "echoslice/daemon/serve/http_server.hpp"
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
@@ -72,101 +80,84 @@ struct Arrival {
   double newest_scan_time_s;
 };
 
-// A blocking client that reads frames until the server closes the connection.
+// Waiting for a frame is the daemon's pace, not the network's: a renderer on llvmpipe may show
+// nothing new for seconds, so a deadline only catches a stalled server.
+constexpr std::chrono::milliseconds kReadDeadline{120000};
+
+// A client reading frames (echoslice::client) until the server closes the connection.
 class Reader {
  public:
   virtual ~Reader() = default;
-  // The next frame's arrival; nothing once the connection ended.
+  // The next frame's arrival; nothing once the connection ended. Throws when the stream broke
+  // otherwise (a deadline, bytes that break the protocol).
   virtual std::optional<Arrival> next() = 0;
   std::uint64_t bytes = 0;
+
+ protected:
+  template <class R>
+  static R connected(client::Result<R> reader) {
+    if (!reader) throw std::runtime_error(reader.error().message);
+    return std::move(reader).value();
+  }
+  static std::nullopt_t ended(const client::ClientError& error) {
+    if (!client::connection_ended(error.code)) throw std::runtime_error(error.message);
+    return std::nullopt;
+  }
 };
 
 // GET /stream.mjpg; each part's X-Scan-Time-Range gives the newest scan time.
-class MjpegReader : public Reader {
+class MjpegArrivals : public Reader {
  public:
-  explicit MjpegReader(std::uint16_t port) : socket_(io_) {
-    socket_.connect({asio::ip::make_address("127.0.0.1"), port});
-    socket_.set_option(tcp::no_delay(true));
-    asio::write(
-        socket_,
-        asio::buffer(std::string_view("GET /stream.mjpg HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")));
-    const std::size_t head = asio::read_until(socket_, buffer_, "\r\n\r\n");
-    const std::string text(asio::buffers_begin(buffer_.data()),
-                           asio::buffers_begin(buffer_.data()) + static_cast<std::ptrdiff_t>(head));
-    if (text.find(" 200 ") == std::string::npos)
-      throw std::runtime_error("/stream.mjpg: " + text.substr(0, text.find('\r')));
-    buffer_.consume(head);
-  }
+  explicit MjpegArrivals(std::uint16_t port)
+      : reader_(connected(client::MjpegReader::connect("127.0.0.1", port, options()))) {}
 
   std::optional<Arrival> next() override {
-    boost::system::error_code ec;
-    const std::size_t head = asio::read_until(socket_, buffer_, "\r\n\r\n", ec);
-    if (ec) return std::nullopt;
-    const std::string text(asio::buffers_begin(buffer_.data()),
-                           asio::buffers_begin(buffer_.data()) + static_cast<std::ptrdiff_t>(head));
-    buffer_.consume(head);
-    const std::size_t length = std::stoull(field(text, "Content-Length: "));
-    const double newest = std::stod(field(text, "X-Scan-Time-Range: ")
-                                        .substr(field(text, "X-Scan-Time-Range: ").find(' ') + 1));
-    const std::size_t need = length + 2;  // the JPEG and its CRLF
-    if (buffer_.size() < need)
-      asio::read(socket_, buffer_, asio::transfer_exactly(need - buffer_.size()), ec);
-    if (ec) return std::nullopt;
-    buffer_.consume(need);
-    bytes += head + need;
-    return Arrival{now_s(), newest};
+    if (auto read = reader_.next_part(part_); !read) return ended(read.error());
+    if (!part_.newest_scan_time_s) throw std::runtime_error("MJPEG part without X-Scan-Time-Range");
+    bytes += part_.wire_bytes;
+    return Arrival{now_s(), *part_.newest_scan_time_s};
   }
 
  private:
-  static std::string field(const std::string& head, const std::string& name) {
-    const auto at = head.find(name);
-    if (at == std::string::npos) throw std::runtime_error("MJPEG part without " + name);
-    return head.substr(at + name.size(), head.find('\r', at) - at - name.size());
+  static client::MjpegOptions options() {
+    client::MjpegOptions o;
+    o.deadline = kReadDeadline;
+    return o;
   }
-
-  asio::io_context io_;
-  tcp::socket socket_;
-  asio::streambuf buffer_;
+  client::MjpegReader reader_;
+  client::MjpegPart part_;
 };
 
-// The raw frame stream; with `format`, only frames in that format count.
-class RawReader : public Reader {
+// The raw frame stream; only frames in `format` count.
+class RawArrivals : public Reader {
  public:
-  RawReader(std::uint16_t port, FramePixelFormat format) : socket_(io_), format_(format) {
-    socket_.connect({asio::ip::make_address("127.0.0.1"), port});
-    socket_.set_option(tcp::no_delay(true));
-    std::array<std::uint8_t, kHelloHeaderBytes> hello{};
-    asio::read(socket_, asio::buffer(hello));
-    if (std::string_view(reinterpret_cast<const char*>(hello.data()), 4) != "ESLH") {
-      throw std::runtime_error("the frame stream did not start with a hello");
+  RawArrivals(std::uint16_t port, client::PixelFormat format)
+      : reader_(connected(client::FrameStreamReader::connect("127.0.0.1", port, options()))),
+        format_(format) {
+    if (reader_.hello().format != format) {
+      if (auto chosen = reader_.choose_format(format); !chosen) {
+        throw std::runtime_error(chosen.error().message);
+      }
     }
-    std::string text(hello[12] | (hello[13] << 8), '\0');
-    asio::read(socket_, asio::buffer(text));
-    if (hello[8] != static_cast<std::uint8_t>(format))
-      asio::write(socket_, asio::buffer(encode_command(format)));
   }
 
   std::optional<Arrival> next() override {
     for (;;) {
-      std::array<std::uint8_t, kFrameHeaderBytes> head{};
-      boost::system::error_code ec;
-      asio::read(socket_, asio::buffer(head), ec);
-      if (ec) return std::nullopt;
-      std::string error;
-      const auto header = decode_frame_header(head.data(), error);
-      if (!header) throw std::runtime_error("frame stream: " + error);
-      payload_.resize(header->payload_bytes);
-      asio::read(socket_, asio::buffer(payload_), ec);
-      if (ec) return std::nullopt;
-      bytes += kFrameHeaderBytes + payload_.size();
+      auto header = reader_.next_frame(payload_);
+      if (!header) return ended(header.error());
+      bytes += client::kFrameHeaderBytes + payload_.size();
       if (header->format == format_) return Arrival{now_s(), header->newest_scan_time_s};
     }
   }
 
  private:
-  asio::io_context io_;
-  tcp::socket socket_;
-  FramePixelFormat format_;
+  static client::FrameStreamOptions options() {
+    client::FrameStreamOptions o;
+    o.deadline = kReadDeadline;
+    return o;
+  }
+  client::FrameStreamReader reader_;
+  client::PixelFormat format_;
   std::vector<std::uint8_t> payload_;
 };
 
@@ -237,11 +228,11 @@ Delivery deliver(const BenchStreamOptions& options, const io::RgbaImage& image, 
   ReaderThreads readers;
   for (std::uint32_t c = 0; c < clients; ++c) {
     if (way == Way::Mjpeg) {
-      readers.add(std::make_unique<MjpegReader>(http_server->port()));
+      readers.add(std::make_unique<MjpegArrivals>(http_server->port()));
     } else {
-      readers.add(std::make_unique<RawReader>(raw_server->port(), way == Way::RawJpeg
-                                                                      ? FramePixelFormat::Jpeg
-                                                                      : FramePixelFormat::Rgba8));
+      readers.add(std::make_unique<RawArrivals>(
+          raw_server->port(),
+          way == Way::RawJpeg ? client::PixelFormat::Jpeg : client::PixelFormat::Rgba8));
     }
   }
   const auto period = std::chrono::duration_cast<Clock::duration>(
@@ -419,13 +410,14 @@ int run_bench_stream(const BenchStreamOptions& options) {
     {
       auto daemon_owner = std::make_unique<LiveDaemon>(config);
       LiveDaemon& daemon = *daemon_owner;
+      start_servers(daemon);  // the MJPEG and frame-stream servers the readers connect to
       const DaemonStatus status = daemon.snapshot();
       renderer = status.renderer;
       ReaderThreads readers;
-      readers.add(std::make_unique<MjpegReader>(
+      readers.add(std::make_unique<MjpegArrivals>(
           port_after_colon(status.http->url.substr(0, status.http->url.size() - 1))));
-      readers.add(std::make_unique<RawReader>(port_after_colon(status.frame_stream->address),
-                                              FramePixelFormat::Jpeg));
+      readers.add(std::make_unique<RawArrivals>(port_after_colon(status.frame_stream->address),
+                                                client::PixelFormat::Jpeg));
       io::SyntheticOptions synthetic;
       synthetic.kind = io::SyntheticKind::Sonar;
       synthetic.pings = static_cast<std::uint32_t>(options.latency_s * options.scan_rate_hz) + 1;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <sstream>
 #include <vector>
 
 #include <fmt/format.h>
@@ -129,6 +130,9 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
     }
   }
   SourceConfig source{origin, TcpListenSource{}, std::nullopt};
+  std::ostringstream written;
+  written << toml::toml_formatter(table);  // a toml::table's keys are kept sorted
+  source.identity = written.str();
   if (const toml::node* n = table.get("filter")) source.filter = filter_params(*n, where("filter"));
   if (type == "tcp") {
     const toml::node* listen = table.get("listen");

@@ -67,34 +67,14 @@ LiveDaemon::LiveDaemon(DaemonConfig config) : impl_(std::make_unique<Impl>(std::
     spdlog::info("frames to {} (at most every {} s)", d.config.frame_file.string(),
                  d.config.frame_file_interval_s);
   }
-  // Before the HTTP server, whose threads read its status.
-  if (d.config.frame_stream.enabled) {
-    FrameStreamConfig stream = d.config.frame_stream;
-    stream.jpeg_quality = d.config.http.jpeg_quality;
-    try {
-      d.frame_stream = std::make_unique<FrameStreamServer>(stream, d.frames);
-    } catch (...) {
-      stop();
-      throw;
-    }
-    spdlog::info("frame stream on {} ({} by default)", d.frame_stream->status().address,
-                 to_string(stream.format));
-  }
-  if (d.config.http.enabled) {
-    try {
-      d.http = std::make_unique<HttpServer>(
-          d.config.http, d.frames, [&d] { return d.snapshot(); },
-          [&d](std::string_view command) {
-            const auto latest = d.frames.latest();
-            return d.controls.apply(command, latest ? std::optional(latest->camera) : std::nullopt);
-          },
-          [&d](unsigned status, const std::string& why) { return d.controls.refuse(status, why); });
-    } catch (...) {
-      stop();
-      throw;
-    }
-    spdlog::info("serving {}", d.http->url());
-  }
+}
+
+void LiveDaemon::serve(std::unique_ptr<FrameStreamServer> frame_stream,
+                       std::unique_ptr<HttpServer> http) {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.servers_mutex);
+  if (frame_stream) d.frame_stream = std::move(frame_stream);
+  if (http) d.http = std::move(http);
 }
 
 LiveDaemon::~LiveDaemon() { stop(); }
@@ -123,8 +103,15 @@ int LiveDaemon::run(const std::function<bool()>& should_stop) {
 void LiveDaemon::stop() {
   Impl& d = *impl_;
   if (d.stopping.exchange(true)) return;
-  if (d.http) d.http->stop();
-  if (d.frame_stream) d.frame_stream->stop();
+  {
+    // Not under the lock while they stop: their threads may be reading the status.
+    std::unique_lock lock(d.servers_mutex);
+    HttpServer* http = d.http.get();
+    FrameStreamServer* frame_stream = d.frame_stream.get();
+    lock.unlock();
+    if (http) http->stop();
+    if (frame_stream) frame_stream->stop();
+  }
   if (d.render_failed.load()) {
     // Nothing takes scans any more: the queues first, so that a source or stage blocked
     // handing one over returns to see its stop.
@@ -178,11 +165,7 @@ void LiveDaemon::reload_failed(const std::string& why) {
 }
 
 DaemonStatus LiveDaemon::status() { return impl_->status(); }
-DaemonStatus LiveDaemon::snapshot() const {
-  DaemonStatus s = impl_->snapshot();
-  if (impl_->http) s.http = impl_->http->status();
-  return s;
-}
+DaemonStatus LiveDaemon::snapshot() const { return impl_->snapshot(); }
 LatestFrame& LiveDaemon::frames() { return impl_->frames; }
 Controls& LiveDaemon::controls() { return impl_->controls; }
 const DaemonConfig& LiveDaemon::config() const { return impl_->config; }

@@ -115,9 +115,13 @@ struct LiveDaemon::Impl {
   std::vector<std::pair<double, double>> last_rates;  // accepted/s, MB/s
   double last_frames_per_s = 0.0;
 
-  // The last consumer: started after the sources, stopped first.
+  // The last consumers: handed over after the sources started (serve), stopped first. The
+  // pointers are set while the HTTP threads may read the status: under the mutex.
+  mutable std::mutex servers_mutex;
   std::unique_ptr<HttpServer> http;
   std::unique_ptr<FrameStreamServer> frame_stream;
+  // The servers' status, those handed over so far.
+  void add_server_status(DaemonStatus& s) const;
 
   explicit Impl(DaemonConfig c)
       : config(std::move(c)), queue(config.queue_capacity), controls(config.render) {}

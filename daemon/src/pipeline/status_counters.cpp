@@ -81,9 +81,17 @@ DaemonStatus LiveDaemon::Impl::status() {
   last_frames_per_s = s.frames_per_s;
   previous_frames = s.frames;
   previous_at = now;
-  if (http) s.http = http->status();
-  if (frame_stream) s.frame_stream = frame_stream->status();
+  add_server_status(s);
   return s;
+}
+
+void LiveDaemon::Impl::add_server_status(DaemonStatus& s) const {
+  const auto [h, f] = [this] {
+    std::lock_guard lock(servers_mutex);
+    return std::pair(http.get(), frame_stream.get());
+  }();
+  if (h) s.http = h->status();
+  if (f) s.frame_stream = f->status();
 }
 
 // The rates of the last interval; the interval is left alone.
@@ -95,7 +103,7 @@ DaemonStatus LiveDaemon::Impl::snapshot() {
     s.sources[i].megabytes_per_s = last_rates[i].second;
   }
   s.frames_per_s = last_frames_per_s;
-  if (frame_stream) s.frame_stream = frame_stream->status();
+  add_server_status(s);
   return s;
 }
 

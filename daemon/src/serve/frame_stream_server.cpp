@@ -15,7 +15,7 @@
 
 #include "echoslice/daemon/serve/encoded_frames.hpp"
 #include "echoslice/daemon/serve/frame_stream_protocol.hpp"
-#include "echoslice/io/net/accept_retry.hpp"
+#include "echoslice/io/net/accept_loop.hpp"
 
 namespace echoslice::daemon {
 
@@ -280,28 +280,26 @@ struct FrameStreamServer::Impl {
   };
 
   void accept() {
-    acceptor.async_accept(asio::make_strand(context), [this](error_code ec, tcp::socket socket) {
-      if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopping
-      if (ec) {
-        // Out of descriptors the connection stays in the backlog: pause, do not spin.
-        return io::accept_again_after(accept_failures, accept_pause, ec, [this] { accept(); });
-      }
-      accept_failures.accepted();
-      if (clients.load() >= config.max_clients) {
-        refused_clients.fetch_add(1);
-        // A refusal says why and then drains the client's bytes for a while; a flood of
-        // refusals beyond max_clients of them is closed at once, holding no descriptor.
-        if (refusing.load() >= config.max_clients) {
-          error_code ignored;
-          socket.close(ignored);
-        } else {
-          std::make_shared<Session>(*this, std::move(socket), false)->refuse();
-        }
+    io::accept_connections(
+        {acceptor, accept_failures, accept_pause}, [this] { return asio::make_strand(context); },
+        [this](tcp::socket socket) { admit(std::move(socket)); }, [](const error_code&) {});
+  }
+
+  // A connection accepted: a session, or refused over max_clients.
+  void admit(tcp::socket socket) {
+    if (clients.load() >= config.max_clients) {
+      refused_clients.fetch_add(1);
+      // A refusal says why and then drains the client's bytes for a while; a flood of
+      // refusals beyond max_clients of them is closed at once, holding no descriptor.
+      if (refusing.load() >= config.max_clients) {
+        error_code ignored;
+        socket.close(ignored);
       } else {
-        std::make_shared<Session>(*this, std::move(socket), true)->start();
+        std::make_shared<Session>(*this, std::move(socket), false)->refuse();
       }
-      accept();
-    });
+    } else {
+      std::make_shared<Session>(*this, std::move(socket), true)->start();
+    }
   }
 };
 
@@ -315,11 +313,7 @@ FrameStreamServer::FrameStreamServer(const FrameStreamConfig& config, LatestFram
                                          config.address, ec.message()));
   }
   const tcp::endpoint endpoint(ip, config.port);
-  d.acceptor.open(endpoint.protocol(), ec);
-  if (!ec) d.acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) d.acceptor.bind(endpoint, ec);
-  if (!ec) d.acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) {
+  if (ec = io::listen_on(d.acceptor, endpoint); ec) {
     throw std::runtime_error(fmt::format("output.frame_stream: cannot listen on {}:{}: {}",
                                          config.address, config.port, ec.message()));
   }

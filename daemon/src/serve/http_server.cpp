@@ -14,7 +14,7 @@
 #include <spdlog/spdlog.h>
 #include <boost/asio.hpp>
 
-#include "echoslice/io/net/accept_retry.hpp"
+#include "echoslice/io/net/accept_loop.hpp"
 #include "serve/http/http_server_state.hpp"
 #include "serve/http/http_session.hpp"
 
@@ -34,31 +34,30 @@ using http_serving::kThreads;
 struct HttpServer::Impl : http_serving::HttpServerState {
   using HttpServerState::HttpServerState;
   void accept();
+  void admit(tcp::socket socket);
 };
 
 void HttpServer::Impl::accept() {
-  acceptor.async_accept(asio::make_strand(context), [this](error_code ec, tcp::socket socket) {
-    if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopping
-    if (ec) {
-      // Out of descriptors the connection stays in the backlog: pause, do not spin.
-      return io::accept_again_after(accept_failures, accept_pause, ec, [this] { accept(); });
-    }
-    accept_failures.accepted();
-    if (clients.load() >= config.max_clients) {
-      refused_clients.fetch_add(1);
-      // A flood of refusals beyond max_clients of them is closed at once, holding no
-      // descriptor.
-      if (refusing.load() >= config.max_clients) {
-        error_code ignored;
-        socket.close(ignored);
-      } else {
-        std::make_shared<HttpSession>(*this, std::move(socket), false)->refuse();
-      }
+  io::accept_connections(
+      {acceptor, accept_failures, accept_pause}, [this] { return asio::make_strand(context); },
+      [this](tcp::socket socket) { admit(std::move(socket)); }, [](const error_code&) {});
+}
+
+// A connection accepted: a session, or refused over max_clients.
+void HttpServer::Impl::admit(tcp::socket socket) {
+  if (clients.load() >= config.max_clients) {
+    refused_clients.fetch_add(1);
+    // A flood of refusals beyond max_clients of them is closed at once, holding no
+    // descriptor.
+    if (refusing.load() >= config.max_clients) {
+      error_code ignored;
+      socket.close(ignored);
     } else {
-      std::make_shared<HttpSession>(*this, std::move(socket), true)->start();
+      std::make_shared<HttpSession>(*this, std::move(socket), false)->refuse();
     }
-    accept();
-  });
+  } else {
+    std::make_shared<HttpSession>(*this, std::move(socket), true)->start();
+  }
 }
 
 HttpServer::HttpServer(const HttpConfig& config, LatestFrame& frames,
@@ -74,11 +73,7 @@ HttpServer::HttpServer(const HttpConfig& config, LatestFrame& frames,
         fmt::format("http.listen: \"{}\" is not an IP address ({})", config.address, ec.message()));
   }
   const tcp::endpoint endpoint(ip, config.port);
-  d.acceptor.open(endpoint.protocol(), ec);
-  if (!ec) d.acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) d.acceptor.bind(endpoint, ec);
-  if (!ec) d.acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) {
+  if (ec = io::listen_on(d.acceptor, endpoint); ec) {
     throw std::runtime_error(fmt::format("http.listen: cannot listen on {}:{}: {}", config.address,
                                          config.port, ec.message()));
   }

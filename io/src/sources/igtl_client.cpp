@@ -10,7 +10,6 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -29,6 +28,7 @@
 #include <glm/mat4x4.hpp>
 
 #include "echoslice/io/recordings/plus_sequence.hpp"
+#include "echoslice/io/sources/source_thread.hpp"
 
 namespace echoslice::io {
 
@@ -109,15 +109,13 @@ struct IgtlScanClient::Impl {
   SourceCounters counters;
   std::atomic<std::uint64_t> skipped{0};
   std::atomic<bool> is_connected{false};
-  std::atomic<bool> stopping{false};
-  std::stop_source push_stop;  // ends a push blocked on a full queue (which others may share)
 
   mutable std::mutex mutex;  // guards fd and last_error; wake waits on it
   std::condition_variable wake;
   int fd = -1;  // the IO thread's socket, for stop() to shut down
   std::string last_error;
 
-  std::thread thread;
+  SourceThread thread;  // its token ends a push blocked on a full queue
 
   // IO thread only.
   std::uint64_t sequence = 0;
@@ -127,6 +125,8 @@ struct IgtlScanClient::Impl {
 
   Impl(IgtlClientOptions o, ScanQueue& q, std::function<void(const Rejected&)> report)
       : options(std::move(o)), queue(q), on_rejected(std::move(report)) {}
+
+  bool stopping() const { return thread.stop_requested(); }
 
   std::string peer() const { return fmt::format("{}:{}", options.host, options.port); }
 
@@ -175,23 +175,23 @@ struct IgtlScanClient::Impl {
   }
 
   void run() {
-    while (!stopping.load()) {
+    while (!stopping()) {
       auto socket = InterruptibleSocket::New();
       const int error = socket->connect_to(options.host, options.port, [this](int d) {
         std::lock_guard lock(mutex);
-        if (stopping.load()) return false;
+        if (stopping()) return false;
         fd = d;
         return true;
       });
-      if (error == 0 && !stopping.load()) {
+      if (error == 0 && !stopping()) {
         counters.connections.fetch_add(1);
         stream_offset = 0;
         transforms.clear();  // a server that comes back may run another clock
         is_connected.store(true);
         const std::string why = receive_messages(*socket);
         is_connected.store(false);
-        if (!stopping.load()) set_error(fmt::format("{}: {}", peer(), why));
-      } else if (!stopping.load()) {
+        if (!stopping()) set_error(fmt::format("{}: {}", peer(), why));
+      } else if (!stopping()) {
         set_error(fmt::format("cannot connect to {}: {}", peer(), std::strerror(error)));
       }
       {
@@ -200,13 +200,13 @@ struct IgtlScanClient::Impl {
       }
       socket->CloseSocket();
       std::unique_lock lock(mutex);
-      wake.wait_for(lock, options.reconnect_interval, [this] { return stopping.load(); });
+      wake.wait_for(lock, options.reconnect_interval, [this] { return stopping(); });
     }
   }
 
   // Reads messages until the connection ends; returns why it ended.
   std::string receive_messages(igtl::Socket& socket) {
-    while (!stopping.load()) {
+    while (!stopping()) {
       igtl::MessageHeader::Pointer header = igtl::MessageHeader::New();
       header->InitPack();
       Message m;
@@ -453,7 +453,7 @@ struct IgtlScanClient::Impl {
     scan.sequence = sequence;
     // Counted before the hand-over, so whoever takes the scan sees it counted.
     counters.accepted.fetch_add(1);
-    if (queue.push(std::move(scan), push_stop.get_token())) {
+    if (queue.push(std::move(scan), thread.token())) {
       ++sequence;
     } else {
       counters.accepted.fetch_sub(1);  // shutting down: not handed over
@@ -466,22 +466,20 @@ IgtlScanClient::IgtlScanClient(IgtlClientOptions options, ScanQueue& queue,
     : impl_(std::make_unique<Impl>(std::move(options), queue, std::move(on_rejected))) {
   // A thread of its own, not a shared io_context: OpenIGTLink 1.11 has only blocking calls
   // (connect, recv of whole messages), so the thread blocks in them and stop() wakes it.
-  impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->thread.start([this](std::stop_token) { impl_->run(); },
+                      [impl = impl_.get()] {
+                        {
+                          std::lock_guard lock(impl->mutex);
+                          // Wakes a blocked recv or connect.
+                          if (impl->fd >= 0) ::shutdown(impl->fd, SHUT_RDWR);
+                        }
+                        impl->wake.notify_all();  // and the wait before a reconnection
+                      });
 }
 
 IgtlScanClient::~IgtlScanClient() { stop(); }
 
-void IgtlScanClient::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping.store(true);
-  impl_->push_stop.request_stop();  // a push() blocked on a full queue must return
-  {
-    std::lock_guard lock(impl_->mutex);
-    if (impl_->fd >= 0) ::shutdown(impl_->fd, SHUT_RDWR);  // wakes a blocked recv or connect
-  }
-  impl_->wake.notify_all();
-  impl_->thread.join();
-}
+void IgtlScanClient::stop() { impl_->thread.stop(); }
 
 std::string IgtlScanClient::description() const {
   const IgtlClientOptions& o = impl_->options;

@@ -8,13 +8,13 @@
 #include <optional>
 #include <stdexcept>
 #include <stop_token>
-#include <thread>
 #include <variant>
 
 #include <fmt/format.h>
 
 #include "echoslice/io/core/timestamp_order.hpp"
 #include "echoslice/io/sources/replay_clock.hpp"
+#include "echoslice/io/sources/source_thread.hpp"
 #include "echoslice/io/survey/survey_reader.hpp"
 #include "scan_file_rejection.hpp"
 
@@ -24,7 +24,6 @@ namespace {
 
 // How long one attempt to hand a scan to a full queue waits before looking at stop(): the
 // bound on how long stop() takes while the queue is full.
-constexpr std::chrono::milliseconds kPushSlice{10};
 
 }  // namespace
 
@@ -41,7 +40,7 @@ struct ReplaySource::Impl {
   // Waits for a scan's time; woken by a stop (condition_variable_any's stop_token wait).
   std::mutex mutex;
   std::condition_variable_any wake;
-  std::jthread thread;  // request_stop(): stop(); the replay ends before the next scan
+  SourceThread thread;  // stop(): the replay ends before the next scan
 
   Impl(ScanQueue& q, ReplayOptions o, std::function<void(const Rejected&)> report, Recording r)
       : queue(q), options(std::move(o)), on_rejected(std::move(report)), recording(std::move(r)) {}
@@ -63,13 +62,9 @@ struct ReplaySource::Impl {
     const std::size_t bytes = scan.pixels.size();
     // Counted before the hand-over, so whoever takes the scan sees it counted.
     counters.accepted.fetch_add(1);
-    for (;;) {
-      const PushResult pushed = queue.try_push_for(std::move(scan), kPushSlice);
-      if (pushed == PushResult::Pushed) break;
-      if (pushed == PushResult::Closed || stop.stop_requested()) {
-        counters.accepted.fetch_sub(1);  // shutting down: not handed over
-        return false;
-      }
+    if (!queue.push(std::move(scan), stop)) {
+      counters.accepted.fetch_sub(1);  // shutting down: not handed over
+      return false;
     }
     counters.bytes.fetch_add(bytes);
     return true;
@@ -160,15 +155,13 @@ ReplaySource::ReplaySource(const std::filesystem::path& input, ScanQueue& queue,
     if (!survey) throw std::runtime_error(survey.error().message);
     impl_->survey = std::move(survey.value());
   }
-  impl_->thread = std::jthread([this](std::stop_token stop) { impl_->run(stop); });
+  // The waits and the readers look at the token: no wake is needed.
+  impl_->thread.start([this](std::stop_token stop) { impl_->run(stop); });
 }
 
 ReplaySource::~ReplaySource() { stop(); }
 
-void ReplaySource::stop() {
-  impl_->thread.request_stop();
-  if (impl_->thread.joinable()) impl_->thread.join();
-}
+void ReplaySource::stop() { impl_->thread.stop(); }
 
 std::string ReplaySource::description() const {
   return fmt::format("replay {} {} ×{}{}", to_string(impl_->recording.format()),

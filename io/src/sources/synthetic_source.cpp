@@ -43,7 +43,7 @@ SyntheticSource::SyntheticSource(const SyntheticSourceOptions& options, ScanQueu
       static_cast<double>(options.scans_per_lap - 1) / (last.timestamp_s - first.timestamp_s);
   rate_hz_ = options.rate_hz.value_or(own_rate);
   ECHOSLICE_ASSERT(rate_hz_ > 0.0, "a synthetic source needs a positive rate");
-  thread_ = std::thread([this] { run(); });
+  thread_.start([this](std::stop_token stop) { run(stop); });
 }
 
 SyntheticSource::~SyntheticSource() { stop(); }
@@ -53,16 +53,9 @@ std::string SyntheticSource::description() const {
                      rate_hz_, options_.scans_per_lap, options_.seed);
 }
 
-void SyntheticSource::stop() {
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
-}
+void SyntheticSource::stop() { thread_.stop(); }
 
-void SyntheticSource::run() {
+void SyntheticSource::run(std::stop_token stop) {
   counters_.connections.fetch_add(1);
   const auto start = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; !options_.count || k < *options_.count; ++k) {
@@ -70,7 +63,8 @@ void SyntheticSource::run() {
                                  std::chrono::duration<double>(static_cast<double>(k) / rate_hz_));
     {
       std::unique_lock lock(mutex_);
-      if (wake_.wait_until(lock, due, [&] { return stopping_; })) break;
+      wake_.wait_until(lock, stop, due, [] { return false; });  // until due, or stopped
+      if (stop.stop_requested()) break;
     }
     Scan scan = survey_.scan(synthetic_lap_index(options_.kind, options_.scans_per_lap, k));
     // Live time: the survey's clock runs on at the source's rate, lap after lap.
@@ -78,7 +72,7 @@ void SyntheticSource::run() {
     scan.timestamp_s = first_timestamp_s_ + static_cast<double>(k) / rate_hz_;
     const auto bytes = scan.pixels.size();
     counters_.accepted.fetch_add(1);  // counted before the hand-over, as every source does
-    if (!queue_.push(std::move(scan))) {
+    if (!queue_.push(std::move(scan), stop)) {
       counters_.accepted.fetch_sub(1);  // the queue closed: shutting down
       break;
     }

@@ -2,12 +2,12 @@
 
 #include <atomic>
 #include <mutex>
-#include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
 
 #include <fmt/format.h>
 #include <boost/asio.hpp>
 
+#include "echoslice/io/sources/source_thread.hpp"
 #include "stream_ingest.hpp"
 
 namespace echoslice::io {
@@ -29,8 +29,7 @@ struct TcpScanClient::Impl {
   std::atomic<bool> is_connected{false};
   mutable std::mutex state_mutex;
   std::string last_error = "not tried yet";
-  std::stop_source stopping;  // ends a push blocked on a full queue (which others may share)
-  std::thread thread;
+  SourceThread thread;  // runs the context; its token ends a push blocked on a full queue
 
   Impl(TcpClientOptions o, ScanQueue& q, std::function<void(const Rejected&)> report)
       : options(std::move(o)), queue(q), on_rejected(std::move(report)) {}
@@ -73,7 +72,7 @@ struct TcpScanClient::Impl {
     socket.async_read_some(asio::buffer(buffer), [this](boost::system::error_code ec,
                                                         std::size_t n) {
       if (n > 0 && !detail::ingest_bytes(*decoder, std::span(buffer.data(), n), queue, counters,
-                                         on_rejected, stopping.get_token())) {
+                                         on_rejected, thread.token())) {
         return;  // shutting down
       }
       if (ec) {
@@ -90,17 +89,13 @@ TcpScanClient::TcpScanClient(TcpClientOptions options, ScanQueue& queue,
                              std::function<void(const Rejected&)> on_rejected)
     : impl_(std::make_unique<Impl>(std::move(options), queue, std::move(on_rejected))) {
   impl_->connect();
-  impl_->thread = std::thread([this] { impl_->context.run(); });
+  impl_->thread.start([this](std::stop_token) { impl_->context.run(); },
+                      [this] { impl_->context.stop(); });
 }
 
 TcpScanClient::~TcpScanClient() { stop(); }
 
-void TcpScanClient::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping.request_stop();
-  impl_->context.stop();
-  impl_->thread.join();
-}
+void TcpScanClient::stop() { impl_->thread.stop(); }
 
 std::string TcpScanClient::description() const {
   std::lock_guard lock(impl_->state_mutex);

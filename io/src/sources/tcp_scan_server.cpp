@@ -3,13 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
 
 #include <fmt/format.h>
 #include <boost/asio.hpp>
 
-#include "echoslice/io/net/accept_retry.hpp"
+#include "echoslice/io/net/accept_loop.hpp"
+#include "echoslice/io/sources/source_thread.hpp"
 #include "stream_ingest.hpp"
 
 namespace echoslice::io {
@@ -29,9 +29,7 @@ struct TcpScanServer::Impl {
   std::function<void(const Rejected&)> on_rejected;
   TcpServerOptions options;
   Clock::duration idle_timeout{};
-  // Ends a push blocked on a full queue: the queue may be shared by other sources.
-  std::stop_source stopping;
-  std::thread thread;
+  SourceThread thread;  // runs the context; its token ends a push blocked on a full queue
   std::string address;
   std::uint16_t port = 0;
   std::string name;  // "tcp listen 127.0.0.1:5600"
@@ -106,10 +104,9 @@ struct TcpScanServer::Impl {
       socket.async_read_some(
           asio::buffer(buffer), [self](boost::system::error_code ec, std::size_t n) {
             if (n > 0) self->last_heard = Clock::now();
-            if (n > 0 &&
-                !detail::ingest_bytes(self->decoder, std::span(self->buffer.data(), n),
-                                      self->impl.queue, self->impl.counters, self->impl.on_rejected,
-                                      self->impl.stopping.get_token())) {
+            if (n > 0 && !detail::ingest_bytes(self->decoder, std::span(self->buffer.data(), n),
+                                               self->impl.queue, self->impl.counters,
+                                               self->impl.on_rejected, self->impl.thread.token())) {
               return;  // shutting down
             }
             if (ec) {  // the peer closed, the connection broke or was closed idle: what was cut
@@ -124,35 +121,32 @@ struct TcpScanServer::Impl {
   };
 
   void accept() {
-    acceptor.async_accept([this](boost::system::error_code ec, tcp::socket socket) {
-      if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // stopped
-      if (ec) {
-        // Out of descriptors the connection stays in the backlog: pause rather than spin, and
-        // never stop accepting (a sender must be heard once descriptors free up).
-        counters.accept_failures.fetch_add(1);
-        return accept_again_after(accept_failures, accept_pause, ec, [this] { accept(); });
+    accept_connections(
+        {acceptor, accept_failures, accept_pause}, [this] { return context.get_executor(); },
+        [this](tcp::socket socket) { admit(std::move(socket)); },
+        [this](const boost::system::error_code&) { counters.accept_failures.fetch_add(1); });
+  }
+
+  // A connection accepted: a session, or refused over source.max_connections.
+  void admit(tcp::socket socket) {
+    counters.connections.fetch_add(1);
+    if (counters.connections_open.load() >= options.max_connections) {
+      counters.connections_refused.fetch_add(1);
+      if (const auto count = refusals.add(Clock::now())) {
+        boost::system::error_code peer_ec;
+        const auto peer = socket.remote_endpoint(peer_ec);
+        log(
+            fmt::format("{}: refused {} connection{} over source.max_connections = {} (the "
+                        "last from {})",
+                        name, *count, *count == 1 ? "" : "s", options.max_connections,
+                        peer_ec ? std::string("an unknown peer")
+                                : fmt::format("{}:{}", peer.address().to_string(), peer.port())));
       }
-      accept_failures.accepted();
-      counters.connections.fetch_add(1);
-      if (counters.connections_open.load() >= options.max_connections) {
-        counters.connections_refused.fetch_add(1);
-        if (const auto count = refusals.add(Clock::now())) {
-          boost::system::error_code peer_ec;
-          const auto peer = socket.remote_endpoint(peer_ec);
-          log(
-              fmt::format("{}: refused {} connection{} over source.max_connections = {} (the "
-                          "last from {})",
-                          name, *count, *count == 1 ? "" : "s", options.max_connections,
-                          peer_ec ? std::string("an unknown peer")
-                                  : fmt::format("{}:{}", peer.address().to_string(), peer.port())));
-        }
-        boost::system::error_code ignored;
-        socket.close(ignored);  // at once: a refused sender holds no descriptor
-      } else {
-        std::make_shared<Session>(*this, std::move(socket))->start();
-      }
-      accept();
-    });
+      boost::system::error_code ignored;
+      socket.close(ignored);  // at once: a refused sender holds no descriptor
+    } else {
+      std::make_shared<Session>(*this, std::move(socket))->start();
+    }
   }
 };
 
@@ -174,11 +168,7 @@ TcpScanServer::TcpScanServer(const std::string& address, std::uint16_t port, Sca
   const auto ip = asio::ip::make_address(address, ec);
   if (ec) throw std::runtime_error(fmt::format("tcp listen {}: {}", address, ec.message()));
   const tcp::endpoint endpoint(ip, port);
-  impl_->acceptor.open(endpoint.protocol(), ec);
-  if (!ec) impl_->acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) impl_->acceptor.bind(endpoint, ec);
-  if (!ec) impl_->acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) {
+  if (ec = listen_on(impl_->acceptor, endpoint); ec) {
     throw std::runtime_error(
         fmt::format("cannot listen for scans on {}:{}: {}", address, port, ec.message()));
   }
@@ -187,21 +177,21 @@ TcpScanServer::TcpScanServer(const std::string& address, std::uint16_t port, Sca
   impl_->name = description();
   impl_->accept_failures = AcceptFailures(impl_->name, impl_->options.accept, impl_->options.log);
   impl_->accept();
-  impl_->thread = std::thread([this] { impl_->context.run(); });
+  impl_->thread.start([this](std::stop_token) { impl_->context.run(); },
+                      [this] {
+                        asio::post(impl_->context, [this] {
+                          boost::system::error_code ignored;
+                          impl_->acceptor.close(ignored);
+                          impl_->accept_pause.cancel();
+                        });
+                        impl_->context.stop();
+                      });
 }
 
 TcpScanServer::~TcpScanServer() { stop(); }
 
 void TcpScanServer::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping.request_stop();  // a session blocked in push() must return for the thread to end
-  asio::post(impl_->context, [this] {
-    boost::system::error_code ignored;
-    impl_->acceptor.close(ignored);
-    impl_->accept_pause.cancel();
-  });
-  impl_->context.stop();
-  impl_->thread.join();
+  impl_->thread.stop();  // a session blocked in push() returns on the thread's token
 }
 
 std::uint16_t TcpScanServer::port() const { return impl_->port; }

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <climits>
 #include <stdexcept>
-#include <thread>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
 #include <vector>
 
@@ -13,6 +12,7 @@
 #include <sys/socket.h>
 #include <boost/asio.hpp>
 
+#include "echoslice/io/sources/source_thread.hpp"
 #include "echoslice/io/wire/udp_reassembly.hpp"
 
 namespace echoslice::io {
@@ -46,8 +46,7 @@ struct UdpScanReceiver::Impl {
   UdpReceiverOptions options;
   UdpReassembly reassembly;
   SourceCounters counters;
-  std::stop_source stopping;  // ends a push blocked on a full queue (which others may share)
-  std::thread thread;
+  SourceThread thread;  // runs the context; its token ends a push blocked on a full queue
   std::string address;
   std::uint16_t port = 0;
   std::size_t receive_buffer = 0;
@@ -135,7 +134,7 @@ struct UdpScanReceiver::Impl {
       if (auto* scan = std::get_if<DecodedScan>(&*event)) {
         // Counted before the hand-over, so whoever takes the scan sees it counted.
         counters.accepted.fetch_add(1);
-        if (!queue.push(std::move(scan->scan), stopping.get_token())) {
+        if (!queue.push(std::move(scan->scan), thread.token())) {
           counters.accepted.fetch_sub(1);  // shutting down
         }
       } else {
@@ -178,21 +177,21 @@ UdpScanReceiver::UdpScanReceiver(const std::string& address, std::uint16_t port,
   impl_->port = impl_->socket.local_endpoint().port();
   impl_->receive();
   impl_->tick();
-  impl_->thread = std::thread([this] { impl_->context.run(); });
+  impl_->thread.start([this](std::stop_token) { impl_->context.run(); },
+                      [this] {
+                        asio::post(impl_->context, [this] {
+                          boost::system::error_code ignored;
+                          impl_->socket.close(ignored);
+                          impl_->timer.cancel();
+                        });
+                        impl_->context.stop();
+                      });
 }
 
 UdpScanReceiver::~UdpScanReceiver() { stop(); }
 
 void UdpScanReceiver::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping.request_stop();  // a push blocked on a full queue must return
-  asio::post(impl_->context, [this] {
-    boost::system::error_code ignored;
-    impl_->socket.close(ignored);
-    impl_->timer.cancel();
-  });
-  impl_->context.stop();
-  impl_->thread.join();
+  impl_->thread.stop();  // a push blocked on a full queue returns on the thread's token
 }
 
 std::uint16_t UdpScanReceiver::port() const { return impl_->port; }

@@ -8,13 +8,13 @@
 #include <mutex>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
 #include <libusb.h>
 
+#include "echoslice/io/sources/source_thread.hpp"
 #include "stream_ingest.hpp"
 
 namespace echoslice::io {
@@ -84,19 +84,18 @@ const char* to_string(UsbState state) {
 }
 
 UsbBulkStream::UsbBulkStream(std::string name, ScanQueue& queue, SourceCounters& counters,
-                             DecoderLimits limits, std::function<void(const Rejected&)> on_rejected,
-                             std::stop_token stop)
+                             DecoderLimits limits, std::function<void(const Rejected&)> on_rejected)
     : name_(std::move(name)),
       queue_(queue),
       counters_(counters),
       limits_(limits),
       on_rejected_(std::move(on_rejected)),
-      stop_(std::move(stop)),
       decoder_(limits) {}
 
-void UsbBulkStream::feed(std::span<const std::uint8_t> bytes) {
+void UsbBulkStream::feed(std::span<const std::uint8_t> bytes, std::stop_token stop) {
   detail::ingest_bytes(
-      decoder_, bytes, queue_, counters_, [this](const Rejected& r) { report(r); }, stop_);
+      decoder_, bytes, queue_, counters_, [this](const Rejected& r) { report(r); },
+      std::move(stop));
 }
 
 void UsbBulkStream::end() {
@@ -116,18 +115,16 @@ struct UsbScanSource::Impl {
   UsbSourceOptions options;
   ScanQueue& queue;
   SourceCounters counters;
-  std::string name;            // "usb 1234:abcd", "usb 1234:abcd serial X"
-  std::stop_source push_stop;  // ends a push blocked on a full queue (which others may share)
+  std::string name;  // "usb 1234:abcd", "usb 1234:abcd serial X"
   UsbBulkStream stream;
   Clock::duration poll_interval{};
   libusb_context* context = nullptr;
   bool hotplug = false;
   libusb_hotplug_callback_handle hotplug_handle{};
-  std::atomic<bool> stopping{false};
   std::atomic<bool> arrived{false};  // a matching device was plugged in (hotplug callback)
   mutable std::mutex status_mutex;
   UsbStatus status;
-  std::thread thread;
+  SourceThread thread;  // its token ends a push blocked on a full queue
 
   // While connected; the source's thread only.
   libusb_device_handle* handle = nullptr;
@@ -144,7 +141,9 @@ struct UsbScanSource::Impl {
         name(options.serial.empty()
                  ? fmt::format("usb {}", to_string(options.device))
                  : fmt::format("usb {} serial {}", to_string(options.device), options.serial)),
-        stream(name, queue, counters, limits, std::move(on_rejected), push_stop.get_token()) {}
+        stream(name, queue, counters, limits, std::move(on_rejected)) {}
+
+  bool stopping() const { return thread.stop_requested(); }
 
   std::string waiting_text() const { return fmt::format("waiting for device {}", name.substr(4)); }
 
@@ -172,9 +171,10 @@ struct UsbScanSource::Impl {
       case LIBUSB_TRANSFER_TIMED_OUT:  // a partial transfer still carries its bytes
         if (transfer->actual_length > 0) {
           stream.feed(
-              std::span(transfer->buffer, static_cast<std::size_t>(transfer->actual_length)));
+              std::span(transfer->buffer, static_cast<std::size_t>(transfer->actual_length)),
+              thread.token());
         }
-        if (!lost && !stopping) submit(transfer);
+        if (!lost && !stopping()) submit(transfer);
         break;
       case LIBUSB_TRANSFER_CANCELLED:
         break;
@@ -299,7 +299,7 @@ struct UsbScanSource::Impl {
     libusb_close(handle);
     handle = nullptr;
     stream.end();
-    if (!stopping) {
+    if (!stopping()) {
       set_status(UsbState::WaitingForDevice,
                  fmt::format("{} (the last connection ended: {})", waiting_text(), lost_why));
     }
@@ -307,7 +307,7 @@ struct UsbScanSource::Impl {
 
   void run() {
     Clock::time_point next_look = Clock::now();  // one look at the start
-    while (!stopping) {
+    while (!stopping()) {
       if (handle == nullptr && (arrived.exchange(false) || Clock::now() >= next_look)) {
         if (!open()) {
           // With hotplug, an absent device is waited for; one that refused is tried again.
@@ -368,7 +368,8 @@ UsbScanSource::UsbScanSource(UsbSourceOptions options, ScanQueue& queue, Decoder
             impl_->options.device.vendor_id, impl_->options.device.product_id,
             LIBUSB_HOTPLUG_MATCH_ANY, &Impl::on_hotplug, impl_.get(), &impl_->hotplug_handle) == 0;
   }
-  impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
+  impl_->thread.start([impl = impl_.get()](std::stop_token) { impl->run(); },
+                      [impl = impl_.get()] { libusb_interrupt_event_handler(impl->context); });
 }
 
 UsbScanSource::~UsbScanSource() {
@@ -377,13 +378,7 @@ UsbScanSource::~UsbScanSource() {
   libusb_exit(impl_->context);
 }
 
-void UsbScanSource::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping = true;
-  impl_->push_stop.request_stop();  // a push blocked on a full queue must return
-  libusb_interrupt_event_handler(impl_->context);
-  impl_->thread.join();
-}
+void UsbScanSource::stop() { impl_->thread.stop(); }
 
 UsbStatus UsbScanSource::status() const {
   std::lock_guard lock(impl_->status_mutex);

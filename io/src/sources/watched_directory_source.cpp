@@ -8,7 +8,6 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
-#include <thread>
 #include <variant>
 
 #include <fmt/format.h>
@@ -19,6 +18,7 @@
 #include <unistd.h>
 
 #include "echoslice/io/core/timestamp_order.hpp"
+#include "echoslice/io/sources/source_thread.hpp"
 #include "echoslice/io/survey/survey_manifest.hpp"
 #include "echoslice/io/survey/survey_reader.hpp"
 #include "scan_file_rejection.hpp"
@@ -30,7 +30,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // How long one attempt to hand a scan to a full queue waits before looking at stop().
-constexpr std::chrono::milliseconds kPushSlice{10};
 
 std::optional<std::uint64_t> scan_number(const std::string& stem) {
   if (stem.empty() || stem.find_first_not_of("0123456789") != std::string::npos) {
@@ -102,7 +101,6 @@ struct WatchedDirectorySource::Impl {
   std::function<void(const Rejected&)> on_rejected;
   SurveyManifest manifest;
   SourceCounters counters;
-  std::atomic<bool> stopping{false};
   std::atomic<bool> running{true};
   FileDescriptor inotify;
   FileDescriptor stop_event;
@@ -111,7 +109,7 @@ struct WatchedDirectorySource::Impl {
   std::map<std::uint64_t, PendingScan> pending;
   std::vector<ScanFilePair> existing;  // listed by the constructor: what "at start" means
   TimestampOrder order;
-  std::thread thread;
+  SourceThread thread;  // its token ends a push blocked on a full queue; the wake, the poll
 
   Impl(fs::path dir, ScanQueue& q, WatchedDirectoryOptions o,
        std::function<void(const Rejected&)> report)
@@ -141,17 +139,15 @@ struct WatchedDirectorySource::Impl {
     return Success{};
   }
 
-  // Hands the scan over, retrying a full queue in slices so that stop() is heard.
+  bool stopping() const { return thread.stop_requested(); }
+
+  // Hands the scan over; false when stopping (a wait for room ends with the stop).
   bool hand_over(Scan&& scan) {
     const std::size_t bytes = scan.pixels.size();
     counters.accepted.fetch_add(1);  // counted before the hand-over, as the consumer sees it
-    for (;;) {
-      const PushResult pushed = queue.try_push_for(std::move(scan), kPushSlice);
-      if (pushed == PushResult::Pushed) break;
-      if (pushed == PushResult::Closed || stopping.load()) {
-        counters.accepted.fetch_sub(1);  // shutting down: not handed over
-        return false;
-      }
+    if (!queue.push(std::move(scan), thread.token())) {
+      counters.accepted.fetch_sub(1);  // shutting down: not handed over
+      return false;
     }
     counters.bytes.fetch_add(bytes);
     return true;
@@ -211,7 +207,7 @@ struct WatchedDirectorySource::Impl {
   // queue overflowed (events were lost). False when stopping.
   bool take_listed(const std::vector<ScanFilePair>& listed, bool ingest) {
     for (const ScanFilePair& files : listed) {
-      if (stopping.load()) return false;
+      if (stopping()) return false;
       PendingScan& entry = pending[files.number];
       if (entry.done) continue;
       if (files.header) entry.header = files.header;
@@ -261,7 +257,7 @@ struct WatchedDirectorySource::Impl {
     // Aligned for the inotify_event records the kernel writes into it.
     alignas(inotify_event) char buffer[64 * 1024];
     pollfd fds[2] = {{inotify.get(), POLLIN, 0}, {stop_event.get(), POLLIN, 0}};
-    while (!stopping.load()) {
+    while (!stopping()) {
       if (::poll(fds, 2, -1) < 0) {
         if (errno == EINTR) continue;
         reject({FrameRejection::Unreadable, fmt::format("{}: poll failed: {} (no longer watched)",
@@ -338,19 +334,19 @@ WatchedDirectorySource::WatchedDirectorySource(const fs::path& survey_dir, ScanQ
   if (!listed) throw std::runtime_error(listed.error().message);
   impl.existing = std::move(listed.value());
   impl.counters.connections.fetch_add(1);
-  impl.thread = std::thread([this] { impl_->run(); });
+  impl.thread.start([this](std::stop_token) { impl_->run(); },
+                    [impl = impl_.get()] {
+                      // Wakes the poll(); an eventfd write fails only if its counter would
+                      // overflow, which one write cannot make it.
+                      const std::uint64_t one = 1;
+                      [[maybe_unused]] const ssize_t written =
+                          ::write(impl->stop_event.get(), &one, sizeof one);
+                    });
 }
 
 WatchedDirectorySource::~WatchedDirectorySource() { stop(); }
 
-void WatchedDirectorySource::stop() {
-  impl_->stopping.store(true);
-  // Wakes the poll(); an eventfd write fails only if its counter would overflow, which a
-  // handful of stop() calls cannot make it.
-  const std::uint64_t one = 1;
-  [[maybe_unused]] const ssize_t written = ::write(impl_->stop_event.get(), &one, sizeof one);
-  if (impl_->thread.joinable()) impl_->thread.join();
-}
+void WatchedDirectorySource::stop() { impl_->thread.stop(); }
 
 std::string WatchedDirectorySource::description() const {
   return fmt::format("watch {}", impl_->directory.string());

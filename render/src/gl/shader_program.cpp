@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "echoslice/io/core/assert.hpp"
+
 namespace echoslice::render::detail {
 
 namespace {
@@ -61,6 +63,17 @@ GLProgram build_program(const std::vector<ShaderStage>& stages,
                                          info_log(program.get(), true)));
   }
   return program;
+}
+
+GLint UniformLocations::required(const char* name) const {
+  const GLint location = glGetUniformLocation(program_, name);
+  ECHOSLICE_ASSERT(location >= 0,
+                   fmt::format("the program has the active uniform {}", name).c_str());
+  return location;
+}
+
+GLint UniformLocations::optional(const char* name) const {
+  return glGetUniformLocation(program_, name);
 }
 
 }  // namespace echoslice::render::detail

@@ -23,4 +23,20 @@ struct ShaderStage {
 GLProgram build_program(const std::vector<ShaderStage>& stages,
                         const std::vector<std::string>& defines = {});
 
+// A built program's uniform locations, looked up once, when the program is built, and kept in
+// the pass's program struct (as magnum's typed shaders keep theirs): no lookup by name per
+// frame.
+class UniformLocations {
+ public:
+  explicit UniformLocations(GLuint program) : program_(program) {}
+  // Asserts that the uniform is active: one the program's output depends on.
+  GLint required(const char* name) const;
+  // −1 where the variant leaves the uniform out or the compiler drops it as unused; glUniform*
+  // ignores location −1.
+  GLint optional(const char* name) const;
+
+ private:
+  GLuint program_;
+};
+
 }  // namespace echoslice::render::detail

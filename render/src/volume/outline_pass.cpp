@@ -10,17 +10,43 @@
 
 namespace echoslice::render::detail {
 
+namespace {
+
+GLProgram image_pass(const char* file, const std::vector<std::string>& defines) {
+  return build_program({{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, file}},
+                       defines);
+}
+
+OutlinePass::ImageProgram dilate_program(const std::vector<std::string>& defines) {
+  OutlinePass::ImageProgram p;
+  p.program = image_pass("outline_dilate.frag", defines);
+  const UniformLocations uniforms(p.program.get());
+  p.input = uniforms.required("u_input");
+  p.radius = uniforms.required("u_radius");
+  p.frame = uniforms.required("u_frame");
+  return p;
+}
+
+OutlinePass::ImageProgram blur_program(const std::vector<std::string>& defines) {
+  OutlinePass::ImageProgram p;
+  p.program = image_pass("outline_blur.frag", defines);
+  const UniformLocations uniforms(p.program.get());
+  p.membership = uniforms.required("u_membership");
+  p.dilated = uniforms.required("u_dilated");
+  p.radius = uniforms.required("u_radius");
+  p.frame = uniforms.required("u_frame");
+  p.scale = uniforms.required("u_scale");
+  return p;
+}
+
+}  // namespace
+
 void OutlinePass::ensure(std::uint32_t width, std::uint32_t height) {
-  if (!dilate_rows_program) {
-    auto image_pass = [](const char* file, std::vector<std::string> defines) {
-      return build_program({{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, file}},
-                           defines);
-    };
-    dilate_rows_program = image_pass("outline_dilate.frag", {"ROWS"});
-    dilate_columns_program = image_pass("outline_dilate.frag", {});
-    blur_rows_program = image_pass("outline_blur.frag", {"HORIZONTAL"});
-    blur_columns_program = image_pass("outline_blur.frag", {});
-    composite_program = image_pass("composite.frag", {"OUTLINES"});
+  if (!dilate_rows_program.program) {
+    dilate_rows_program = dilate_program({"ROWS"});
+    dilate_columns_program = dilate_program({});
+    blur_rows_program = blur_program({"HORIZONTAL"});
+    blur_columns_program = blur_program({});
     band_table = create_texture(GL_TEXTURE_1D);
     glTextureStorage1D(band_table.get(), 1, GL_RGBA32F, kMaxBands);
     glTextureParameteri(band_table.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -59,24 +85,24 @@ void OutlinePass::run(const RenderSettings& settings, const std::array<GLint, 4>
   glScissor(r[0], r[1], r[2] - r[0], r[3] - r[1]);
   glViewport(0, 0, frame[0], frame[1]);
   glBindVertexArray(empty_vao);
-  auto pass = [&](GLuint program, Target& target, GLuint input, GLuint second) {
+  auto pass = [&](const ImageProgram& p, Target& target, GLuint input, GLuint second) {
     glBindFramebuffer(GL_FRAMEBUFFER, target.fbo.get());
-    glUseProgram(program);
-    glUniform1i(glGetUniformLocation(program, "u_radius"), radius);
-    glUniform2i(glGetUniformLocation(program, "u_frame"), frame[0], frame[1]);
-    glUniform1f(glGetUniformLocation(program, "u_scale"), static_cast<float>(o.scale_px));
-    glUniform1i(glGetUniformLocation(program, "u_input"), 0);
-    glUniform1i(glGetUniformLocation(program, "u_membership"), 0);
-    glUniform1i(glGetUniformLocation(program, "u_dilated"), 1);
+    glUseProgram(p.program.get());
+    glUniform1i(p.radius, radius);
+    glUniform2i(p.frame, frame[0], frame[1]);
+    glUniform1f(p.scale, static_cast<float>(o.scale_px));
+    glUniform1i(p.input, 0);
+    glUniform1i(p.membership, 0);
+    glUniform1i(p.dilated, 1);
     glBindTextureUnit(0, input);
     glBindTextureUnit(1, second);
     glDrawArrays(GL_TRIANGLES, 0, 3);
   };
   // Dilate the stamps into a band of the largest radius, then blur the membership.
-  pass(dilate_rows_program.get(), nearest_in_row, membership.texture.get(), 0);
-  pass(dilate_columns_program.get(), dilated, nearest_in_row.texture.get(), 0);
-  pass(blur_rows_program.get(), blurred_rows, membership.texture.get(), dilated.texture.get());
-  pass(blur_columns_program.get(), blurred, blurred_rows.texture.get(), dilated.texture.get());
+  pass(dilate_rows_program, nearest_in_row, membership.texture.get(), 0);
+  pass(dilate_columns_program, dilated, nearest_in_row.texture.get(), 0);
+  pass(blur_rows_program, blurred_rows, membership.texture.get(), dilated.texture.get());
+  pass(blur_columns_program, blurred, blurred_rows.texture.get(), dilated.texture.get());
   std::vector<glm::dvec3> colours =
       o.band_colours.empty() ? default_band_colours(o.bands) : o.band_colours;
   std::vector<float> bands(4 * kMaxBands, 0.0f);

@@ -1,6 +1,8 @@
 #include "volume/shading_pass.hpp"
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 #include "bindings.h"
 #include "gl/shader_program.hpp"
@@ -11,18 +13,49 @@ namespace {
 
 constexpr int kKernelTapsPerAxis = 21;
 
+ShadingPass::BlurProgram build_blur_program(bool stencil) {
+  ShadingPass::BlurProgram p;
+  p.program = build_program(
+      {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}},
+      stencil ? std::vector<std::string>{"STENCIL"} : std::vector<std::string>{});
+  const UniformLocations uniforms(p.program.get());
+  p.occlusion = uniforms.required("u_occlusion");
+  if (stencil) {
+    p.grid = uniforms.required("u_grid");
+    p.stencil = uniforms.required("u_stencil");
+  } else {
+    p.grid = uniforms.optional("u_grid");  // declared, read only by the stencil
+    p.size = uniforms.required("u_size");
+    p.tap_count = uniforms.required("u_tap_count");
+    p.taps = uniforms.required("u_taps");
+  }
+  return p;
+}
+
+ShadingPass::AccumulateProgram build_accumulate_program() {
+  ShadingPass::AccumulateProgram p;
+  p.program = build_program(
+      {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_accumulate.frag"}});
+  const UniformLocations uniforms(p.program.get());
+  p.blurred = uniforms.required("u_blurred");
+  p.alpha = uniforms.required("u_alpha");
+  p.frame_size = uniforms.required("u_frame_size");
+  p.frame_centre = uniforms.required("u_frame_centre");
+  p.grid_origin = uniforms.required("u_grid_origin");
+  p.grid_texel = uniforms.required("u_grid_texel");
+  p.pixels_per_metre = uniforms.required("u_pixels_per_metre");
+  p.step_drift = uniforms.required("u_step_drift");
+  return p;
+}
+
 }  // namespace
 
 void ShadingPass::ensure(std::uint32_t width, std::uint32_t height, GLuint accumulation,
                          GLuint depth) {
-  if (!blur_program) {
-    blur_program = build_program(
-        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}});
-    stencil_blur_program = build_program(
-        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_blur.frag"}},
-        {"STENCIL"});
-    accumulate_program = build_program(
-        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "occlusion_accumulate.frag"}});
+  if (!blur_program.program) {
+    blur_program = build_blur_program(false);
+    stencil_blur_program = build_blur_program(true);
+    accumulate_program = build_accumulate_program();
     shadow_table = create_texture(GL_TEXTURE_1D);
     glTextureStorage1D(shadow_table.get(), 1, GL_RGBA32F, kShadowTableSize);
     glTextureParameteri(shadow_table.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
@@ -157,27 +190,28 @@ void ShadingPass::run(const RenderSettings& settings, const FramePlan& plan,
 
   const glm::vec2 frame_centre(0.5f * static_cast<float>(settings.width),
                                0.5f * static_cast<float>(settings.height));
-  GLuint blur = stencil ? stencil_blur_program.get() : blur_program.get();
+  const BlurProgram& blur_uniforms = stencil ? stencil_blur_program : blur_program;
+  const GLuint blur = blur_uniforms.program.get();
   glUseProgram(blur);
-  glUniform1i(glGetUniformLocation(blur, "u_occlusion"), 0);
-  glUniform2i(glGetUniformLocation(blur, "u_grid"), gw, gh);
+  glUniform1i(blur_uniforms.occlusion, 0);
+  glUniform2i(blur_uniforms.grid, gw, gh);
   if (stencil) {
-    glUniform1fv(glGetUniformLocation(blur, "u_stencil"), 9, stencil_weights.data());
+    glUniform1fv(blur_uniforms.stencil, 9, stencil_weights.data());
   } else {
-    glUniform2f(glGetUniformLocation(blur, "u_size"), aw, ah);
-    glUniform1i(glGetUniformLocation(blur, "u_tap_count"), tap_count);
-    glUniform4fv(glGetUniformLocation(blur, "u_taps"), kMaxKernelTaps, taps.data());
+    glUniform2f(blur_uniforms.size, aw, ah);
+    glUniform1i(blur_uniforms.tap_count, tap_count);
+    glUniform4fv(blur_uniforms.taps, kMaxKernelTaps, taps.data());
   }
-  GLuint accumulate = accumulate_program.get();
+  const AccumulateProgram& a = accumulate_program;
+  const GLuint accumulate = a.program.get();
   glUseProgram(accumulate);
-  glUniform1i(glGetUniformLocation(accumulate, "u_blurred"), 0);
-  glUniform1i(glGetUniformLocation(accumulate, "u_alpha"), 1);
-  glUniform2f(glGetUniformLocation(accumulate, "u_frame_size"), static_cast<float>(settings.width),
+  glUniform1i(a.blurred, 0);
+  glUniform1i(a.alpha, 1);
+  glUniform2f(a.frame_size, static_cast<float>(settings.width),
               static_cast<float>(settings.height));
-  glUniform2f(glGetUniformLocation(accumulate, "u_frame_centre"), frame_centre.x, frame_centre.y);
-  glUniform2f(glGetUniformLocation(accumulate, "u_grid_origin"), static_cast<float>(grid_origin.x),
-              static_cast<float>(grid_origin.y));
-  glUniform1f(glGetUniformLocation(accumulate, "u_grid_texel"), static_cast<float>(texel));
+  glUniform2f(a.frame_centre, frame_centre.x, frame_centre.y);
+  glUniform2f(a.grid_origin, static_cast<float>(grid_origin.x), static_cast<float>(grid_origin.y));
+  glUniform1f(a.grid_texel, static_cast<float>(texel));
   int current = 0;        // occlusion[current] holds O of the last step
   bool occluded = false;  // whether any step has added opacity to O yet
   for (std::uint32_t step = 0; step < steps; ++step) {
@@ -223,11 +257,10 @@ void ShadingPass::run(const RenderSettings& settings, const FramePlan& plan,
     glViewport(0, 0, gw, gh);
     glUseProgram(accumulate);
     const double middle = plan.plane_depth(0.5 * (t0 + t1 - 1));
-    glUniform1f(glGetUniformLocation(accumulate, "u_pixels_per_metre"),
+    glUniform1f(a.pixels_per_metre,
                 static_cast<float>(shading.pixels_per_metre(perspective, middle)));
     const glm::dvec2 step_drift = (sign * middle - reference_s) * drift;
-    glUniform2f(glGetUniformLocation(accumulate, "u_step_drift"), static_cast<float>(step_drift.x),
-                static_cast<float>(step_drift.y));
+    glUniform2f(a.step_drift, static_cast<float>(step_drift.x), static_cast<float>(step_drift.y));
     glBindTextureUnit(0, occlusion[blurred].get());
     glBindTextureUnit(1, step_alpha.get());
     glBindVertexArray(empty_vao);

@@ -42,9 +42,33 @@ struct ShadingPass {
            const std::array<GLint, 4>& frame_rect, GLuint slice, GLuint empty_vao,
            const std::function<void()>& set_slice_state);
 
-  GLProgram blur_program;          // zero-mean elliptical taps, bilinear
-  GLProgram stencil_blur_program;  // the 9-point covariance stencil
-  GLProgram accumulate_program;
+  // occlusion_blur.frag and its uniforms' locations: u_stencil with STENCIL, the taps'
+  // without (where u_grid goes unused); the other variant's stay −1.
+  struct BlurProgram {
+    GLProgram program;
+    GLint occlusion = -1;
+    GLint grid = -1;
+    GLint stencil = -1;
+    GLint size = -1;
+    GLint tap_count = -1;
+    GLint taps = -1;
+  };
+  // occlusion_accumulate.frag and its uniforms' locations.
+  struct AccumulateProgram {
+    GLProgram program;
+    GLint blurred = -1;
+    GLint alpha = -1;
+    GLint frame_size = -1;
+    GLint frame_centre = -1;
+    GLint grid_origin = -1;
+    GLint grid_texel = -1;
+    GLint pixels_per_metre = -1;
+    GLint step_drift = -1;
+  };
+
+  BlurProgram blur_program;          // zero-mean elliptical taps, bilinear
+  BlurProgram stencil_blur_program;  // the 9-point covariance stencil
+  AccumulateProgram accumulate_program;
   GLTexture shadow_table;
   std::vector<ShadowPoint> shadow_table_points;  // of the uploaded table; empty: none yet
   ColourSpace shadow_table_space = ColourSpace::Rgb;

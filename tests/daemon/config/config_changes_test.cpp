@@ -49,8 +49,33 @@ TEST(ConfigChanges, RenderKeysReloadAndEachRestartOnlySectionIsNamedWhenItChange
   add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:5600", filter = true})", filtered);
   EXPECT_THAT(restart_only_changes(running, filtered), ElementsAre("[[source]]"));
   DaemonConfig same = default_daemon_config();
-  add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:5600"})", same);
+  add_daemon_source(R"({listen = "127.0.0.1:5600", type = "tcp"})", same);  // keys reordered
   EXPECT_THAT(restart_only_changes(running, same), IsEmpty());
+}
+
+// Every key of a source counts, not a chosen few: each of these was a source's key that a
+// reload once took silently although only a restart applies it.
+TEST(ConfigChanges, AnyKeyOfASourceIsAChange) {
+  const auto differ = [](const char* before, const char* after) {
+    DaemonConfig running = default_daemon_config();
+    add_daemon_source(before, running);
+    DaemonConfig next = default_daemon_config();
+    add_daemon_source(after, next);
+    return restart_only_changes(running, next);
+  };
+  EXPECT_THAT(differ(R"({type = "synthetic", seed = 1})", R"({type = "synthetic", seed = 2})"),
+              ElementsAre("[[source]]"));
+  EXPECT_THAT(differ(R"({type = "tcp", connect = "127.0.0.1:5600"})",
+                     R"({type = "tcp", connect = "127.0.0.1:5600", reconnect_s = 5})"),
+              ElementsAre("[[source]]"));
+  EXPECT_THAT(differ(R"({type = "udp", listen = "127.0.0.1:5600"})",
+                     R"({type = "udp", listen = "127.0.0.1:5600", receive_buffer_bytes = 65536})"),
+              ElementsAre("[[source]]"));
+  EXPECT_THAT(differ(R"({type = "tcp", listen = "127.0.0.1:5600", filter = true})",
+                     R"({type = "tcp", listen = "127.0.0.1:5600", filter = {samples = 7}})"),
+              ElementsAre("[[source]]"));
+  EXPECT_THAT(differ(R"({type = "synthetic", seed = 1})", R"({type = "synthetic", seed = 1})"),
+              IsEmpty());
 }
 
 }  // namespace

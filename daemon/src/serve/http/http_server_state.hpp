@@ -25,7 +25,7 @@
 
 #include "echoslice/daemon/serve/encoded_frames.hpp"
 #include "echoslice/daemon/serve/http_server.hpp"
-#include "echoslice/io/net/accept_retry.hpp"
+#include "echoslice/io/net/accept_failures.hpp"
 
 namespace echoslice::daemon::http_serving {
 

@@ -94,6 +94,9 @@ struct SourceConfig {
   // `filter = true` or `filter = {angle_step_deg = 15, samples = 5, length = 5, threads = 0}`:
   // speckle reduction of this source's scans before the store (docs/filtering.md).
   std::optional<filter::StreamlineFilterParams> filter;
+  // The source's table as TOML with its keys sorted: whatever configured it, every key of
+  // every type included, so that a reload which changes any of them is told it needs a restart.
+  std::string identity = {};  // with an initializer: sources built in code may leave it out
 };
 
 // [http]: the frame and status endpoints (docs/protocol.md, "HTTP").

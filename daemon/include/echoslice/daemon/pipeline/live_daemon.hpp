@@ -22,10 +22,14 @@
 
 namespace echoslice::daemon {
 
+class FrameStreamServer;
+class HttpServer;
+
 class LiveDaemon {
  public:
   // Starts the sources and the render thread. Throws std::runtime_error for start-up
-  // failures (no GL context, a port taken) with what and where.
+  // failures (no GL context, a port taken) with what and where. The servers are not its own:
+  // its owner builds them around it (start_servers, servers.hpp) and hands them over.
   explicit LiveDaemon(DaemonConfig config);
   ~LiveDaemon();  // stops
   LiveDaemon(const LiveDaemon&) = delete;
@@ -34,7 +38,11 @@ class LiveDaemon {
   // Runs until `should_stop` says so (polled every 100 ms), `daemon.run_for_s` passes, or
   // the render thread fails; logs status lines. 0: a clean stop; 1: the render thread failed.
   int run(const std::function<bool()>& should_stop);
-  // Stops the sources, then the render thread, then the consumers; idempotent.
+  // The servers that read the frames and the status, built around this daemon: stop() stops
+  // them first, the status shows them. A null one leaves the one handed over before.
+  void serve(std::unique_ptr<FrameStreamServer> frame_stream, std::unique_ptr<HttpServer> http);
+
+  // Stops the servers, the sources, then the render thread, then the consumers; idempotent.
   void stop();
 
   // The configuration read again (SIGHUP, `origin` names the file): its render settings and

@@ -5,15 +5,16 @@
 // ultrasound probe sweeps back and forth over its phantom. Timestamps and sequence numbers
 // keep increasing across laps, as the store expects of a live stream.
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
 #include <optional>
-#include <thread>
 
 #include "echoslice/io/core/scan_queue.hpp"
 #include "echoslice/io/sources/scan_source.hpp"
+#include "echoslice/io/sources/source_thread.hpp"
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
 
 namespace echoslice::io {
@@ -45,7 +46,7 @@ class SyntheticSource final : public ScanSource {
   double rate_hz() const { return rate_hz_; }
 
  private:
-  void run();
+  void run(std::stop_token stop);
 
   SyntheticSourceOptions options_;
   SyntheticSurvey survey_;
@@ -54,10 +55,9 @@ class SyntheticSource final : public ScanSource {
   double first_timestamp_s_ = 0.0;
   SourceCounters counters_;
   std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stopping_ = false;
+  std::condition_variable_any wake_;  // waits for a scan's time; its stop_token wait ends at stop()
   std::atomic<bool> finished_{false};
-  std::thread thread_;
+  SourceThread thread_;
 };
 
 }  // namespace echoslice::io

@@ -56,14 +56,14 @@ struct UsbStatus {
 // FrameDecoder, in packets of any size, as a TCP connection's do.
 class UsbBulkStream {
  public:
-  // `name` prefixes messages ("usb 1234:abcd"); queue and counters outlive this. A request on
-  // `stop` ends a hand-over blocked on a full queue (the scan is then not counted).
+  // `name` prefixes messages ("usb 1234:abcd"); queue and counters outlive this.
   UsbBulkStream(std::string name, ScanQueue& queue, SourceCounters& counters, DecoderLimits limits,
-                std::function<void(const Rejected&)> on_rejected, std::stop_token stop = {});
+                std::function<void(const Rejected&)> on_rejected);
 
   // One completed bulk transfer's bytes: counted, decoded, valid scans handed over (this
-  // blocks while the queue is full).
-  void feed(std::span<const std::uint8_t> bytes);
+  // blocks while the queue is full; a request on `stop` ends the wait, and the scan is then
+  // not counted).
+  void feed(std::span<const std::uint8_t> bytes, std::stop_token stop = {});
   // The device went away (or the source stops): a frame cut short counts as truncated, and
   // the next connection starts a fresh stream.
   void end();
@@ -76,7 +76,6 @@ class UsbBulkStream {
   SourceCounters& counters_;
   DecoderLimits limits_;
   std::function<void(const Rejected&)> on_rejected_;
-  std::stop_token stop_;
   FrameDecoder decoder_;
 };
 
