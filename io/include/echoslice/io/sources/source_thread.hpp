@@ -11,6 +11,7 @@
 
 #include <functional>
 #include <optional>
+#include <semaphore>
 #include <stop_token>
 #include <thread>
 #include <utility>
@@ -24,11 +25,16 @@ class SourceThread {
   SourceThread(const SourceThread&) = delete;
   SourceThread& operator=(const SourceThread&) = delete;
 
-  // Starts body(stop token) on its own thread; wake() runs when stop() is first called.
+  // Starts body(stop token) on its own thread; wake() runs when stop() is first called. The
+  // body begins once the token and the wake are in place: it may ask for token() at once.
   void start(std::function<void(std::stop_token)> body, std::function<void()> wake = {}) {
-    thread_ = std::jthread(std::move(body));
-    // Registered after the start: stop() is called by the owner, after start() returned.
-    if (wake) wake_.emplace(thread_.get_stop_token(), std::move(wake));
+    thread_ = std::jthread([this, body = std::move(body)](std::stop_token stop) {
+      started_.acquire();
+      body(std::move(stop));
+    });
+    token_ = thread_.get_stop_token();
+    if (wake) wake_.emplace(token_, std::move(wake));
+    started_.release();
   }
 
   // Requests the stop, which runs the wake here, and waits for the body to return; once.
@@ -38,13 +44,17 @@ class SourceThread {
     thread_.join();
   }
 
-  // For the body's helpers, on the source's thread: the token stop() stops.
-  std::stop_token token() const { return thread_.get_stop_token(); }
-  bool stop_requested() const { return thread_.get_stop_token().stop_requested(); }
+  // The token stop() stops, for the body's helpers (on the source's thread) and the owner.
+  std::stop_token token() const { return token_; }
+  bool stop_requested() const { return token_.stop_requested(); }
 
  private:
   std::jthread thread_;
+  // Written before the body begins (started_): the body reads these, never thread_, which
+  // the owner's thread is still assigning while the new thread runs.
+  std::stop_token token_;
   std::optional<std::stop_callback<std::function<void()>>> wake_;
+  std::binary_semaphore started_{0};
 };
 
 }  // namespace echoslice::io
