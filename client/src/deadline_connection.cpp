@@ -9,7 +9,10 @@
 #include <cstring>
 #include <limits>
 
+#include <fmt/format.h>
 #include <boost/asio/connect.hpp>
+
+#include "echoslice/client/client_result.hpp"
 
 namespace echoslice::client::detail {
 
@@ -135,6 +138,15 @@ void DeadlineConnection::close() {
   error_code ignored;
   socket_.shutdown(tcp::socket::shutdown_both, ignored);
   socket_.close(ignored);
+}
+
+std::pair<boost::system::error_code, std::string> cut_inside(boost::system::error_code code,
+                                                             std::string_view reading) {
+  if (code == asio::error::eof) {
+    return {make_error_code(Errc::truncated),
+            fmt::format("the connection ended inside {}", reading)};
+  }
+  return {code, fmt::format("{} while reading {}", code.message(), reading)};
 }
 
 }  // namespace echoslice::client::detail

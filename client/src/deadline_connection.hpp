@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>  // boost 1.74 asio needs std::exchange before it
 
 #include <boost/asio/io_context.hpp>
@@ -61,5 +62,10 @@ class DeadlineConnection {
   std::string peer_;
   std::uint64_t bytes_read_ = 0;
 };
+
+// A socket error met inside a message, as both readers report it: the code (eof there is
+// Errc::truncated) and what happened while reading `reading`.
+std::pair<boost::system::error_code, std::string> cut_inside(boost::system::error_code code,
+                                                             std::string_view reading);
 
 }  // namespace echoslice::client::detail

@@ -34,11 +34,8 @@ struct FrameStreamReader::Impl {
 
   // A socket error inside a message: the end there is Errc::truncated.
   ClientError cut(error_code code, std::string_view reading) {
-    if (code == boost::asio::error::eof) {
-      return fail(make_error_code(Errc::truncated),
-                  fmt::format("the connection ended inside {}", reading));
-    }
-    return fail(code, fmt::format("{} while reading {}", code.message(), reading));
+    auto [cut_code, what] = detail::cut_inside(code, reading);
+    return fail(cut_code, what);
   }
 
   // The next message's start and fixed header, buffered; its kind.

@@ -159,11 +159,8 @@ struct MjpegReader::Impl {
   }
   ClientError fail(const ClientError& error) { return fail(error.code, error.message); }
   ClientError cut(error_code code, std::string_view reading) {
-    if (code == boost::asio::error::eof) {
-      return fail(make_error_code(Errc::truncated),
-                  fmt::format("the connection ended inside {}", reading));
-    }
-    return fail(code, fmt::format("{} while reading {}", code.message(), reading));
+    auto [cut_code, what] = detail::cut_inside(code, reading);
+    return fail(cut_code, what);
   }
 
   // Buffers up to and including the blank line that ends a head; its length without it.
