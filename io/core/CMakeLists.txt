@@ -8,6 +8,7 @@ add_library(echoslice_io_core
   src/assert.cpp
   src/pixel_format.cpp
   src/scan.cpp
+  src/scan_metadata.cpp
   src/scan_geometry.cpp
   src/scan_validator.cpp
   src/scan_bounds.cpp

@@ -9,6 +9,7 @@
 
 #include "echoslice/io/core/pixel_format.hpp"
 #include "echoslice/io/core/scan_geometry.hpp"
+#include "echoslice/io/core/scan_metadata.hpp"
 
 namespace echoslice::io {
 
@@ -36,6 +37,8 @@ struct Scan {
   std::vector<std::uint8_t> pixels;
   // The part of the image that holds data (an ultrasound clip rectangle); none = all of it.
   std::optional<PixelRect> valid_extent;
+  // What the stream is and what its intensities mean (modality, dB scale).
+  ScanMetadata metadata = {};
 
   PixelRect valid_rect() const;
   // Intensity of pixel (u, v) normalised to [0, 1] (u8 / 255, u16 / 65535, f32 as stored).
