@@ -65,11 +65,6 @@ set(web_files
 include(EmbedTextFiles)
 echoslice_embed_text_files(echoslice_daemon_core FUNCTION web_file FILES ${web_files})
 
-# The control API's transfer-function presets are config/transfer/*.toml, embedded so that
-# a remote command names a preset and never a file.
-file(GLOB transfer_presets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/transfer/*.toml)
-echoslice_embed_text_files(echoslice_daemon_core FUNCTION transfer_preset_text FILES ${transfer_presets})
-
 add_executable(echosliced src/echosliced_main.cpp)
 target_link_libraries(echosliced PRIVATE echoslice::daemon CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(echosliced PRIVATE ECHOSLICE_VERSION="${PROJECT_VERSION}")

@@ -6,6 +6,7 @@ add_library(echoslice_reconstruction
   src/hexahedron.cpp
   src/plane_slicing.cpp
   src/store_admission.cpp
+  src/intensity_summary.cpp
 )
 add_library(echoslice::reconstruction ALIAS echoslice_reconstruction)
 target_include_directories(echoslice_reconstruction PUBLIC include PRIVATE src)
@@ -14,5 +15,5 @@ echoslice_target_defaults(echoslice_reconstruction)
 # The intensity ranges of every arriving scan (min/max reductions over its pixels, on the
 # render thread): GCC 12's -O2 "very cheap" cost model leaves those loops scalar.
 # (GCC's options; clang, which builds the fuzzers, vectorises these at -O2 by itself.)
-set_source_files_properties(src/scan_store.cpp PROPERTIES
+set_source_files_properties(src/scan_store.cpp src/intensity_summary.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")

@@ -61,6 +61,8 @@ StoredScan describe(const io::Scan& scan, std::uint32_t grid) {
   stored.width = scan.width;
   stored.height = scan.height;
   stored.valid = scan.valid_rect();
+  stored.metadata = scan.metadata;
+  stored.intensities = summarise_intensities(scan);
   const io::PixelRect& valid = stored.valid;
   const auto whole =
       range_over(scan, valid.x, valid.x + valid.width, valid.y, valid.y + valid.height);

@@ -10,6 +10,8 @@ add_library(echoslice_render_core
   src/measures.cpp
   src/window_input.cpp
   src/frame_plan.cpp
+  src/framing.cpp
+  src/view_defaults.cpp
 )
 add_library(echoslice::render_core ALIAS echoslice_render_core)
 target_include_directories(echoslice_render_core PUBLIC include PRIVATE src)
@@ -17,3 +19,10 @@ target_link_libraries(echoslice_render_core
   PUBLIC echoslice::reconstruction echoslice::io_core glm::glm
   PRIVATE fmt::fmt PkgConfig::OpenImageIO)
 echoslice_target_defaults(echoslice_render_core)
+
+# The transfer-function presets are config/transfer/*.toml, embedded: a preset is named (on
+# the command line, in the configuration, over the control API), never looked up on disk.
+include(EmbedTextFiles)
+file(GLOB transfer_presets CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/transfer/*.toml)
+echoslice_embed_text_files(echoslice_render_core FUNCTION transfer_preset_text
+  NAMESPACE echoslice::render::detail FILES ${transfer_presets})

@@ -5,9 +5,10 @@ add_executable(echoslice_cli_tests
   recording_cli_test.cpp
   send_cli_test.cpp
   filter_cli_test.cpp
+  default_view_cli_test.cpp
 )
 target_include_directories(echoslice_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_cli_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json GTest::gmock
+target_link_libraries(echoslice_cli_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json fmt::fmt GTest::gmock
   GTest::gtest_main Threads::Threads)
 target_compile_definitions(echoslice_cli_tests PRIVATE
   ECHOSLICE_CLI_PATH="$<TARGET_FILE:echoslice>"

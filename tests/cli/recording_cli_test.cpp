@@ -42,6 +42,7 @@ struct ImageStats {
   std::size_t lit = 0;        // pixels brighter than the black background
   std::size_t most_runs = 0;  // the most separate lit stretches on one row
   std::size_t lit_rows = 0;
+  std::size_t lit_columns = 0;
 };
 
 ImageStats stats_of(const echoslice::io::RgbaImage& image) {
@@ -60,6 +61,14 @@ ImageStats stats_of(const echoslice::io::RgbaImage& image) {
     }
     s.most_runs = std::max(s.most_runs, runs);
     s.lit_rows += any ? 1 : 0;
+  }
+  for (std::uint32_t x = 0; x < image.width; ++x) {
+    bool any = false;
+    for (std::uint32_t y = 0; y < image.height && !any; ++y) {
+      const std::uint8_t* p = image.at(x, y);
+      any = p[0] + p[1] + p[2] > 3 * 24;
+    }
+    s.lit_columns += any ? 1 : 0;
   }
   return s;
 }
@@ -106,10 +115,11 @@ TEST(RecordingCli, RenderEm2040WaterColumnShowsTheSeabed) {
   ECHOSLICE_REQUIRE_SHARED_DATA(kEm2040);
   TempDir dir;
   const ImageStats s = render_and_measure(dir, data(kEm2040), "rendered 6 scans (0 skipped)");
-  // The seabed echo across the swath is the strongest structure: a long thin band (six pings
-  // over 0.4 m of track, one or two pixels wide at this size).
-  EXPECT_GT(s.lit, 20u);
-  EXPECT_GT(s.lit_rows, 15u);
+  // The seabed echo across the swath is the strongest structure: six pings over 0.4 m of
+  // track, seen face-on, a line across most of the view (one to three pixels thick at this
+  // size), not a filled block.
+  EXPECT_GT(s.lit, 160u * 6 / 10);
+  EXPECT_GE(s.lit_columns, 160u * 6 / 10);
   EXPECT_LT(s.lit, 160u * 90u / 8);
 }
 

@@ -5,6 +5,7 @@ add_executable(echoslice_reconstruction_tests
   hexahedron_test.cpp
   plane_slicing_test.cpp
   store_admission_test.cpp
+  intensity_summary_test.cpp
 )
 target_include_directories(echoslice_reconstruction_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/../support)

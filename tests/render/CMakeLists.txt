@@ -8,6 +8,8 @@ add_executable(echoslice_render_tests
   shadow_transfer_test.cpp
   measures_test.cpp
   frame_plan_test.cpp
+  framing_test.cpp
+  view_defaults_test.cpp
 )
 target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_render_tests PRIVATE echoslice::render_core GTest::gmock GTest::gtest_main)

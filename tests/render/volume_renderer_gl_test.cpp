@@ -195,8 +195,12 @@ void expect_matches_reference(const std::string& name, const std::vector<io::Sca
                               Tolerance full, Tolerance blocks) {
   VolumeRenderer renderer(capacity);
   for (const io::Scan& scan : scans) ASSERT_TRUE(renderer.insert(scan).ok());
-  const io::RgbaImage gl = renderer.render(settings);
-  const auto reference = testing::render_reference(scans, capacity, settings);
+  // The reference renders what a camera sees; which camera frames the data is framing's
+  // business (framing_test.cpp): both get the renderer's default one.
+  RenderSettings framed = settings;
+  if (!framed.camera) framed.camera = renderer.default_camera(settings);
+  const io::RgbaImage gl = renderer.render(framed);
+  const auto reference = testing::render_reference(scans, capacity, framed);
   // Both must show something: a comparison of two empty frames proves nothing.
   std::size_t covered = 0;
   for (double a : reference.alpha) covered += a > 0.05 ? 1 : 0;
@@ -377,6 +381,9 @@ TEST_F(VolumeRendererGL, TilesPartitionTheVolumeAndCullOnlyTransparentOnes) {
     ASSERT_TRUE(whole.insert(scan).ok());
     ASSERT_TRUE(tiled.insert(scan).ok());
   }
+  // The whole survey in view (the bounding sphere's camera), as these bounds were set for:
+  // framing the content alone would magnify the tiles' interpolation differences.
+  settings.camera = default_camera(whole.live_bounds(), 128.0 / 96.0);
   const io::RgbaImage a = whole.render(settings);
   const io::RgbaImage b = tiled.render(settings);
   EXPECT_GT(tiled.last_frame().transparent_hexahedra, 0u);
@@ -502,6 +509,8 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
   RenderSettings settings = unshaded();
   settings.width = 128;
   settings.height = 96;
+  // The view the golden image was made with (the bounding sphere's, before framing).
+  settings.camera = default_camera(renderer.live_bounds(), 128.0 / 96.0);
   const io::RgbaImage image = renderer.render(settings);
   const auto golden = io::read_image(ECHOSLICE_GOLDEN_DIR "/sonar_turn.png");
   if (!golden) {

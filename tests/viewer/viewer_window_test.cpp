@@ -80,13 +80,13 @@ io::RgbaImage screenshot(const testing::TempDir& dir, const std::string& name) {
   return image.value();
 }
 
-TEST(ViewerWindow, ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn) {
+TEST(ViewerWindow, ShowsTheSurveyOrbitsAwayAndBackAndZoomsOut) {
   testing::TempDir dir;
   const auto script = dir / "script.txt";
   std::ofstream(script) << "wait_scans 60\nwait_settled\nscreenshot a.png\n"
                            "drag left 60 90 310 90\nwait_settled\nscreenshot b.png\n"
                            "drag left 310 90 60 90\nwait_settled\nscreenshot c.png\n"
-                           "scroll 3\nwait_settled\nscreenshot d.png\n"
+                           "scroll -3\nwait_settled\nscreenshot d.png\n"
                            "key s\nquit\n";
   ChildProcess viewer(viewer_args(dir, script), dir / "log.txt");
   const auto status = viewer.wait(180s);
@@ -111,19 +111,20 @@ TEST(ViewerWindow, ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn) {
   if (returned.fraction_above > 0.001) testing::save_comparison("viewer-orbit-back", c, a);
   EXPECT_LE(returned.fraction_above, 0.001) << "max " << returned.max << " mean " << returned.mean;
 
-  // Three notches of 1.15: the eye 1.52 times closer, so what lies about the target looks
-  // about 1.52 times larger (perspective: parts nearer the eye grow a little more, farther
-  // ones less; the frame's edge cuts what grows out of it).
+  // Three notches of 1.15 out: the eye 1.52 times farther, so what lies about the target
+  // looks about 1.52 times smaller (perspective: parts nearer the eye shrink a little more,
+  // farther ones less). Outwards, because the default framing fills the view: zooming in
+  // would push the survey past the frame's edges.
   const Extent before = bright_extent(c);
   const Extent after = bright_extent(d);
-  const double growth = static_cast<double>(after.height()) / before.height();
-  EXPECT_GT(growth, 1.3) << before.height() << " → " << after.height() << " px high";
-  EXPECT_LT(growth, 1.8) << before.height() << " → " << after.height() << " px high";
+  const double shrink = static_cast<double>(before.height()) / std::max(1, after.height());
+  EXPECT_GT(shrink, 1.3) << before.height() << " → " << after.height() << " px high";
+  EXPECT_LT(shrink, 1.8) << before.height() << " → " << after.height() << " px high";
   RecordProperty("shown_pixels", shown.pixels);
   RecordProperty("orbited_fraction", std::to_string(orbited.fraction_above));
   RecordProperty("returned_fraction", std::to_string(returned.fraction_above));
   RecordProperty("returned_max", returned.max);
-  RecordProperty("zoom_growth", std::to_string(growth));
+  RecordProperty("zoom_shrink", std::to_string(shrink));
 
   // The s key wrote a screenshot of its own, named by the time.
   int saved = 0;

@@ -162,7 +162,9 @@ int main(int argc, char** argv) {
   daemon::DaemonConfig config = daemon::default_daemon_config();
   // A person at the window wants to see what is new: outlines on, unless the configuration
   // or --set says otherwise (the daemon's default stays off for unattended frames).
+  // Still a default: ultrasound has none (render::modality_defaults).
   daemon::apply_daemon_override("outline.enabled=true", config);
+  config.render.choices.outlines = false;
   std::vector<viewer::ScriptStep> script;
   std::optional<viewer::RemoteAddress> remote;
   try {

@@ -15,6 +15,7 @@
 #include "echoslice/daemon/config/config_keys.hpp"
 #include "echoslice/daemon/config/render_config.hpp"
 #include "echoslice/io/recordings/recording.hpp"
+#include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
 #include "progress.hpp"
@@ -65,6 +66,14 @@ int run_render_command(const RenderCommandOptions& options) {
     std::uint32_t accepted = 0;
     std::uint32_t frames = 0;
     bool failed = false;
+    // What the options leave open is decided from the scans stored so far.
+    std::optional<render::IntensityWindow> window_in_force;
+    const auto frame_settings = [&] {
+      render::RenderSettings settings = options.render.settings;
+      render::apply_data_defaults(options.render.choices, 0.0, renderer.store(), window_in_force,
+                                  settings);
+      return settings;
+    };
     const io::SurveyReadReport report = recording->read(
         [&](io::Scan&& scan) {
           if (io::Status inserted = renderer.insert(scan); !inserted) {
@@ -75,8 +84,7 @@ int run_render_command(const RenderCommandOptions& options) {
           ++accepted;
           if (options.frames_every && !failed && accepted % *options.frames_every == 0) {
             const auto file = options.output / fmt::format("frame_{:06}.png", frames++);
-            if (io::Status written =
-                    io::write_image(file, renderer.render(options.render.settings));
+            if (io::Status written = io::write_image(file, renderer.render(frame_settings()));
                 !written) {
               fmt::print(stderr, "echoslice render: {}\n", written.error().message);
               failed = true;
@@ -95,7 +103,7 @@ int run_render_command(const RenderCommandOptions& options) {
       return 1;
     }
     if (!options.frames_every) {
-      const io::RgbaImage image = renderer.render(options.render.settings);
+      const io::RgbaImage image = renderer.render(frame_settings());
       if (io::Status written = io::write_image(options.output, image); !written) {
         fmt::print(stderr, "echoslice render: {}\n", written.error().message);
         return 1;
@@ -137,13 +145,9 @@ struct RenderFlags {
   std::optional<double> fov_deg, ortho_m;
   std::string compositing = "alpha";
   std::string transfer_file;
+  std::string window;
   std::vector<double> background;
 };
-
-bool is_plus_sequence(const std::filesystem::path& input) {
-  const std::string ext = input.extension().string();
-  return ext == ".mha" || ext == ".mhd" || ext == ".nrrd";
-}
 
 // Defaults, then --config, then --set, then the flags given explicitly.
 int run_render_flags(const RenderFlags& flags, const CLI::App& command) {
@@ -201,23 +205,25 @@ int run_render_flags(const RenderFlags& flags, const CLI::App& command) {
   if (!flags.background.empty()) {
     settings.background = {flags.background[0], flags.background[1], flags.background[2]};
   }
-  if (!flags.transfer_file.empty()) {
-    auto transfer = render::TransferFunction::from_file(flags.transfer_file);
-    if (!transfer) {
-      fmt::print(stderr, "echoslice render: {}\n", transfer.error().message);
+  if (!flags.window.empty()) {
+    const std::string value = flags.window == "auto" ? "\"auto\"" : "[" + flags.window + "]";
+    try {
+      daemon::apply_render_override(std::string(daemon::keys::render_window) + "=" + value, render);
+    } catch (const std::exception& error) {
+      fmt::print(stderr, "echoslice render: --window: {}\n", error.what());
       return 1;
     }
-    settings.transfer = transfer.value();
   }
-  const bool transfer_configured =
-      !flags.transfer_file.empty() || !flags.config.empty() ||
-      std::any_of(flags.sets.begin(), flags.sets.end(), [](const std::string& set) {
-        return set.starts_with(daemon::keys::render_transfer_function);
-      });
-  // The built-in default is on the sonar's scale; a PLUS sequence (ultrasound) rendered
-  // without a transfer function of its own gets the ultrasound preset.
-  if (!transfer_configured && is_plus_sequence(options.input)) {
-    settings.transfer = render::ultrasound_transfer_function();
+  if (!flags.transfer_file.empty()) {
+    // A preset by name, else a file (as render.transfer_function reads it).
+    try {
+      daemon::apply_render_override(
+          std::string(daemon::keys::render_transfer_function) + "=\"" + flags.transfer_file + "\"",
+          render);
+    } catch (const std::exception& error) {
+      fmt::print(stderr, "echoslice render: --transfer: {}\n", error.what());
+      return 1;
+    }
   }
   return run_render_command(options);
 }
@@ -285,7 +291,12 @@ void add_render_command(CLI::App& app, Commands& commands) {
       ->check(CLI::IsMember({"alpha", "overwrite"}))
       ->capture_default_str();
   command->add_option("--transfer", flags->transfer_file,
-                      "Transfer function file (config/transfer/*.toml; docs/rendering.md)");
+                      "Transfer function: a preset (default, schools, ultrasound), laid over "
+                      "--window, or a file of absolute intensities (docs/rendering.md). "
+                      "Default: the data's modality's preset");
+  command->add_option("--window", flags->window,
+                      "Intensities the transfer function's preset spans: auto (fitted to the "
+                      "data's histogram, the default) or LO,HI in [0, 1]");
   command->add_option("--background", flags->background, "Background colour r,g,b in [0, 1]")
       ->expected(3)
       ->delimiter(',');

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "config/key_access.hpp"
 
@@ -146,16 +147,52 @@ void set_render_background(const ConfigValue& n, const Where& w, RenderOptions& 
 }
 json get_render_background(const RenderOptions& o) { return vector_json(o.settings.background); }
 
+// A preset by name (a shape over render.window), or a file of absolute intensities.
 void set_render_transfer_function(const ConfigValue& n, const Where& w, RenderOptions& o,
                                   const std::filesystem::path& base) {
-  std::filesystem::path file = text(n, w, "a transfer-function file");
+  const std::string name = text(n, w, "a preset (default, schools, ultrasound) or a .toml file");
+  if (auto preset = render::transfer_preset(name); preset) {
+    o.settings.transfer = preset.value();
+    o.choices.transfer = true;
+    o.choices.transfer_is_file = false;
+    return;
+  }
+  std::filesystem::path file = name;
+  if (file.extension() != ".toml") {
+    fail(w, fmt::format("\"{}\" is neither a preset ({}) nor a .toml file", name,
+                        fmt::join(render::kTransferPresets, ", ")));
+  }
   if (file.is_relative()) file = base / file;
   auto transfer = render::TransferFunction::from_file(file);
   if (!transfer) fail(w, transfer.error().message);
   o.settings.transfer = transfer.value();
+  o.choices.transfer = true;
+  o.choices.transfer_is_file = true;
 }
 json get_render_transfer_function(const RenderOptions& o) {
   return transfer_points(o.settings.transfer);
+}
+
+void set_render_window(const ConfigValue& n, const Where& w, RenderOptions& o,
+                       const std::filesystem::path& /*base*/) {
+  if (n.is_string() && n.text() == "auto") {
+    o.choices.window.reset();
+    o.settings.window = {};
+    return;
+  }
+  if (!n.is_array() || n.size() != 2)
+    fail(w, "must be \"auto\" or [lo, hi], intensities in [0, 1]");
+  const double lo = finite_number(n.at(0), w.element(0));
+  const double hi = finite_number(n.at(1), w.element(1));
+  if (!(lo >= 0.0 && hi <= 1.0 && lo < hi)) {
+    fail(w, fmt::format("[{}, {}] must satisfy 0 ≤ lo < hi ≤ 1", lo, hi));
+  }
+  o.choices.window = render::IntensityWindow{lo, hi};
+  o.settings.window = *o.choices.window;
+}
+json get_render_window(const RenderOptions& o) {
+  if (!o.choices.window) return "auto";
+  return json::array({o.choices.window->lo, o.choices.window->hi});
 }
 
 void set_light_enabled(const ConfigValue& n, const Where& w, RenderOptions& o,
@@ -236,6 +273,7 @@ json get_shadow_planes_per_step(const RenderOptions& o) {
 void set_outline_enabled(const ConfigValue& n, const Where& w, RenderOptions& o,
                          const std::filesystem::path& /*base*/) {
   o.settings.outlines.enabled = boolean(n, w);
+  o.choices.outlines = true;
 }
 json get_outline_enabled(const RenderOptions& o) { return o.settings.outlines.enabled; }
 

@@ -12,11 +12,6 @@
 
 namespace echoslice::daemon {
 
-namespace detail {
-// config/transfer/*.toml, embedded at build time (cmake/embed_text_files.cmake).
-std::string_view transfer_preset_text(std::string_view file_name);
-}  // namespace detail
-
 namespace {
 
 using nlohmann::json;
@@ -131,10 +126,11 @@ ControlReply Controls::apply(std::string_view json_text,
                 "over the control API",
                 key, name, joined(kTransferPresets)));
           }
-          auto preset = render::TransferFunction::parse(
-              detail::transfer_preset_text(name + ".toml"), "transfer/" + name + ".toml");
+          auto preset = render::transfer_preset(name);
           if (!preset) refuse_with(fmt::format("{}: {}", key, preset.error().message));
           base = preset.value();
+          options.choices.transfer = true;
+          options.choices.transfer_is_file = false;
           transfer_name = name;
         } else if (key == keys::shadow_transfer_function) {
           const std::string name = value.is_string() ? value.get<std::string>() : value.dump();
@@ -243,7 +239,8 @@ std::uint64_t Controls::reset(const RenderOptions& configured) {
 std::optional<ControlledSettings> Controls::newer_than(std::uint64_t version) const {
   std::lock_guard lock(mutex_);
   if (version_ <= version) return std::nullopt;
-  return ControlledSettings{options_.settings, options_.capacity.value_or(256), version_};
+  return ControlledSettings{options_.settings, options_.capacity.value_or(256), version_,
+                            options_.choices, threshold_};
 }
 
 std::uint64_t Controls::version() const {

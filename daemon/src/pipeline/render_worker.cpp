@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "echoslice/reconstruction/store_admission.hpp"
+#include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "pipeline/live_daemon_impl.hpp"
 
@@ -68,7 +69,8 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
   Clock::time_point next_frame = Clock::now();
   std::uint64_t scans_since_frame = 0;
   std::uint64_t refusals_logged = 0;
-  ControlledSettings current{config.render.settings, capacity, 0};
+  ControlledSettings current{config.render.settings, capacity, 0, config.render.choices, 0.0};
+  std::optional<render::IntensityWindow> window_in_force;  // the fitted window's hysteresis
   // Rendered, its pixels on their way back (VolumeRenderer::render_async): published as soon
   // as the GPU is done, while the thread waits for scans in short steps meanwhile.
   std::shared_ptr<Frame> in_flight;
@@ -135,10 +137,11 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       }
       const auto begin = Clock::now();
       auto frame = std::make_shared<Frame>();
-      renderer->render_async(current.settings);
-      frame->camera = current.settings.camera.value_or(render::default_camera(
-          renderer->live_bounds(),
-          static_cast<double>(current.settings.width) / current.settings.height));
+      render::RenderSettings settings = current.settings;
+      render::apply_data_defaults(current.choices, current.threshold, renderer->store(),
+                                  window_in_force, settings);
+      renderer->render_async(settings);
+      frame->camera = settings.camera.value_or(renderer->default_camera(settings));
       frame->settings_version = current.version;
       const reconstruction::ScanStore& store = renderer->store();
       const std::vector<std::uint32_t> live = store.live_layers();

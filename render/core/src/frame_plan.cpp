@@ -187,7 +187,9 @@ ShadingPlan plan_shading(const RenderSettings& settings, const FrameScene& scene
 void plan_frame(const RenderSettings& settings, const FrameScene& scene,
                 const PlaneKernel& plane_kernel, FramePlan& plan) {
   plan.aspect = static_cast<double>(settings.width) / settings.height;
-  plan.camera = settings.camera.value_or(default_camera(scene.bounds, plan.aspect));
+  plan.camera = settings.camera        ? *settings.camera
+                : scene.default_camera ? *scene.default_camera
+                                       : default_camera(scene.bounds, plan.aspect);
   plan.perspective = !plan.camera.ortho_height_m.has_value();
   plan.tan_half_fov = std::tan(plan.camera.vertical_fov_deg * 3.14159265358979323846 / 360.0);
   // Everything GL sees is relative to the frame origin.

@@ -130,6 +130,26 @@ TransferFunction TransferFunction::thresholded(double threshold) const {
   return TransferFunction(reference_spacing_m_, points);
 }
 
+TransferFunction windowed(const TransferFunction& shape, const IntensityWindow& window) {
+  ECHOSLICE_ASSERT(window.lo >= 0.0 && window.hi <= 1.0 && window.lo < window.hi,
+                   "a window lies within [0, 1], lo < hi");
+  if (window == IntensityWindow{}) return shape;
+  std::vector<TransferPoint> points;
+  const double width = window.hi - window.lo;
+  if (window.lo > 0.0) points.push_back({0.0, shape.evaluate(0.0)});
+  for (const TransferPoint& p : shape.points()) {
+    points.push_back({window.lo + std::clamp(p.intensity, 0.0, 1.0) * width, p.rgba});
+  }
+  if (window.hi < 1.0) points.push_back({1.0, shape.evaluate(1.0)});
+  // Points of a shape that lie outside [0, 1] collapse onto the window's ends: keep the
+  // order strict for the constructor.
+  std::vector<TransferPoint> strict;
+  for (const TransferPoint& p : points) {
+    if (strict.empty() || p.intensity > strict.back().intensity) strict.push_back(p);
+  }
+  return TransferFunction(shape.reference_spacing_m(), strict);
+}
+
 TransferFunction default_transfer_function() {
   return TransferFunction(0.5, {{0.0, {0.0, 0.0, 0.0, 0.0}},
                                 {0.35, {0.05, 0.15, 0.6, 0.0}},

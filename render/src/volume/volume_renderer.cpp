@@ -16,6 +16,7 @@
 #include "echoslice/reconstruction/scan_pairing.hpp"
 #include "echoslice/reconstruction/store_admission.hpp"
 #include "echoslice/render/core/frame_plan.hpp"
+#include "echoslice/render/core/framing.hpp"
 #include "echoslice/render/core/measures.hpp"
 #include "gl/async_readback.hpp"
 #include "volume/composite_pass.hpp"
@@ -58,6 +59,12 @@ struct VolumeRenderer::Impl {
   GLVertexArray empty_vao = create_vertex_array();
 
   FrameStats stats;
+
+  // default_camera()'s last answer and what it was worked out for.
+  std::optional<Camera> framed;
+  std::uint64_t framed_generation = ~0ull;
+  std::vector<TransferPoint> framed_points;
+  double framed_aspect = 0.0;
 
   glm::dmat4 world_to_clip{1.0};  // of the frame being rendered, absolute world coordinates
   std::optional<MeasureFrame> frame_measures(const RenderSettings& settings);
@@ -184,19 +191,45 @@ io::Aabb VolumeRenderer::live_bounds() {
   return visible.bounds;
 }
 
+Camera VolumeRenderer::default_camera(const RenderSettings& settings) {
+  Impl& m = *impl_;
+  const double aspect = static_cast<double>(settings.width) / settings.height;
+  const TransferFunction transfer = windowed(settings.transfer, settings.window);
+  const std::vector<TransferPoint>& points = transfer.points();
+  const auto same_points = [&] {
+    return std::equal(points.begin(), points.end(), m.framed_points.begin(), m.framed_points.end(),
+                      [](const TransferPoint& a, const TransferPoint& b) {
+                        return a.intensity == b.intensity && a.rgba == b.rgba;
+                      });
+  };
+  if (!m.framed || m.framed_generation != m.store.generation() || m.framed_aspect != aspect ||
+      !same_points()) {
+    m.framed = framed_camera(framing_content(m.store, m.store.live_layers(), transfer), aspect);
+    m.framed_generation = m.store.generation();
+    m.framed_points = points;
+    m.framed_aspect = aspect;
+  }
+  return *m.framed;
+}
+
 io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   ECHOSLICE_ASSERT(settings.width > 0 && settings.height > 0, "a frame has pixels");
   ECHOSLICE_ASSERT(settings.skip >= 1, "scan skipping k is at least 1");
   Impl& m = *impl_;
   m.visible.rebuild(m.store, settings.skip, settings.skip_tolerance_m);
   const bool outlined = settings.outlines.enabled;
-  m.visible.upload(m.store, settings.transfer, settings.compositing == Compositing::AlphaBlend,
+  m.visible.upload(m.store, windowed(settings.transfer, settings.window),
+                   settings.compositing == Compositing::AlphaBlend,
                    outlined ? std::optional<double>(settings.outlines.threshold) : std::nullopt);
   m.ensure_targets(settings);
 
   const FrameScene scene{
-      m.visible.bounds, m.visible.origin, static_cast<std::uint32_t>(m.visible.drawn),
-      m.store.empty() ? 0.0 : resolution_m(m.store.newest()), m.visible.visible_corners};
+      m.visible.bounds,
+      m.visible.origin,
+      static_cast<std::uint32_t>(m.visible.drawn),
+      m.store.empty() ? 0.0 : resolution_m(m.store.newest()),
+      m.visible.visible_corners,
+      settings.camera ? std::nullopt : std::optional<Camera>(default_camera(settings))};
   FramePlan& plan = m.plan;
   plan_frame(
       settings, scene,

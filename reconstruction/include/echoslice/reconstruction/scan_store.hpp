@@ -13,6 +13,7 @@
 #include <glm/mat4x4.hpp>
 
 #include "echoslice/io/core/scan.hpp"
+#include "echoslice/reconstruction/intensity_summary.hpp"
 
 namespace echoslice::reconstruction {
 
@@ -35,6 +36,9 @@ struct StoredScan {
   std::uint32_t tile_grid = 1;
   std::vector<std::array<float, 2>> tile_ranges;
   io::PixelRect tile(std::uint32_t i, std::uint32_t j) const;
+  // What the stream said it is, and its histogram and coverage, for the defaults.
+  io::ScanMetadata metadata = {};
+  IntensitySummary intensities = {};
 };
 
 // A layer whose texture contents must be replaced: `layer` receives the new scan (and so

@@ -69,6 +69,10 @@ class VolumeRenderer {
   const reconstruction::ScanStore& store() const;
   // World bounds of the live scans.
   io::Aabb live_bounds();
+  // The camera of a frame whose settings.camera is none: the live scans framed for the
+  // settings' transfer function and aspect (render/core framing.hpp); worked out again only
+  // when the live set, the transfer function or the aspect changes.
+  Camera default_camera(const RenderSettings& settings);
   const FrameStats& last_frame() const;
 
  private:

@@ -8,6 +8,7 @@
 
 #include "echoslice/io/core/scan_validator.hpp"
 #include "echoslice/render/core/render_settings.hpp"
+#include "echoslice/render/core/view_defaults.hpp"
 
 namespace echoslice::daemon {
 
@@ -17,6 +18,9 @@ struct RenderOptions {
   std::uint32_t tile_grid = 1;
   render::RenderSettings settings;
   bool camera_from_config = false;  // the camera was set key by key, not by --eye/--target
+  // What was given; the rest is decided from the data as frames are rendered
+  // (render::apply_data_defaults).
+  render::ViewChoices choices;
   io::ValidationLimits limits;
 };
 

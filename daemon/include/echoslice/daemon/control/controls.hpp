@@ -15,6 +15,7 @@
 #include "echoslice/daemon/config/render_options.hpp"
 #include "echoslice/render/core/camera.hpp"
 #include "echoslice/render/core/render_settings.hpp"
+#include "echoslice/render/core/view_defaults.hpp"
 
 namespace echoslice::daemon {
 
@@ -23,7 +24,7 @@ namespace echoslice::daemon {
 inline constexpr std::string_view kThresholdKey = "render.threshold";
 // The presets a command names for render.transfer_function (config/transfer/*.toml, embedded)
 // and shadow.transfer_function (the built-in shadow colours); the viewer offers the same.
-inline constexpr std::array<const char*, 3> kTransferPresets = {"default", "schools", "ultrasound"};
+inline constexpr const auto& kTransferPresets = render::kTransferPresets;
 inline constexpr std::array<const char*, 3> kShadowPresets = {"default", "black", "blue"};
 
 // What the render thread renders with; `version` counts accepted commands (0: the
@@ -32,6 +33,8 @@ struct ControlledSettings {
   render::RenderSettings settings;
   std::uint32_t capacity = 256;
   std::uint64_t version = 0;
+  render::ViewChoices choices = {};  // what the data decide (render::apply_data_defaults)
+  double threshold = 0.0;            // render.threshold, for a preset the data decide
 };
 
 struct ControlReply {

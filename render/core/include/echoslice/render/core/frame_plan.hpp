@@ -41,6 +41,8 @@ struct FrameScene {
   double newest_resolution_m = 0.0;  // the newest scan's finest sample spacing
   // The drawn hexahedra's corners, relative to the origin, newest first.
   std::span<const std::array<glm::dvec3, 8>> visible_corners;
+  // The camera when the settings have none (framing.hpp); none: default_camera(bounds).
+  std::optional<Camera> default_camera = {};
 };
 
 // A shaded frame's occlusion grid (lateral metres in eye space at the reference depth, drifting

@@ -63,6 +63,9 @@ struct RenderSettings {
   // distance of its interpolated position (render.skip_tolerance; none: a fixed k).
   std::optional<double> skip_tolerance_m;
   TransferFunction transfer = default_transfer_function();
+  // The interval of intensities the transfer function's [0, 1] is laid over
+  // (transfer_function.hpp: windowed); [0, 1], the default, leaves it as it is.
+  IntensityWindow window;
   Light light;  // light.enabled = false: unshaded
   ShadowSettings shadows;
   OutlineSettings outlines;

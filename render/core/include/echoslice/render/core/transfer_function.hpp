@@ -18,6 +18,13 @@ struct TransferPoint {
   glm::dvec4 rgba{0.0};  // straight colour and the opacity over reference_spacing_m
 };
 
+// An interval of intensities [lo, hi] ⊆ [0, 1], lo < hi.
+struct IntensityWindow {
+  double lo = 0.0;
+  double hi = 1.0;
+  bool operator==(const IntensityWindow&) const = default;
+};
+
 class TransferFunction {
  public:
   TransferFunction(double reference_spacing_m, std::vector<TransferPoint> points);
@@ -52,6 +59,10 @@ TransferFunction default_transfer_function();
 // reflectors the most opaque, opacities per 0.5 mm — the sonar default's per 0.5 m would
 // leave a centimetre-sized sweep all but transparent.
 TransferFunction ultrasound_transfer_function();
+
+// A shape over a window: the point at t ∈ [0, 1] moves to lo + t · (hi − lo); below lo the
+// first point's value, above hi the last's. [0, 1] leaves the function as it is.
+TransferFunction windowed(const TransferFunction& shape, const IntensityWindow& window);
 
 // Entries of the table the renderer samples (tabulate(kTransferTableSize)).
 inline constexpr int kTransferTableSize = 1024;

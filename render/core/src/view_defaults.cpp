@@ -1,0 +1,92 @@
+#include "echoslice/render/core/view_defaults.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "echoslice/io/core/assert.hpp"
+
+namespace echoslice::render {
+
+namespace detail {
+std::string_view transfer_preset_text(std::string_view file_name);  // embedded at build time
+}  // namespace detail
+
+io::Result<TransferFunction> transfer_preset(std::string_view name) {
+  if (std::find(kTransferPresets.begin(), kTransferPresets.end(), name) == kTransferPresets.end()) {
+    std::string names;
+    for (const char* preset : kTransferPresets)
+      names += (names.empty() ? "" : ", ") + std::string(preset);
+    return io::Error{fmt::format("\"{}\" is not a transfer-function preset ({})", name, names)};
+  }
+  const std::string file = std::string(name) + ".toml";
+  return TransferFunction::parse(detail::transfer_preset_text(file), "transfer/" + file);
+}
+
+IntensityWindow fit_window(const reconstruction::IntensityHistogram& histogram) {
+  // Quantiles of the pixels above the lowest bin, from the whole histogram's.
+  const std::uint64_t lowest = histogram.counts()[0];
+  const std::uint64_t total = histogram.total();
+  if (total <= lowest) return {};
+  const double zero_fraction = static_cast<double>(lowest) / static_cast<double>(total);
+  const auto above_lowest = [&](double q) {
+    return histogram.quantile(zero_fraction + q * (1.0 - zero_fraction));
+  };
+  IntensityWindow window{above_lowest(0.5), above_lowest(0.999)};
+  window.hi = std::min(1.0, std::max(window.hi, window.lo + kMinWindowWidth));
+  window.lo = std::max(0.0, std::min(window.lo, window.hi - kMinWindowWidth));
+  return window;
+}
+
+reconstruction::IntensityHistogram live_histogram(const reconstruction::ScanStore& store) {
+  reconstruction::IntensityHistogram histogram;
+  for (const std::uint32_t layer : store.live_layers()) {
+    histogram.add(store.layer(layer).intensities);
+  }
+  return histogram;
+}
+
+IntensityWindow settled_window(const IntensityWindow& current, const IntensityWindow& fitted) {
+  const double tolerance = kWindowHysteresis * (current.hi - current.lo);
+  if (std::abs(fitted.lo - current.lo) > tolerance ||
+      std::abs(fitted.hi - current.hi) > tolerance) {
+    return fitted;
+  }
+  return current;
+}
+
+ModalityDefaults modality_defaults(io::Modality modality) {
+  if (modality == io::Modality::Ultrasound) return {"ultrasound", false};
+  return {"default", true};
+}
+
+io::ScanMetadata live_metadata(const reconstruction::ScanStore& store) {
+  if (store.empty()) return {};
+  return store.newest().metadata;
+}
+
+void apply_data_defaults(const ViewChoices& choices, double threshold,
+                         const reconstruction::ScanStore& store,
+                         std::optional<IntensityWindow>& window_in_force,
+                         RenderSettings& settings) {
+  const ModalityDefaults defaults = modality_defaults(live_metadata(store).modality);
+  if (!choices.transfer) {
+    auto preset = transfer_preset(defaults.transfer_preset);
+    ECHOSLICE_ASSERT(preset.ok(), "the built-in presets parse");
+    settings.transfer = preset.value().thresholded(threshold);
+  }
+  if (choices.window) {
+    settings.window = *choices.window;
+  } else if (choices.transfer_is_file) {
+    settings.window = {};
+  } else if (!store.empty()) {
+    const IntensityWindow fitted = fit_window(live_histogram(store));
+    window_in_force = window_in_force ? settled_window(*window_in_force, fitted) : fitted;
+    settings.window = *window_in_force;
+  }
+  if (!choices.outlines && !defaults.outlines) settings.outlines.enabled = false;
+}
+
+}  // namespace echoslice::render

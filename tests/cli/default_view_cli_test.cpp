@@ -1,0 +1,121 @@
+// What a new user sees (issue 22's criteria): `echoslice render` of the real recordings in
+// ../shared/data and of the synthetic surveys, default options, at the two sizes the
+// daemon and the viewer use. A pixel is lit when it differs from the background by more than
+// 8/255 in some channel. Thresholds are the issue's; the images are kept on failure.
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "echoslice/io/core/rgba_image.hpp"
+#include "fixtures/shared_data.hpp"
+#include "fixtures/temp_dir.hpp"
+#include "process/run_command.hpp"
+
+namespace {
+
+using echoslice::testing::quoted;
+using echoslice::testing::run_command;
+using echoslice::testing::shared_data_dir;
+using echoslice::testing::TempDir;
+
+std::string data(const std::string& relative) {
+  return quoted((shared_data_dir() / relative).string());
+}
+
+struct ViewMeasures {
+  double fill = 0.0;          // the lit box along the view's limiting axis, of the view
+  double box_width = 0.0;     // the lit box's width, of the view's
+  double lit_in_box = 0.0;    // fraction of the box's pixels that are lit
+  int brightest_percent = 0;  // the darkest of the brightest 1 % of lit pixels (max channel)
+};
+
+ViewMeasures measure(const echoslice::io::RgbaImage& image) {
+  std::uint32_t x0 = image.width, x1 = 0, y0 = image.height, y1 = 0;
+  std::vector<int> lit_values;
+  for (std::uint32_t y = 0; y < image.height; ++y) {
+    for (std::uint32_t x = 0; x < image.width; ++x) {
+      const std::uint8_t* p = image.at(x, y);
+      const int brightest = std::max({p[0], p[1], p[2]});
+      if (brightest <= 8) continue;  // the background is black
+      lit_values.push_back(brightest);
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x + 1);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y + 1);
+    }
+  }
+  ViewMeasures m;
+  if (lit_values.empty()) return m;
+  const double w = x1 - x0, h = y1 - y0;
+  m.box_width = w / image.width;
+  m.fill = std::max(w / image.width, h / image.height);
+  m.lit_in_box = static_cast<double>(lit_values.size()) / (w * h);
+  std::sort(lit_values.begin(), lit_values.end(), std::greater<>());
+  m.brightest_percent = lit_values[std::max<std::size_t>(1, lit_values.size() / 100) - 1];
+  return m;
+}
+
+struct Case {
+  std::string name;
+  std::string input;  // arguments before -o
+  bool volumetric = true;
+  bool kongsberg = false;
+};
+
+std::vector<Case> cases(const std::filesystem::path& synthetic_dir) {
+  return {
+      {"spine",
+       data("ultrasound/SpinePhantomFreehand.igs.mha") + " --calibration " +
+           data("ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml"),
+       true, false},
+      {"nwire",
+       data("ultrasound/NwirePhantomFreehand.igs.mha") + " --calibration " +
+           data("ultrasound/PlusDeviceSet_NwirePhantomFreehand_vtkVolumeReconstructorTest2.xml"),
+       true, false},
+      {"em2040", data("sonar/kmall/em2040-tampa-bay.kmall"), false, true},
+      {"em2042", data("sonar/kmall/em2042-ostend.kmall"), false, true},
+      {"synthetic-sonar", quoted((synthetic_dir / "sonar").string()), true, false},
+      {"synthetic-ultrasound", quoted((synthetic_dir / "ultrasound").string()), true, false},
+  };
+}
+
+TEST(DefaultView, RealAndSyntheticDataFillTheViewBrightly) {
+  TempDir dir;  // kept on failure, with the images
+  for (const char* kind : {"sonar", "ultrasound"}) {
+    const auto made =
+        run_command(fmt::format("{} synth --kind {} --pings 64 {}", quoted(ECHOSLICE_CLI_PATH),
+                                kind, quoted((dir.path() / kind).string())));
+    ASSERT_EQ(made.exit_status, 0) << made.output;
+  }
+  for (const Case& c : cases(dir.path())) {
+    for (const auto& [width, height] : {std::pair{384u, 204u}, std::pair{768u, 407u}}) {
+      const auto file = dir.path() / fmt::format("{}-{}.png", c.name, width);
+      const auto rendered = run_command(fmt::format("{} render {} --width {} --height {} -o {}",
+                                                    quoted(ECHOSLICE_CLI_PATH), c.input, width,
+                                                    height, quoted(file.string())));
+      ASSERT_EQ(rendered.exit_status, 0) << rendered.output;
+      const auto image = echoslice::io::read_image(file);
+      ASSERT_TRUE(image.ok()) << image.error().message;
+      const ViewMeasures m = measure(image.value());
+      const std::string where =
+          fmt::format("{} at {}×{} ({})", c.name, width, height, file.string());
+      EXPECT_GE(m.fill, 0.7) << where;
+      if (c.volumetric) {
+        EXPECT_GE(m.lit_in_box, 0.4) << where;
+        EXPECT_GE(m.brightest_percent, 160) << where;
+      }
+      if (c.kongsberg) {
+        EXPECT_GE(m.box_width, 0.6) << where;
+      }
+    }
+  }
+}
+
+}  // namespace
