@@ -133,5 +133,58 @@ TEST(Measures, LegendLabelsAppearOverTheTrackWhereItIsThatOld) {
   EXPECT_EQ(lit_above(200 + 40), 0) << "text between the marks";
 }
 
+TEST(ColourScale, LabelsTheWindowsEndsInTheStreamsDecibels) {
+  const TransferFunction shape = default_transfer_function();
+  const IntensityWindow window{0.25, 0.75};
+  const io::DbScale db{io::DbQuantity::Sv, -90.0, -10.0};
+  const ColourScale scale = colour_scale(windowed(shape, window), window, db);
+  EXPECT_EQ(colour_scale_label(scale, scale.lo), "-70 dB");  // −90 + 0.25 · 80
+  EXPECT_EQ(colour_scale_label(scale, scale.hi), "-30 dB");
+  EXPECT_EQ(colour_scale_units(scale), "Sv dB");
+  // The default is transparent up to 0.35 of its window: the tick sits there.
+  ASSERT_TRUE(scale.visible_from.has_value());
+  EXPECT_NEAR(*scale.visible_from, 0.25 + 0.35 * 0.5, 0.5 / 1024);
+  const ColourScale plain = colour_scale(shape, {}, std::nullopt);
+  EXPECT_EQ(colour_scale_label(plain, 0.35), "0.35");
+  EXPECT_EQ(colour_scale_units(plain), "intensity");
+}
+
+TEST(ColourScale, TheStripShowsTheTransferFunctionsColours) {
+  io::RgbaImage image;
+  image.width = 384;
+  image.height = 204;
+  image.pixels.assign(std::size_t{384} * 204 * 4, 0);
+  for (std::size_t i = 3; i < image.pixels.size(); i += 4) image.pixels[i] = 255;
+  const TransferFunction shape = default_transfer_function();
+  MeasureFrame frame;
+  frame.colour_scale = colour_scale(shape, {}, std::nullopt);
+  ASSERT_TRUE(draw_measures(image, frame));
+  const auto [x0, y0, x1, y1] = colour_scale_strip_rect(image.width, image.height);
+  ASSERT_GT(x1 - x0, 50);
+  double most_opaque = 0.0;
+  for (const TransferPoint& p : shape.points()) most_opaque = std::max(most_opaque, p.rgba.a);
+  // At the strip's last column the most opaque colour, nearly unblended (the top entry's
+  // opacity 0.8 is the most opaque): the transfer function's own colour, within the 8-bit
+  // rounding and the backing (12 % grey) it is blended over.
+  const glm::dvec4 top = shape.evaluate(1.0);
+  const double a = top.a / most_opaque;
+  const std::uint8_t* p = image.at(static_cast<std::uint32_t>(x1 - 1), (y0 + y1) / 2);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(p[c] / 255.0, top[c] * a + 0.12 * (1.0 - a), 2.0 / 255) << "channel " << c;
+  }
+  // Its first column is clear: the backing alone.
+  const std::uint8_t* q = image.at(static_cast<std::uint32_t>(x0), (y0 + y1) / 2);
+  EXPECT_NEAR(q[0] / 255.0, 0.12, 2.0 / 255);
+  // Labels were drawn beneath it.
+  int label_pixels = 0;
+  for (std::uint32_t y = static_cast<std::uint32_t>(y1 + 2); y < image.height; ++y) {
+    for (std::uint32_t x = static_cast<std::uint32_t>(x0); x < static_cast<std::uint32_t>(x1);
+         ++x) {
+      label_pixels += image.at(x, y)[0] > 128 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(label_pixels, 20);
+}
+
 }  // namespace
 }  // namespace echoslice::render

@@ -195,6 +195,13 @@ json get_render_window(const RenderOptions& o) {
   return json::array({o.choices.window->lo, o.choices.window->hi});
 }
 
+void set_render_colour_scale(const ConfigValue& n, const Where& w, RenderOptions& o,
+                             const std::filesystem::path& /*base*/) {
+  o.settings.colour_scale = boolean(n, w);
+  o.choices.colour_scale = true;
+}
+json get_render_colour_scale(const RenderOptions& o) { return o.settings.colour_scale; }
+
 void set_light_enabled(const ConfigValue& n, const Where& w, RenderOptions& o,
                        const std::filesystem::path& /*base*/) {
   o.settings.light.enabled = boolean(n, w);

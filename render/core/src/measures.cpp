@@ -95,9 +95,82 @@ std::array<float, 4> rgba(const glm::dvec3& c, float alpha = 1.0f) {
   return {static_cast<float>(c.r), static_cast<float>(c.g), static_cast<float>(c.b), alpha};
 }
 
+// Over a dark backing so it reads on any picture; opacity shown relative to the most opaque
+// entry (the strip is about colour; a per-0.5 m opacity means nothing on screen).
+bool draw_colour_scale(OIIO::ImageBuf& buffer, const io::RgbaImage& image, const ColourScale& scale,
+                       const std::array<float, 4>& label_colour) {
+  const auto [x0, y0, x1, y1] = colour_scale_strip_rect(image.width, image.height);
+  if (x0 < 0 || y0 < 0 || x1 <= x0) return true;  // a frame too small for it
+  OIIO::ImageBufAlgo::render_box(buffer, x0 - 1, y0 - 1, x1, y1, {0.12f, 0.12f, 0.12f, 1.0f}, true);
+  double most_opaque = 0.0;
+  for (const glm::dvec4& c : scale.strip) most_opaque = std::max(most_opaque, c.a);
+  for (int x = x0; x < x1; ++x) {
+    const double t = static_cast<double>(x - x0) / std::max(1, x1 - x0 - 1);
+    const glm::dvec4& c = scale.strip[static_cast<std::size_t>(
+        std::lround(t * static_cast<double>(scale.strip.size() - 1)))];
+    const float alpha = most_opaque > 0.0 ? static_cast<float>(c.a / most_opaque) : 0.0f;
+    OIIO::ImageBufAlgo::render_line(
+        buffer, x, y0, x, y1 - 1,
+        {static_cast<float>(c.r), static_cast<float>(c.g), static_cast<float>(c.b), alpha}, true);
+  }
+  if (scale.visible_from) {
+    const double t = (*scale.visible_from - scale.lo) / (scale.hi - scale.lo);
+    const int x = x0 + static_cast<int>(std::lround(t * (x1 - x0 - 1)));
+    OIIO::ImageBufAlgo::render_line(buffer, x, y0 - 4, x, y1 + 3, label_colour, true);
+  }
+  const double label_y = y1 + 9.0;
+  bool ok = text(buffer, {x0, label_y}, colour_scale_label(scale, scale.lo), label_colour,
+                 OIIO::ImageBufAlgo::TextAlignX::Left);
+  ok &= text(buffer, {x1, label_y}, colour_scale_label(scale, scale.hi), label_colour,
+             OIIO::ImageBufAlgo::TextAlignX::Right);
+  ok &= text(buffer, {x0 - 6.0, 0.5 * (y0 + y1)}, colour_scale_units(scale), label_colour,
+             OIIO::ImageBufAlgo::TextAlignX::Right);
+  return ok;
+}
+
 }  // namespace
 
 const char* measure_font_path() { return "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"; }
+
+ColourScale colour_scale(const TransferFunction& transfer, const IntensityWindow& window,
+                         const std::optional<io::DbScale>& db) {
+  ColourScale scale;
+  scale.lo = window.lo;
+  scale.hi = window.hi;
+  scale.db = db;
+  for (int i = 0; i < kColourScaleSamples; ++i) {
+    const double intensity = window.lo + (window.hi - window.lo) * i / (kColourScaleSamples - 1);
+    scale.strip.push_back(transfer.evaluate(intensity));
+  }
+  // The table's resolution is fine enough for a tick a pixel wide.
+  constexpr int kSteps = 1024;
+  for (int i = 0; i <= kSteps; ++i) {
+    const double intensity = window.lo + (window.hi - window.lo) * i / kSteps;
+    if (transfer.evaluate(intensity).a > 0.0) {
+      if (i > 0) scale.visible_from = intensity;
+      break;
+    }
+  }
+  return scale;
+}
+
+std::string colour_scale_label(const ColourScale& scale, double intensity) {
+  if (scale.db) return fmt::format("{:.0f} dB", scale.db->db(intensity));
+  return fmt::format("{:.2f}", intensity);
+}
+
+std::string colour_scale_units(const ColourScale& scale) {
+  if (!scale.db) return "intensity";
+  return fmt::format("{} dB", io::to_string(scale.db->quantity));
+}
+
+std::array<int, 4> colour_scale_strip_rect(std::uint32_t width, std::uint32_t height) {
+  const int w = static_cast<int>(width), h = static_cast<int>(height);
+  const int strip = std::clamp(w * 3 / 10, std::min(60, w / 2), 240);
+  const int x1 = w - 10;
+  const int y1 = h - 22;  // the labels below
+  return {x1 - strip, y1 - 8, x1, y1};
+}
 
 std::vector<LegendMark> legend_marks(const std::vector<TrackPoint>& track, std::uint32_t bands,
                                      double band_duration_s) {
@@ -214,6 +287,9 @@ bool draw_measures(io::RgbaImage& image, const MeasureFrame& frame) {
         }
       }
     }
+  }
+  if (frame.colour_scale && !frame.colour_scale->strip.empty()) {
+    font_ok &= draw_colour_scale(buffer, image, *frame.colour_scale, label_colour);
   }
   return font_ok;
 }

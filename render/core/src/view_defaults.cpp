@@ -87,6 +87,7 @@ void apply_data_defaults(const ViewChoices& choices, double threshold,
     settings.window = *window_in_force;
   }
   if (!choices.outlines && !defaults.outlines) settings.outlines.enabled = false;
+  if (!choices.colour_scale) settings.colour_scale = true;
 }
 
 }  // namespace echoslice::render

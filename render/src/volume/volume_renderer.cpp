@@ -353,8 +353,13 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
 std::optional<MeasureFrame> VolumeRenderer::Impl::frame_measures(const RenderSettings& settings) {
   const MeasureSettings& ms = settings.measures;
   const bool legend = ms.legend && settings.outlines.enabled;
-  if (!legend && !ms.depth_axis && !ms.grid) return std::nullopt;
+  if (!legend && !ms.depth_axis && !ms.grid && !settings.colour_scale) return std::nullopt;
   MeasureFrame frame;
+  if (settings.colour_scale) {
+    frame.colour_scale =
+        render::colour_scale(windowed(settings.transfer, settings.window), settings.window,
+                             store.empty() ? std::nullopt : store.newest().metadata.db);
+  }
   frame.world_to_clip = world_to_clip;
   frame.bounds = visible.bounds;
   if (!store.empty()) {

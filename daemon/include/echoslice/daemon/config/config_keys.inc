@@ -30,6 +30,7 @@ ECHOSLICE_RENDER_KEY(render_compositing, "render.compositing", Live, Set)
 ECHOSLICE_RENDER_KEY(render_background, "render.background", Live, Set)
 ECHOSLICE_RENDER_KEY(render_transfer_function, "render.transfer_function", Live, Preset)
 ECHOSLICE_RENDER_KEY(render_window, "render.window", Live, Set)
+ECHOSLICE_RENDER_KEY(render_colour_scale, "render.colour_scale", Live, Set)
 // A new tiling needs a new store.
 ECHOSLICE_RENDER_KEY(render_tiles, "render.tiles", Restart, No)
 ECHOSLICE_RENDER_KEY(camera_eye, "camera.eye", Live, Set)

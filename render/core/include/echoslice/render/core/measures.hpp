@@ -1,10 +1,11 @@
 #pragma once
-// Integrated measures (Paper D, D.5): the outline bands' legend as a coloured curve along the
-// transducer's track with the elapsed seconds at band boundaries, a depth axis at an edge of
-// the bounding box with labelled 10 m ticks, and an optional horizontal 10 m grid. The
+// Integrated measures (Paper D, D.5) and the colour scale: the outline bands' legend as a coloured
+// curve along the transducer's track with the elapsed seconds at band boundaries, a depth axis at
+// an edge of the bounding box with labelled 10 m ticks, and an optional horizontal 10 m grid. The
 // geometry is GL-free; drawing is on the read-back frame with OpenImageIO (lines, and text in
 // DejaVu Sans through FreeType).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -15,6 +16,8 @@
 
 #include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/io/core/scan_bounds.hpp"
+#include "echoslice/io/core/scan_metadata.hpp"
+#include "echoslice/render/core/transfer_function.hpp"
 
 namespace echoslice::render {
 
@@ -59,6 +62,28 @@ struct Segment {
 };
 std::vector<Segment> grid_lines(const io::Aabb& bounds, double depth_m);
 
+// The colour scale: the transfer function's strip over its window, the window's ends
+// labelled in the data's units (dB where the stream says what its intensities are, else
+// intensity), and a tick where the function stops being transparent. Drawn at the frame's
+// bottom right.
+struct ColourScale {
+  std::vector<glm::dvec4> strip;  // straight RGBA at kColourScaleSamples intensities lo → hi
+  double lo = 0.0;                // intensities at the strip's ends
+  double hi = 1.0;
+  std::optional<double> visible_from;  // the lowest intensity with opacity > 0, if in (lo, hi]
+  std::optional<io::DbScale> db;
+};
+inline constexpr int kColourScaleSamples = 64;
+// `transfer`: as the frame uses it (windowed over `window`).
+ColourScale colour_scale(const TransferFunction& transfer, const IntensityWindow& window,
+                         const std::optional<io::DbScale>& db);
+// An intensity as the scale labels it: "-40 dB" (DbScale::db, nearest dB), else "0.35".
+std::string colour_scale_label(const ColourScale& scale, double intensity);
+// What the values are: "Sv dB", "TS dB", "amplitude dB", or "intensity".
+std::string colour_scale_units(const ColourScale& scale);
+// Where the strip lies in a width × height frame (pixels, row 0 at the top): x0, y0, x1, y1.
+std::array<int, 4> colour_scale_strip_rect(std::uint32_t width, std::uint32_t height);
+
 // What draw_measures needs about the frame: world → clip, the image size, the track and the
 // outline bands (for the legend's colours).
 struct MeasureFrame {
@@ -71,6 +96,7 @@ struct MeasureFrame {
   bool legend = false;
   bool depth_axis = false;
   std::optional<double> grid_depth_m;  // none: no grid
+  std::optional<ColourScale> colour_scale;
 };
 // Draws into the image (row 0 at the top); returns false if the font cannot be loaded (the
 // lines are drawn anyway).

@@ -70,6 +70,9 @@ struct RenderSettings {
   ShadowSettings shadows;
   OutlineSettings outlines;
   MeasureSettings measures;  // the legend is drawn with the outlines
+  // The transfer function's colour scale at the bottom right (measures.hpp); its units are
+  // the newest live scan's (io::ScanMetadata::db).
+  bool colour_scale = false;
 };
 
 struct FrameStats {

@@ -55,13 +55,14 @@ struct ViewChoices {
   bool transfer_is_file = false;  // … a file: its own intensities, no window unless `window`
   std::optional<IntensityWindow> window;  // render.window = [lo, hi]; none: "auto", fitted
   bool outlines = false;                  // outline.enabled was given
+  bool colour_scale = false;              // render.colour_scale was given (default: on)
 };
 
 // The settings a frame of the live store is rendered with: `settings` as configured, with
 // what `choices` leaves open decided from the store — the modality's preset (thresholded at
 // `threshold`, the control API's render.threshold), the window (fitted; `window_in_force`
 // is the previous frame's, for the hysteresis, and is updated), outlines off where the
-// modality has none.
+// modality has none, the colour scale on.
 void apply_data_defaults(const ViewChoices& choices, double threshold,
                          const reconstruction::ScanStore& store,
                          std::optional<IntensityWindow>& window_in_force, RenderSettings& settings);
