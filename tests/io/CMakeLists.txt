@@ -23,7 +23,8 @@ add_executable(echoslice_io_tests
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_tests PRIVATE
-  echoslice::io PkgConfig::OpenImageIO ZLIB::ZLIB fmt::fmt GTest::gmock GTest::gtest_main)
+  echoslice::io PkgConfig::OpenImageIO ZLIB::ZLIB fmt::fmt tomlplusplus::tomlplusplus
+  GTest::gmock GTest::gtest_main)
 # The real recordings beside the repository (../shared/data).
 target_compile_definitions(echoslice_io_tests PRIVATE
   ECHOSLICE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

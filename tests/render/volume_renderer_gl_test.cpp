@@ -261,8 +261,10 @@ TEST_F(VolumeRendererGL, UltrasoundSweepMatchesTheCpuReference) {
   camera.eye = centre + 0.1 * glm::dvec3(-std::sin(0.44), -std::cos(0.44), 0.35);
   camera.ortho_height_m = 0.03;
   settings.camera = camera;
+  // From 0.2: the gel's speckle (mostly 0.1–0.35) shows as haze around the vessel's bright
+  // wall (0.8–1.0), the only object these 12 mm deep frames hold.
   settings.transfer = TransferFunction(
-      5e-4, {{0.0, {0, 0, 0, 0}}, {0.4, {0.3, 0.3, 0.3, 0.0}}, {1.0, {1.0, 0.9, 0.8, 0.6}}});
+      5e-4, {{0.0, {0, 0, 0, 0}}, {0.2, {0.3, 0.3, 0.3, 0.0}}, {1.0, {1.0, 0.9, 0.8, 0.6}}});
   expect_matches_reference("ultrasound_sweep", scans, 12, settings, kResolvedFull, kResolvedBlocks);
 }
 
@@ -288,6 +290,12 @@ TEST_F(VolumeRendererGL, RangeChangeWithinTheStreamMatchesTheCpuReference) {
   settings.width = 128;
   settings.height = 96;
   settings.skip = 2;
+  // Opaque from just under the noise (−75 dB Sv, intensity 0.17): every fan shows whole,
+  // so the longer ones' extra range is in the picture, not only the bottom and a school.
+  settings.transfer = TransferFunction(0.5, {{0.0, {0.0, 0.0, 0.0, 0.0}},
+                                             {0.1, {0.05, 0.15, 0.6, 0.0}},
+                                             {0.35, {0.1, 0.55, 0.9, 0.03}},
+                                             {1.0, {1.0, 1.0, 0.9, 0.8}}});
   expect_matches_reference("sonar_range_change", scans, 16, settings, kResolvedFull,
                            kResolvedBlocks);
 }
@@ -511,8 +519,10 @@ TEST_F(VolumeRendererGL, GoldenSonarTurn) {
   if (std::getenv("ECHOSLICE_SAVE_ACTUAL"))
     testing::save_comparison("sonar_turn", image, golden.value());
   // Looked at when made (and remade when the synthetic sonar's ringing shrank and its schools
-  // grew): the bottom under both sides of the turn, the plankton layer and a school where
-  // the generator put them. Another llvmpipe or a GPU rounds filtering and blending
+  // grew, and when its echoes became Sv: the school blue at −55 to −30 dB instead of pale
+  // yellow, the −62 dB plankton layer below the default's 0.35, the ringing a thin line at
+  // the transducer): the bottom under both sides of the turn and a school where the
+  // generator put them. Another llvmpipe or a GPU rounds filtering and blending
   // differently, and slivers' edge pixels may flip; that change of the synthetic data moved
   // 0.46 % of the pixels by more than 8 levels (mean 0.33), which these bounds catch.
   expect_images_close("sonar_turn", image, golden.value(), 8, 0.003, 0.2);

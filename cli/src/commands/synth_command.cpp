@@ -62,8 +62,9 @@ void add_synth_command(CLI::App& app, Commands& commands) {
   auto* command = app.add_subcommand(
       "synth",
       "Write a synthetic survey: a vessel's ME70-like sonar fans over fish schools and a sea "
-      "bottom, or a freehand ultrasound sweep over a phantom. Deterministic for a seed; also "
-      "writes ground_truth.toml, the analytic scene.");
+      "bottom (intensities Sv, -90 dB to 0 dB), or a freehand ultrasound sweep over a phantom "
+      "(specular surfaces over speckle, 60 dB displayed). Deterministic for a seed; also "
+      "writes ground_truth.toml, the analytic scene (docs/formats.md).");
   command->add_option("OUT", synth.output, "Survey directory to create (must be empty)")
       ->required();
   command->add_option("--kind", state->kind, "sonar | ultrasound")

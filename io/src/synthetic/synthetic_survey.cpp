@@ -42,6 +42,26 @@ const char* to_string(SyntheticTrack track) {
   return "unknown";
 }
 
+const char* to_string(SyntheticRegion region) {
+  switch (region) {
+    case SyntheticRegion::None:
+      return "none";
+    case SyntheticRegion::School:
+      return "school";
+    case SyntheticRegion::Seabed:
+      return "seabed";
+    case SyntheticRegion::SubBottom:
+      return "sub-bottom";
+    case SyntheticRegion::Tissue:
+      return "tissue";
+    case SyntheticRegion::Anechoic:
+      return "anechoic";
+    case SyntheticRegion::Interface:
+      return "interface";
+  }
+  return "unknown";
+}
+
 SyntheticSurvey::SyntheticSurvey(const SyntheticOptions& options) : options_(options) {
   ECHOSLICE_ASSERT(options.pings > 0, "a synthetic survey needs at least one ping");
   ECHOSLICE_ASSERT(is_supported(options.pixel_format), "unsupported pixel format");
@@ -56,6 +76,10 @@ Scan SyntheticSurvey::scan(std::uint32_t index) const {
 
 double SyntheticSurvey::density(const glm::dvec3& world_m, double time_s) const {
   return scene_->density(world_m, time_s);
+}
+
+SyntheticRegion SyntheticSurvey::region(const glm::dvec3& world_m, double time_s) const {
+  return scene_->region(world_m, time_s);
 }
 
 std::string SyntheticSurvey::ground_truth_toml() const { return scene_->ground_truth_toml(); }

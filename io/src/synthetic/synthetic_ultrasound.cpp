@@ -1,10 +1,14 @@
 // Synthetic tracked freehand ultrasound: a linear probe (default 128 × 160 pixels of
 // 0.3 mm) swept by hand at 8–15 mm/s and 25–35 frames/s over a gel phantom holding a
-// bright sphere, an anechoic cyst, a vessel with a bright wall and three thin wires.
+// bright sphere, an anechoic cyst, a vessel with a bright wall and three thin wires. Echo
+// levels are in dB re the brightest reflector, log-compressed over
+// kSyntheticUltrasoundDynamicRangeDb as a B-mode display shows them: tissue is Rayleigh speckle
+// around −42 dB (intensity 0.1–0.35), objects' surfaces are specular, −10 to 0 dB (0.8–1.0).
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
@@ -21,19 +25,43 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kStartTime_s = 1000.0;  // tracker clocks count from their own start
 constexpr double kPixel_m = 0.3e-3;
-constexpr double kBackground = 0.1;
+constexpr double kTissue_dB = -42.0;  // the gel's mean level
+constexpr double kNoise_dB = -62.0;   // electronic noise, below the displayed range
+// A surface seen side-on (normal across the beam) echoes this much less than head-on; the
+// beam is taken as vertical (the hand tilts it by 2° at most).
+constexpr double kObliqueLoss_dB = 4.0;
+// A specular echo is Rician: a steady reflection plus this much diffuse amplitude.
+constexpr double kSpecularSpread = 0.15;
 
 enum class Shape { Sphere, CylinderY };
+enum class Inside { Tissue, Anechoic, Reflector };
 
 struct PhantomObject {
   const char* name;
   Shape shape;
   glm::dvec3 centre_m;
   double radius_m;
-  double echogenicity;
-  double wall_m;  // bright wall thickness outside the radius (vessels), 0: none
-  double wall_echogenicity;
+  Inside inside;
+  double inside_db;   // Tissue: mean level; Reflector: specular level; Anechoic: unused
+  double surface_m;   // thickness of the specular surface outside radius_m, 0: none
+  double surface_db;  // its level head-on
 };
+
+// The mean echo at a point: what it is and its level in dB (none: no echo but noise).
+struct Echo {
+  SyntheticRegion region = SyntheticRegion::None;
+  std::optional<double> level_db;
+  bool specular = false;
+};
+
+double linear(double db) { return std::pow(10.0, db / 10.0); }
+
+// Depth attenuation that the scanner's time-gain compensation leaves (0 to −3 dB).
+double attenuation_db(double depth_m) {
+  return 20.0 * std::log10(0.6 + 0.4 * std::exp(-std::max(0.0, depth_m) / 0.04));
+}
+
+double intensity_of_db(double db) { return 1.0 + db / kSyntheticUltrasoundDynamicRangeDb; }
 
 class UltrasoundScene final : public SyntheticScene {
  public:
@@ -68,31 +96,60 @@ class UltrasoundScene final : public SyntheticScene {
     const glm::dvec3 mid = 0.5 * (low + high);
     const double length = std::max(6e-3, high.y - low.y);
     auto jitter = [&](double amount) { return random.uniform(-amount, amount); };
+    const double sphere_radius = std::min(5e-3, 0.45 * length + 1e-3);
+    const double cyst_radius = std::min(4e-3, 0.4 * length + 1e-3);
+    const double wire_radius = 0.5e-3;
+    // A specular surface as thick as the axial resolution (two pixels).
+    const double surface = 2 * kPixel_m;
     objects_ = {
         {"sphere",
          Shape::Sphere,
          {mid.x + 6e-3 + jitter(2e-3), mid.y + jitter(0.1 * length), -20e-3 + jitter(3e-3)},
-         std::min(5e-3, 0.45 * length + 1e-3),
-         0.9,
-         0.0,
-         0.0},
+         sphere_radius,
+         Inside::Tissue,
+         -36.0,
+         surface,
+         -3.0},
         {"cyst",
          Shape::Sphere,
          {mid.x - 8e-3 + jitter(2e-3), mid.y + jitter(0.1 * length), -30e-3 + jitter(3e-3)},
-         std::min(4e-3, 0.4 * length + 1e-3),
-         0.02,
+         cyst_radius,
+         Inside::Anechoic,
          0.0,
-         0.0},
+         surface,
+         -5.0},
         {"vessel",
          Shape::CylinderY,
          {mid.x - 2e-3 + jitter(2e-3), 0.0, -12e-3 + jitter(2e-3)},
          2.2e-3,
-         0.03,
+         Inside::Anechoic,
+         0.0,
          0.7e-3,
-         0.85},
-        {"wire_left", Shape::CylinderY, {mid.x - 10e-3, 0.0, -38e-3}, 0.5e-3, 1.0, 0.0, 0.0},
-        {"wire_centre", Shape::CylinderY, {mid.x, 0.0, -40e-3}, 0.5e-3, 1.0, 0.0, 0.0},
-        {"wire_right", Shape::CylinderY, {mid.x + 10e-3, 0.0, -42e-3}, 0.5e-3, 1.0, 0.0, 0.0},
+         -2.0},
+        {"wire_left",
+         Shape::CylinderY,
+         {mid.x - 10e-3, 0.0, -38e-3},
+         wire_radius,
+         Inside::Reflector,
+         0.0,
+         0.0,
+         0.0},
+        {"wire_centre",
+         Shape::CylinderY,
+         {mid.x, 0.0, -40e-3},
+         wire_radius,
+         Inside::Reflector,
+         0.0,
+         0.0,
+         0.0},
+        {"wire_right",
+         Shape::CylinderY,
+         {mid.x + 10e-3, 0.0, -42e-3},
+         wire_radius,
+         Inside::Reflector,
+         0.0,
+         0.0,
+         0.0},
     };
   }
 
@@ -104,18 +161,13 @@ class UltrasoundScene final : public SyntheticScene {
   }
 
   double density(const glm::dvec3& p, double /*time_s*/) const override {
-    if (p.z > 0.0) return 0.0;  // above the phantom surface: air
-    double echo = kBackground;
-    for (const PhantomObject& o : objects_) {
-      const glm::dvec3 d = p - o.centre_m;
-      const double r = o.shape == Shape::Sphere ? glm::length(d) : std::hypot(d.x, d.z);
-      if (r < o.radius_m) {
-        echo = o.echogenicity;
-      } else if (o.wall_m > 0.0 && r < o.radius_m + o.wall_m) {
-        echo = o.wall_echogenicity;
-      }
-    }
-    return echo;
+    const Echo e = echo(p);
+    if (!e.level_db) return 0.0;
+    return std::clamp(intensity_of_db(*e.level_db + attenuation_db(-p.z)), 0.0, 1.0);
+  }
+
+  SyntheticRegion region(const glm::dvec3& p, double /*time_s*/) const override {
+    return echo(p).region;
   }
 
   Scan scan(std::uint32_t index) const override {
@@ -135,14 +187,7 @@ class UltrasoundScene final : public SyntheticScene {
       for (std::uint32_t u = 0; u < width_; ++u) {
         const glm::dvec2 q = pixel_centre_on_plane(scan.geometry, width_, height_, u, v);
         const glm::dvec3 p(scan.pose * glm::dvec4(q, 0.0, 1.0));
-        RandomStream random(hash_indices(options_.seed, index, u, v));
-        // Rayleigh-distributed amplitude speckle, depth attenuation partly compensated by
-        // the scanner's gain, then log compression over 30 dB as a scanner displays it.
-        const double rayleigh = std::sqrt(-2.0 * std::log(random.uniform())) / 1.2533;
-        const double attenuation = 0.6 + 0.4 * std::exp(q.y / -0.04);
-        const double amplitude =
-            std::sqrt(density(p, scan.timestamp_s)) * rayleigh * attenuation + 1e-3;
-        const double intensity = (20.0 * std::log10(amplitude) + 20.0) / 30.0;
+        const double intensity = echo_intensity(p, index, u, v);
         store_intensity(scan.pixels, static_cast<std::size_t>(v) * width_ + u,
                         options_.pixel_format, intensity);
       }
@@ -153,18 +198,29 @@ class UltrasoundScene final : public SyntheticScene {
   std::string ground_truth_toml() const override {
     std::string out = fmt::format(
         "# Ground truth of a synthetic freehand ultrasound sweep (echoslice synth, seed {}).\n"
-        "# World: x, y on the phantom surface (z = 0), z up, metres. Echogenicity is\n"
-        "# background {} inside the phantom (z < 0), 0 above; objects override it in order.\n"
+        "# World: x, y on the phantom surface (z = 0), z up, metres. Levels in dB re the\n"
+        "# brightest reflector: gel tissue_db inside the phantom (z < 0), nothing above;\n"
+        "# objects override it in order. An object's inside is tissue (Rayleigh speckle around\n"
+        "# inside_db), anechoic (noise only) or a reflector (specular, inside_db); a surface of\n"
+        "# surface_m outside radius_m is specular at surface_db − oblique_loss_db·(1 − |n_z|).\n"
+        "# Depth adds 20·log10(0.6 + 0.4·exp(−depth/0.04 m)); noise_db is added as power.\n"
+        "# intensity = 1 + dB / dynamic_range_db, clamped to [0, 1]; density(p, t) is that of\n"
+        "# the mean level, before speckle and noise.\n"
         "kind = \"ultrasound\"\nseed = {}\nframe_rate_hz = {}\nspeed_m_per_s = {}\n"
-        "start_time_s = {}\nbackground = {}\n",
-        options_.seed, kBackground, options_.seed, frame_rate_hz_, speed_m_s_, kStartTime_s,
-        kBackground);
+        "start_time_s = {}\ndynamic_range_db = {}\ntissue_db = {}\nnoise_db = {}\n"
+        "oblique_loss_db = {}\nspecular_spread = {}\n",
+        options_.seed, options_.seed, frame_rate_hz_, speed_m_s_, kStartTime_s,
+        kSyntheticUltrasoundDynamicRangeDb, kTissue_dB, kNoise_dB, kObliqueLoss_dB,
+        kSpecularSpread);
     for (const PhantomObject& o : objects_) {
+      const char* inside = o.inside == Inside::Tissue     ? "tissue"
+                           : o.inside == Inside::Anechoic ? "anechoic"
+                                                          : "reflector";
       out += fmt::format(
           "\n[[object]]\nname = \"{}\"\nshape = \"{}\"\ncentre_m = [{}, {}, {}]\nradius_m = {}\n"
-          "echogenicity = {}\nwall_m = {}\nwall_echogenicity = {}\n",
+          "inside = \"{}\"\ninside_db = {}\nsurface_m = {}\nsurface_db = {}\n",
           o.name, o.shape == Shape::Sphere ? "sphere" : "cylinder along y", o.centre_m.x,
-          o.centre_m.y, o.centre_m.z, o.radius_m, o.echogenicity, o.wall_m, o.wall_echogenicity);
+          o.centre_m.y, o.centre_m.z, o.radius_m, inside, o.inside_db, o.surface_m, o.surface_db);
     }
     return out;
   }
@@ -193,6 +249,52 @@ class UltrasoundScene final : public SyntheticScene {
     const glm::dvec3 origin = at.position_m + lateral * right + glm::dvec3(0.0, 0.0, -press);
     m[3] = glm::dvec4(origin, 1.0);
     return m;
+  }
+
+  Echo echo(const glm::dvec3& p) const {
+    if (p.z > 0.0) return {};  // above the phantom surface: air
+    Echo e{SyntheticRegion::Tissue, kTissue_dB, false};
+    for (const PhantomObject& o : objects_) {
+      const glm::dvec3 d = o.shape == Shape::Sphere
+                               ? p - o.centre_m
+                               : glm::dvec3(p.x - o.centre_m.x, 0.0, p.z - o.centre_m.z);
+      const double r = glm::length(d);
+      if (r < o.radius_m) {
+        switch (o.inside) {
+          case Inside::Tissue:
+            e = {SyntheticRegion::Tissue, o.inside_db, false};
+            break;
+          case Inside::Anechoic:
+            e = {SyntheticRegion::Anechoic, std::nullopt, false};
+            break;
+          case Inside::Reflector:
+            e = {SyntheticRegion::Interface, o.inside_db, true};
+            break;
+        }
+      } else if (r < o.radius_m + o.surface_m) {
+        const double facing = std::abs(d.z) / r;  // |n_z|: 1 where the beam meets it head-on
+        e = {SyntheticRegion::Interface, o.surface_db - kObliqueLoss_dB * (1.0 - facing), true};
+      }
+    }
+    return e;
+  }
+
+  // Tissue is Rayleigh speckle (power exponential), a surface a Rician echo; electronic noise
+  // adds its own power.
+  double echo_intensity(const glm::dvec3& p, std::uint32_t index, std::uint32_t u,
+                        std::uint32_t v) const {
+    RandomStream random(hash_indices(options_.seed, index, u, v));
+    double power = linear(kNoise_dB) * -std::log(random.uniform());
+    const double speckle = -std::log(random.uniform());
+    const double in_phase = 1.0 + kSpecularSpread * random.normal();
+    const double quadrature = kSpecularSpread * random.normal();
+    const Echo e = echo(p);
+    if (e.level_db) {
+      const double fluctuation =
+          e.specular ? in_phase * in_phase + quadrature * quadrature : speckle;
+      power += linear(*e.level_db + attenuation_db(-p.z)) * fluctuation;
+    }
+    return intensity_of_db(10.0 * std::log10(power));
   }
 
   SyntheticOptions options_;

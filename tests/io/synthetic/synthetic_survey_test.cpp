@@ -1,11 +1,16 @@
 // Synthetic surveys: deterministic for a seed, realistic in the ways the issue names, and
 // faithful to their own ground truth.
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <optional>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <toml++/toml.h>
 #include <glm/geometric.hpp>
 
 #include "echoslice/io/core/scan_validator.hpp"
@@ -194,16 +199,175 @@ void expect_scans_show_ground_truth(const SyntheticSurvey& survey, double dark_b
 }
 
 TEST(SyntheticSurvey, SonarScansShowSchoolsAndBottomOfTheGroundTruth) {
-  // Empty water (density < 0.02) against schools and bottom (> 0.5).
+  // Empty water (density < 0.02: Sv below −88 dB, noise only) against school cores and the
+  // bottom (> 0.5: Sv above −45 dB).
   expect_scans_show_ground_truth(SyntheticSurvey(options(SyntheticKind::Sonar, 64, 1)), 0.02, 0.4);
   EXPECT_THAT(SyntheticSurvey(options(SyntheticKind::Sonar, 4, 1)).ground_truth_toml(),
               ::testing::HasSubstr("[[school]]"));
 }
 
 TEST(SyntheticSurvey, UltrasoundScansShowThePhantomOfTheGroundTruth) {
-  // Background gel (0.1) and anechoic regions against the bright sphere, wall and wires.
-  expect_scans_show_ground_truth(SyntheticSurvey(options(SyntheticKind::Ultrasound, 32, 1)), 0.15,
-                                 0.2);
+  // Anechoic cyst and lumen (density 0) against the specular surfaces and wires (> 0.5).
+  expect_scans_show_ground_truth(SyntheticSurvey(options(SyntheticKind::Ultrasound, 32, 1)), 0.05,
+                                 0.6);
+}
+
+// What the pixels of a survey's scans show, sorted by their ground-truth region.
+struct Pixel {
+  double intensity;
+  double density;
+  double range_m;  // from the plane's origin (the transducer or the probe face)
+  double depth_m;  // world −z
+};
+
+std::map<SyntheticRegion, std::vector<Pixel>> pixels_by_region(const SyntheticSurvey& survey) {
+  std::map<SyntheticRegion, std::vector<Pixel>> out;
+  for (std::uint32_t i = 0; i < survey.size(); ++i) {
+    const Scan scan = survey.scan(i);
+    for (std::uint32_t v = 0; v < scan.height; ++v) {
+      for (std::uint32_t u = 0; u < scan.width; ++u) {
+        const glm::dvec2 q = pixel_centre_on_plane(scan.geometry, scan.width, scan.height, u, v);
+        const glm::dvec3 p(scan.pose * glm::dvec4(q, 0.0, 1.0));
+        out[survey.region(p, scan.timestamp_s)].push_back(
+            {static_cast<double>(scan.intensity(u, v)), survey.density(p, scan.timestamp_s),
+             glm::length(q), -p.z});
+      }
+    }
+  }
+  return out;
+}
+
+double quantile(std::vector<double> values, double q) {
+  EXPECT_FALSE(values.empty());
+  if (values.empty()) return std::nan("");
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+template <typename F>
+std::vector<double> map_pixels(const std::vector<Pixel>& pixels, F f) {
+  std::vector<double> out;
+  for (const Pixel& p : pixels) {
+    if (const auto value = f(p)) out.push_back(*value);
+  }
+  return out;
+}
+
+// docs/formats.md (ground_truth.toml): synthetic sonar intensities are Sv, −90 dB at 0 and
+// 0 dB at 1, linear in between.
+double sonar_db(double intensity) { return -90.0 + 90.0 * intensity; }
+
+TEST(SyntheticSurvey, SonarRangeConstantsAreTheDocumentedOnes) {
+  EXPECT_EQ(kSyntheticSonarDbAtZero, -90.0);
+  EXPECT_EQ(kSyntheticSonarDbAtOne, 0.0);
+  EXPECT_EQ(kSyntheticUltrasoundDynamicRangeDb, 60.0);
+}
+
+TEST(SyntheticSurvey, SonarEchoesAreSvOfSchoolsSeabedAndNoiseAsEchogramsShowThem) {
+  const auto regions = pixels_by_region(SyntheticSurvey(options(SyntheticKind::Sonar, 64, 1)));
+  auto db_of = [](const Pixel& p) { return std::optional(sonar_db(p.intensity)); };
+  const auto school = map_pixels(regions.at(SyntheticRegion::School), db_of);
+  const auto seabed = map_pixels(regions.at(SyntheticRegion::Seabed), db_of);
+  // Open water away from the transducer's ringing (first 10 m) and the plankton layer
+  // (16 ± 3 m deep): noise alone.
+  const auto noise = map_pixels(regions.at(SyntheticRegion::None), [](const Pixel& p) {
+    return p.range_m > 10.0 && std::abs(p.depth_m - 16.0) > 12.0
+               ? std::optional(sonar_db(p.intensity))
+               : std::nullopt;
+  });
+  ASSERT_GT(school.size(), 500u);
+  ASSERT_GT(seabed.size(), 500u);
+  ASSERT_GT(noise.size(), 10000u);
+  // Herring-like schools −55 to −30 dB; a sandy or muddy seabed −20 to −10 dB.
+  EXPECT_GE(quantile(school, 0.5), -55.0);
+  EXPECT_LE(quantile(school, 0.5), -30.0);
+  EXPECT_GE(quantile(seabed, 0.5), -20.0);
+  EXPECT_LE(quantile(seabed, 0.5), -10.0);
+  // Noise about −75 dB (±2 dB: speckle of 4 looks shifts the median by −0.4 dB), varying
+  // like speckle (a 4-look gamma's spread, 2.3 dB, within a factor of 2).
+  EXPECT_NEAR(quantile(noise, 0.5), -75.0, 2.0);
+  EXPECT_GT(quantile(noise, 0.84) - quantile(noise, 0.16), 2 * 1.15);
+  EXPECT_LT(quantile(noise, 0.84) - quantile(noise, 0.16), 2 * 4.6);
+  // One u8 step is 90/255 = 0.35 dB: noise stays above 0 and the seabed below 255.
+  EXPECT_GT(quantile(noise, 0.001), -90.0 + 0.5);
+  EXPECT_LT(quantile(seabed, 0.999), 0.0 - 0.5);
+  // A transfer function can tell them apart: most school pixels below most seabed pixels,
+  // and both well above the noise.
+  EXPECT_LT(quantile(school, 0.9), quantile(seabed, 0.1));
+  EXPECT_GT(quantile(school, 0.1), quantile(noise, 0.99));
+}
+
+TEST(SyntheticSurvey, SonarDensityIsTheSvOfSchoolsAndBottomBeforeSpeckleAndNoise) {
+  const auto regions = pixels_by_region(SyntheticSurvey(options(SyntheticKind::Sonar, 32, 2)));
+  for (SyntheticRegion region : {SyntheticRegion::School, SyntheticRegion::Seabed}) {
+    // Pixel dB minus the density's dB: speckle only, whose median for the mean of 4
+    // exponentials is 10·log10(0.918) = −0.37 dB (noise is 40 dB lower and adds nothing).
+    const auto difference = map_pixels(regions.at(region), [](const Pixel& p) {
+      return std::optional(sonar_db(p.intensity) - sonar_db(p.density));
+    });
+    EXPECT_NEAR(quantile(difference, 0.5), -0.37, 0.3) << to_string(region);
+  }
+  // Water holds no scene object: its density is 0.
+  for (const Pixel& p : regions.at(SyntheticRegion::None)) ASSERT_EQ(p.density, 0.0);
+}
+
+TEST(SyntheticSurvey, SonarRegionsAreWhereTheGroundTruthFilePutsThem) {
+  const SyntheticSurvey survey(options(SyntheticKind::Sonar, 16, 4));
+  const toml::table truth = toml::parse(survey.ground_truth_toml());
+  EXPECT_EQ(truth["quantity"].value<std::string>(), "Sv");
+  EXPECT_EQ(truth["db_at_zero"].value<double>(), -90.0);
+  EXPECT_EQ(truth["db_at_one"].value<double>(), 0.0);
+  const double t0 = truth["start_time_s"].value<double>().value();
+  const toml::array& schools = *truth["school"].as_array();
+  ASSERT_FALSE(schools.empty());
+  for (const auto& node : schools) {
+    const toml::table& school = *node.as_table();
+    auto vec3_at = [&](const char* key) {
+      const toml::array& a = *school[key].as_array();
+      return glm::dvec3(a[0].value<double>().value(), a[1].value<double>().value(),
+                        a[2].value<double>().value());
+    };
+    const double t = t0 + 10.0;
+    const glm::dvec3 centre = vec3_at("centre_m") + 10.0 * vec3_at("drift_m_per_s");
+    EXPECT_EQ(survey.region(centre, t), SyntheticRegion::School);
+    // Above the school by more than its half height: water.
+    const glm::dvec3 above = centre + glm::dvec3(0.0, 0.0, vec3_at("semi_axes_m").z + 1.0);
+    EXPECT_EQ(survey.region(above, t), SyntheticRegion::None);
+  }
+  // The bottom's depth at the origin, from the file's formula: x = 0 leaves sin(phase).
+  const toml::table& bottom = *truth["bottom"].as_table();
+  const double depth = bottom["base_depth_m"].value<double>().value() +
+                       bottom["amplitude_m"].value<double>().value() *
+                           std::sin(bottom["phase"].value<double>().value());
+  const double layer = bottom["layer_m"].value<double>().value();
+  EXPECT_EQ(survey.region({0.0, 0.0, -(depth - 0.5)}, t0), SyntheticRegion::None);
+  EXPECT_EQ(survey.region({0.0, 0.0, -(depth + 0.5 * layer)}, t0), SyntheticRegion::Seabed);
+  EXPECT_EQ(survey.region({0.0, 0.0, -(depth + layer + 1.0)}, t0), SyntheticRegion::SubBottom);
+}
+
+TEST(SyntheticSurvey, UltrasoundShowsBrightSpecularSurfacesOverSpeckle) {
+  const auto regions = pixels_by_region(SyntheticSurvey(options(SyntheticKind::Ultrasound, 32, 1)));
+  auto intensity = [](const Pixel& p) { return std::optional(p.intensity); };
+  const auto tissue = map_pixels(regions.at(SyntheticRegion::Tissue), intensity);
+  const auto surface = map_pixels(regions.at(SyntheticRegion::Interface), intensity);
+  const auto anechoic = map_pixels(regions.at(SyntheticRegion::Anechoic), intensity);
+  ASSERT_GT(surface.size(), 1000u);
+  ASSERT_GT(anechoic.size(), 1000u);
+  // Tissue speckle mostly 0.1–0.35 on the 60 dB display (Rayleigh: 8 dB from the 10th
+  // percentile to the median, 5 dB from the median to the 90th; ±0.03 for the depth).
+  EXPECT_GE(quantile(tissue, 0.1), 0.07);
+  EXPECT_LE(quantile(tissue, 0.9), 0.38);
+  EXPECT_NEAR(quantile(tissue, 0.5), 0.24, 0.04);
+  // Specular surfaces and wires 0.8–1.0; anechoic insides dark.
+  EXPECT_GE(quantile(surface, 0.1), 0.78);
+  EXPECT_GE(quantile(surface, 0.5), 0.85);
+  EXPECT_LE(quantile(surface, 0.5), 1.0);
+  EXPECT_LT(quantile(anechoic, 0.9), 0.05);
+  // The default ultrasound transfer function is transparent to 0.4: it shows the surfaces
+  // and hides the speckle.
+  EXPECT_LT(quantile(tissue, 0.95), 0.4);
+  EXPECT_GT(quantile(surface, 0.02), 0.6);
 }
 
 TEST(SyntheticSurvey, PixelFormatsQuantiseTheSameIntensities) {

@@ -18,6 +18,27 @@
 namespace echoslice::io {
 
 enum class SyntheticKind { Sonar, Ultrasound };
+
+// Synthetic sonar intensities are Sv-like (volume backscattering strength, dB re 1 m⁻¹),
+// linear in dB: intensity 0 ↔ kSyntheticSonarDbAtZero, 1 ↔ kSyntheticSonarDbAtOne. The noise
+// (about −75 dB) stays above 0 and the seabed (−20 to −10 dB) below 1 after u8 quantisation.
+inline constexpr double kSyntheticSonarDbAtZero = -90.0;
+inline constexpr double kSyntheticSonarDbAtOne = 0.0;
+// Synthetic ultrasound intensities are log-compressed echo amplitude over this dynamic range,
+// 0 dB being the brightest reflector: intensity = 1 + dB / range.
+inline constexpr double kSyntheticUltrasoundDynamicRangeDb = 60.0;
+
+// What a world point of a synthetic scene is (SyntheticSurvey::region), for test masks.
+enum class SyntheticRegion : std::uint8_t {
+  None,       // sonar: open water (noise, plankton); ultrasound: air above the phantom
+  School,     // sonar: inside a fish school's ellipsoid
+  Seabed,     // sonar: the bottom echo, from the bottom surface to seabed_layer_m below it
+  SubBottom,  // sonar: deeper, where the bottom echo has faded
+  Tissue,     // ultrasound: speckle of the gel and of the echogenic sphere's inside
+  Anechoic,   // ultrasound: inside the cyst and the vessel's lumen
+  Interface,  // ultrasound: a specular surface: an object's boundary, the vessel wall, a wire
+};
+const char* to_string(SyntheticRegion region);
 enum class SyntheticTrack { Straight, Turn, Zigzag, Loop };
 
 std::optional<SyntheticKind> parse_synthetic_kind(std::string_view name);
@@ -44,6 +65,7 @@ class SyntheticScene {
   virtual ~SyntheticScene() = default;
   virtual Scan scan(std::uint32_t index) const = 0;
   virtual double density(const glm::dvec3& world_m, double time_s) const = 0;
+  virtual SyntheticRegion region(const glm::dvec3& world_m, double time_s) const = 0;
   virtual ScanGeometry geometry() const = 0;
   virtual std::string ground_truth_toml() const = 0;
 };
@@ -56,9 +78,12 @@ class SyntheticSurvey {
   std::uint32_t size() const { return options_.pings; }
   Scan scan(std::uint32_t index) const;
 
-  // Ground truth: the scene's echo density in [0, 1] at a world point and time, before
-  // speckle, noise and quantisation.
+  // Ground truth: the scene's echo density in [0, 1] at a world point and time — the
+  // intensity a scan shows there before speckle, noise and quantisation (sonar: schools and
+  // bottom only, on the kSyntheticSonarDb scale; ultrasound: the phantom's mean echo level).
   double density(const glm::dvec3& world_m, double time_s) const;
+  // Ground truth: which part of the scene a world point is in at a time.
+  SyntheticRegion region(const glm::dvec3& world_m, double time_s) const;
   // The analytic description of the scene (schools, bottom, phantom objects) as TOML.
   std::string ground_truth_toml() const;
   SurveyManifest manifest() const;
