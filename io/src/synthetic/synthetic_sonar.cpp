@@ -229,6 +229,9 @@ class SonarScene final : public SyntheticScene {
 
   Scan scan(std::uint32_t index) const override {
     Scan scan;
+    // Sv-like dB over [kSyntheticSonarDbAtZero, kSyntheticSonarDbAtOne].
+    scan.metadata = {Modality::Sonar,
+                     DbScale{DbQuantity::Sv, kSyntheticSonarDbAtZero, kSyntheticSonarDbAtOne}};
     scan.sequence = index;
     const double dt = 1.0 / ping_rate_hz_;
     RandomStream jitter(hash_indices(options_.seed, 0x7197, index));

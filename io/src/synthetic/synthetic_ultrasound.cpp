@@ -172,6 +172,7 @@ class UltrasoundScene final : public SyntheticScene {
 
   Scan scan(std::uint32_t index) const override {
     Scan scan;
+    scan.metadata.modality = Modality::Ultrasound;  // B-mode grey levels, no calibrated dB
     scan.sequence = index;
     const double dt = 1.0 / frame_rate_hz_;
     RandomStream jitter(hash_indices(options_.seed, 0x7197, index));
