@@ -29,6 +29,7 @@ add_library(echoslice_io
   src/synthetic/synthetic_ultrasound.cpp
   # wire/: the scan wire protocol (docs/protocol.md), UDP fragments and their reassembly.
   src/wire/wire_protocol.cpp
+  src/wire/metadata_block.cpp
   src/wire/udp_fragments.cpp
   src/wire/udp_reassembly.cpp
   src/wire/udp_scan_sender.cpp

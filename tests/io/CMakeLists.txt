@@ -34,6 +34,7 @@ gtest_discover_tests(echoslice_io_tests DISCOVERY_TIMEOUT 60)
 add_executable(echoslice_io_stream_tests
   wire/wire_protocol_test.cpp
   wire/wire_conformance_test.cpp
+  wire/wire_metadata_conformance_test.cpp
   wire/udp_reassembly_test.cpp
   sources/tcp_scan_server_test.cpp
   sources/tcp_server_limits_test.cpp

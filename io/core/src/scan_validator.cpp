@@ -198,6 +198,8 @@ const char* to_string(ScanProblemCode code) {
       return "fan_range_invalid";
     case ScanProblemCode::ValidExtentOutsideImage:
       return "valid_extent_outside_image";
+    case ScanProblemCode::InvalidDbScale:
+      return "invalid_db_scale";
   }
   return "unknown";
 }
@@ -254,6 +256,15 @@ std::vector<ScanProblem> validate_scan(const Scan& scan, const ValidationLimits&
       add(problems, ScanProblemCode::ValidExtentOutsideImage, "valid_extent",
           fmt::format("valid_extent x {} + width {}, y {} + height {} exceeds the {}×{} image", r.x,
                       r.width, r.y, r.height, scan.width, scan.height));
+    }
+  }
+  if (const std::optional<DbScale>& db = scan.metadata.db) {
+    if (!std::isfinite(db->at_zero_db) || !std::isfinite(db->at_one_db) ||
+        db->at_zero_db == db->at_one_db) {
+      add(problems, ScanProblemCode::InvalidDbScale, "metadata.db_range",
+          fmt::format("metadata.db_range is [{}, {}] (must be two finite, different dB values: "
+                      "those of intensity 0 and 1)",
+                      db->at_zero_db, db->at_one_db));
     }
   }
   return problems;

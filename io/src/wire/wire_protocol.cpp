@@ -7,6 +7,7 @@
 
 #include "echoslice/io/core/assert.hpp"
 #include "echoslice/io/core/little_endian.hpp"
+#include "metadata_block.hpp"
 
 namespace echoslice::io {
 
@@ -110,6 +111,7 @@ std::vector<std::uint8_t> encode_scan(const Scan& scan) {
   }
   append_little<std::uint64_t>(body, scan.pixels.size());
   body.insert(body.end(), scan.pixels.begin(), scan.pixels.end());
+  detail::append_metadata_block(body, scan.metadata);
 
   std::vector<std::uint8_t> frame;
   for (std::uint8_t b : kFrameMagic) append_little<std::uint8_t>(frame, b);
@@ -179,10 +181,10 @@ std::optional<DecodeEvent> FrameDecoder::next() {
     drop(total);
     return r;
   };
-  if (version != kProtocolVersion) {
-    return skip(
-        FrameRejection::BadVersion,
-        fmt::format("protocol version {} (this reads version {})", version, kProtocolVersion));
+  if (version != kProtocolVersion && version != kProtocolVersionWithoutMetadata) {
+    return skip(FrameRejection::BadVersion,
+                fmt::format("protocol version {} (this reads versions {} and {})", version,
+                            kProtocolVersionWithoutMetadata, kProtocolVersion));
   }
   if (kind != kScanFrameKind) {
     return skip(FrameRejection::UnknownKind,
@@ -194,12 +196,13 @@ std::optional<DecodeEvent> FrameDecoder::next() {
     return skip(FrameRejection::BadChecksum,
                 fmt::format("body CRC-32 {:#010x}, the header says {:#010x}", actual, expected));
   }
-  std::optional<DecodeEvent> event = decode_frame(length);
+  std::optional<DecodeEvent> event = decode_frame(length, version);
   drop(total);
   return event;
 }
 
-std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
+std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes,
+                                                      std::uint16_t version) {
   const std::uint64_t offset = consumed_;
   const std::size_t total = kFrameHeaderBytes + body_bytes;
   const std::span<const std::uint8_t> body(buffer_.data() + kFrameHeaderBytes, body_bytes);
@@ -266,9 +269,12 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   }
   std::uint64_t payload = 0;
   if (!in.read(payload)) return malformed("cut short before the payload size");
-  if (payload != in.remaining()) {
-    return malformed(
-        fmt::format("payload of {} bytes announced, {} follow", payload, in.remaining()));
+  // Version 1: the pixels end the body. Version 2: the metadata block follows them.
+  const bool with_metadata = version != kProtocolVersionWithoutMetadata;
+  if (with_metadata ? payload > in.remaining() : payload != in.remaining()) {
+    return malformed(fmt::format("payload of {} bytes announced, {} follow{}", payload,
+                                 in.remaining(),
+                                 with_metadata ? ", the metadata block included" : ""));
   }
   const std::uint64_t expected =
       std::uint64_t{scan.width} * scan.height * bytes_per_pixel(scan.pixel_format);
@@ -278,6 +284,14 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes) {
   }
   const std::uint8_t* here = body.data() + in.offset();
   scan.pixels.assign(here, here + payload);
+  if (with_metadata) {
+    const std::size_t block_at = in.offset() + payload;
+    Result<ScanMetadata> metadata = detail::read_metadata_block(body.subspan(block_at));
+    if (!metadata) {
+      return malformed(fmt::format("body byte {}: {}", block_at, metadata.error().message));
+    }
+    scan.metadata = metadata.value();
+  }
   const std::vector<ScanProblem> problems = validate_scan(scan, limits_.scan);
   if (!problems.empty()) {
     return Rejected{FrameRejection::InvalidScan,

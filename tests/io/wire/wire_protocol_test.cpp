@@ -1,6 +1,7 @@
 // The scan wire protocol: round trips bit-exact, and the malformed-frame battery — each bad
 // frame rejected with its reason, every valid scan before and after it decoded.
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -36,6 +37,7 @@ void expect_same(const Scan& a, const Scan& b) {
   EXPECT_EQ(a.height, b.height);
   EXPECT_EQ(a.valid_extent, b.valid_extent);
   EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(a.metadata, b.metadata);
 }
 
 struct Decoded {
@@ -89,6 +91,12 @@ TEST(WireProtocol, RoundTripsEveryFormatAndGeometryBitExact) {
   Scan fine = scan_number(5);
   fine.timestamp_s = 1.0 / 3.0;  // every bit of a double survives
   scans.push_back(fine);
+  Scan sonar = scan_number(6);
+  sonar.metadata = {Modality::Sonar, DbScale{DbQuantity::Sv, -1.0 / 3.0, 20.0}};
+  scans.push_back(sonar);
+  Scan ultrasound = scan_number(7, PixelFormat::U16);
+  ultrasound.metadata.modality = Modality::Ultrasound;
+  scans.push_back(ultrasound);
   std::vector<std::uint8_t> stream;
   for (const Scan& s : scans) append(stream, encode_scan(s));
   for (std::size_t piece : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{100}}) {
@@ -104,7 +112,7 @@ TEST(WireProtocol, FrameLayoutIsTheDocumentedOne) {
   const std::vector<std::uint8_t> frame = encode_scan(scan);
   ASSERT_GE(frame.size(), kFrameHeaderBytes);
   EXPECT_EQ(std::string(frame.begin(), frame.begin() + 4), "ESLC");
-  EXPECT_EQ(frame[4] | frame[5] << 8, 1);  // version, little-endian
+  EXPECT_EQ(frame[4] | frame[5] << 8, 2);  // version, little-endian
   EXPECT_EQ(frame[6] | frame[7] << 8, 1);  // kind: scan
   const std::uint32_t length = frame[8] | frame[9] << 8 | frame[10] << 16 | frame[11] << 24;
   EXPECT_EQ(length, frame.size() - kFrameHeaderBytes);
@@ -118,8 +126,25 @@ TEST(WireProtocol, FrameLayoutIsTheDocumentedOne) {
   double translation_x;
   std::memcpy(&translation_x, frame.data() + 16 + 16 + 3 * 8, 8);  // row 0, column 3
   EXPECT_EQ(translation_x, 13.5);
-  // … and the payload last: width·height bytes of u8.
-  EXPECT_TRUE(std::equal(scan.pixels.begin(), scan.pixels.end(), frame.end() - 35));
+  // … the payload: width·height bytes of u8, then the metadata block: version 1, one entry,
+  // tag 1 (modality) of length 1, 0 = unknown.
+  const std::vector<std::uint8_t> block = {1, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0};
+  EXPECT_TRUE(std::equal(block.begin(), block.end(), frame.end() - 11));
+  EXPECT_TRUE(std::equal(scan.pixels.begin(), scan.pixels.end(), frame.end() - 11 - 35));
+}
+
+TEST(WireProtocol, TheMetadataBlockHoldsModalityThenTheDbScale) {
+  Scan scan = scan_number(3);
+  scan.metadata = {Modality::Ultrasound, DbScale{DbQuantity::Ts, -60.0, 0.5}};
+  const std::vector<std::uint8_t> frame = encode_scan(scan);
+  const std::size_t block = frame.size() - (4 + 7 + 30);
+  EXPECT_EQ(std::vector<std::uint8_t>(frame.begin() + static_cast<std::ptrdiff_t>(block),
+                                      frame.begin() + static_cast<std::ptrdiff_t>(block) + 19),
+            (std::vector<std::uint8_t>{1, 0, 2, 0, 1, 0, 1, 0, 0, 0, 2,  // ultrasound
+                                       2, 0, 24, 0, 0, 0, 2, 0}));       // tag 2, TS
+  double at_one;
+  std::memcpy(&at_one, frame.data() + frame.size() - 8, 8);
+  EXPECT_EQ(at_one, 0.5);
 }
 
 // A stream with one bad frame between valid scans 1 and 2: the bad one is rejected with
@@ -166,6 +191,16 @@ TEST(WireProtocol, MalformedFramesAreRejectedWithTheirReasonAndTheScansAroundThe
   auto version = good;
   version[4] = 7;
   expect_rejected_between_valid(version, FrameRejection::BadVersion, "protocol version 7");
+  version[4] = 0;
+  expect_rejected_between_valid(version, FrameRejection::BadVersion, "protocol version 0");
+
+  // Version 2 with the block's last byte cut off (length and checksum agreeing).
+  auto short_block = good;
+  short_block.pop_back();
+  const std::uint32_t short_length = static_cast<std::uint32_t>(short_block.size() - 16);
+  std::memcpy(short_block.data() + 8, &short_length, 4);
+  expect_rejected_between_valid(with_crc_fixed(short_block), FrameRejection::Malformed,
+                                "metadata entry 0 of 1");
 
   auto kind = good;
   kind[6] = 9;

@@ -1,6 +1,7 @@
 #pragma once
 // A reference encoder of scan frames and UDP fragments, written from docs/protocol.md's tables
-// alone ("Frame", "Scan body (kind 1, version 1)", "UDP"), independently of io/wire_protocol
+// alone ("Frame", "Scan body (kind 1, version 1)", "Scan body (kind 1, version 2): the
+// metadata block", "UDP"), independently of io/wire_protocol
 // and io/udp_fragments: the conformance tests check the project's decoder against it, so it
 // must not share a line with the project's encoder. It takes plain field values, not an
 // io::Scan, so that it can write what a correct sender never would (undocumented codes, a
@@ -62,6 +63,41 @@ struct ReferenceFan {
   std::vector<double> beam_angles_deg;
 };
 
+// One entry of the metadata block: tag u16, value length u32, the value. `length` none: the
+// value's size, as a correct sender writes it.
+struct ReferenceMetadataEntry {
+  std::uint16_t tag = 0;
+  std::vector<std::uint8_t> value;
+  std::optional<std::uint32_t> length;
+};
+
+// The version-2 body's last part: block version u16, entry count u16 (none: the entries'
+// number), the entries, then `trailing` bytes a correct sender never writes.
+struct ReferenceMetadataBlock {
+  std::uint16_t version = 1;
+  std::optional<std::uint16_t> count;
+  std::vector<ReferenceMetadataEntry> entries;
+  std::vector<std::uint8_t> trailing;
+};
+
+// Tag 1, modality u8: 0 unknown, 1 sonar, 2 ultrasound, 3 other.
+inline ReferenceMetadataEntry reference_modality_entry(std::uint8_t code) {
+  return {1, {code}, std::nullopt};
+}
+
+// Tag 2, dB scale: quantity u8 (0 amplitude, 1 Sv, 2 TS), 7 reserved bytes, f64 dB at
+// intensity 0, f64 dB at intensity 1.
+inline ReferenceMetadataEntry reference_db_scale_entry(std::uint8_t quantity, double at_zero_db,
+                                                       double at_one_db,
+                                                       std::uint8_t reserved_byte = 0) {
+  LittleEndianWriter w;
+  w.u8(quantity);
+  for (int i = 0; i < 7; ++i) w.u8(reserved_byte);
+  w.f64(at_zero_db);
+  w.f64(at_one_db);
+  return {2, std::move(w).data(), std::nullopt};
+}
+
 // Every field of a scan body, as it goes on the wire.
 struct ReferenceScanFields {
   std::uint64_t sequence = 0;
@@ -79,6 +115,8 @@ struct ReferenceScanFields {
   // None: pixels.size(), as a correct sender writes it.
   std::optional<std::uint64_t> payload_size;
   std::vector<std::uint8_t> pixels;  // row-major, row 0 first, little-endian already
+  // None: a version-1 body, which ends with the pixels. A block: a version-2 body.
+  std::optional<ReferenceMetadataBlock> metadata;
 };
 
 inline std::vector<std::uint8_t> reference_scan_body(const ReferenceScanFields& fields) {
@@ -108,6 +146,17 @@ inline std::vector<std::uint8_t> reference_scan_body(const ReferenceScanFields& 
   }
   w.u64(fields.payload_size.value_or(fields.pixels.size()));
   w.bytes(fields.pixels);
+  if (fields.metadata) {
+    const ReferenceMetadataBlock& block = *fields.metadata;
+    w.u16(block.version);
+    w.u16(block.count.value_or(static_cast<std::uint16_t>(block.entries.size())));
+    for (const ReferenceMetadataEntry& entry : block.entries) {
+      w.u16(entry.tag);
+      w.u32(entry.length.value_or(static_cast<std::uint32_t>(entry.value.size())));
+      w.bytes(entry.value);
+    }
+    w.bytes(block.trailing);
+  }
   return std::move(w).data();
 }
 
@@ -127,8 +176,9 @@ inline std::vector<std::uint8_t> reference_frame(std::span<const std::uint8_t> b
   return std::move(w).data();
 }
 
+// Version 2 when the fields carry a metadata block, else version 1.
 inline std::vector<std::uint8_t> reference_scan_frame(const ReferenceScanFields& fields) {
-  return reference_frame(reference_scan_body(fields));
+  return reference_frame(reference_scan_body(fields), 1, fields.metadata ? 2 : 1);
 }
 
 inline constexpr std::size_t kReferenceFragmentHeaderBytes = 28;

@@ -19,7 +19,10 @@
 namespace echoslice::io {
 
 inline constexpr std::uint8_t kFrameMagic[4] = {'E', 'S', 'L', 'C'};
-inline constexpr std::uint16_t kProtocolVersion = 1;
+// The encoder writes version 2 (the version-1 body, then the metadata block); the decoder reads
+// both, a version-1 frame's scan with unknown metadata.
+inline constexpr std::uint16_t kProtocolVersion = 2;
+inline constexpr std::uint16_t kProtocolVersionWithoutMetadata = 1;
 inline constexpr std::size_t kFrameHeaderBytes = 16;
 inline constexpr std::uint16_t kScanFrameKind = 1;
 
@@ -33,7 +36,27 @@ std::uint8_t wire_pixel_format(PixelFormat format);
 std::optional<PixelFormat> pixel_format_from_wire(
     std::uint8_t code);  // none: not a documented code
 
-// Encodes a scan (validated or not: the receiver validates) as one frame.
+// The metadata block's version, tags and codes (docs/protocol.md, "Metadata block"). A later
+// block version only adds tags; the entry layout stays.
+inline constexpr std::uint16_t kMetadataBlockVersion = 1;
+inline constexpr std::uint16_t kMetadataTagModality = 1;
+inline constexpr std::uint16_t kMetadataTagDbScale = 2;
+inline constexpr std::uint32_t kMetadataModalityBytes = 1;
+inline constexpr std::uint32_t kMetadataDbScaleBytes = 24;  // u8, 7 reserved, f64, f64
+inline constexpr std::uint8_t kWireModalityUnknown = 0;
+inline constexpr std::uint8_t kWireModalitySonar = 1;
+inline constexpr std::uint8_t kWireModalityUltrasound = 2;
+inline constexpr std::uint8_t kWireModalityOther = 3;
+inline constexpr std::uint8_t kWireDbAmplitude = 0;
+inline constexpr std::uint8_t kWireDbSv = 1;
+inline constexpr std::uint8_t kWireDbTs = 2;
+std::uint8_t wire_modality(Modality modality);
+std::optional<Modality> modality_from_wire(std::uint8_t code);  // none: not a documented code
+std::uint8_t wire_db_quantity(DbQuantity quantity);
+std::optional<DbQuantity> db_quantity_from_wire(std::uint8_t code);
+
+// Encodes a scan (validated or not: the receiver validates) as one version-2 frame, its
+// metadata in the block.
 std::vector<std::uint8_t> encode_scan(const Scan& scan);
 
 enum class FrameRejection {
@@ -89,7 +112,7 @@ class FrameDecoder {
   std::uint64_t bytes_fed() const { return consumed_ + buffer_.size(); }
 
  private:
-  std::optional<DecodeEvent> decode_frame(std::size_t body_bytes);
+  std::optional<DecodeEvent> decode_frame(std::size_t body_bytes, std::uint16_t version);
   void drop(std::size_t count);
 
   DecoderLimits limits_;

@@ -36,6 +36,7 @@ enum class ScanProblemCode {
   BeamAngleCountMismatch,
   FanRangeInvalid,  // range stop ≤ start, negative or non-finite range
   ValidExtentOutsideImage,
+  InvalidDbScale,  // metadata: a dB end that is not finite, or both ends equal
 };
 
 const char* to_string(ScanProblemCode code);
