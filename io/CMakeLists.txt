@@ -6,6 +6,7 @@ add_subdirectory(core)
 add_library(echoslice_io
   # survey/: a survey directory (manifest, scan TOML + bitmap pairs), read, written, summarised.
   src/survey/toml_support.cpp
+  src/survey/metadata_table.cpp
   src/survey/bitmap_file.cpp
   src/survey/survey_manifest.cpp
   src/survey/scan_files.cpp

@@ -17,6 +17,7 @@ add_executable(echoslice_io_tests
   survey/bitmap_pixel_types_test.cpp
   survey/survey_round_trip_test.cpp
   survey/partial_failure_test.cpp
+  survey/survey_metadata_test.cpp
   synthetic/synthetic_survey_test.cpp
   recordings/plus_sequence_test.cpp
   recordings/kmall_reader_test.cpp

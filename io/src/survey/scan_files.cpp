@@ -6,6 +6,7 @@
 
 #include "bitmap_file.hpp"
 #include "echoslice/io/core/toml_reading.hpp"
+#include "metadata_table.hpp"
 #include "toml_support.hpp"
 
 namespace echoslice::io {
@@ -93,7 +94,8 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
   ScanRead read;
   Scan& scan = read.scan;
   detail::warn_unknown_keys(
-      header, {"timestamp", "pose", "sequence", "width", "height", "geometry", "valid_extent"},
+      header,
+      {"timestamp", "pose", "sequence", "width", "height", "geometry", "valid_extent", "metadata"},
       file, "the scan header", read.warnings);
 
   auto timestamp = detail::number_at(header, "timestamp", file, "timestamp", "a number of seconds");
@@ -149,6 +151,19 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
   } else {
     return Error{fmt::format("{}no geometry: neither this header nor {} has a [geometry] table",
                              location(file, std::nullopt), manifest.path.string())};
+  }
+
+  // A header's own [metadata] replaces survey.toml's as a whole, as [geometry] does.
+  if (const toml::node* node = header.get("metadata")) {
+    if (!node->is_table()) {
+      return Error{
+          fmt::format("{}metadata must be a table ([metadata])", location(file, line_of(*node)))};
+    }
+    auto metadata = detail::parse_metadata(*node->as_table(), file, read.warnings);
+    if (!metadata) return metadata.error();
+    scan.metadata = metadata.value();
+  } else {
+    scan.metadata = manifest.default_metadata.value_or(ScanMetadata{});
   }
 
   if (const toml::node* node = header.get("valid_extent")) {
@@ -238,6 +253,9 @@ Status write_scan_files(const std::filesystem::path& survey_dir, std::uint64_t n
   }
   if (!manifest.default_geometry || !(*manifest.default_geometry == scan.geometry)) {
     out += "\n" + detail::format_geometry(scan.geometry);
+  }
+  if (scan.metadata != manifest.default_metadata.value_or(ScanMetadata{})) {
+    out += "\n" + detail::format_metadata(scan.metadata);
   }
   return detail::write_text_file_atomically(scans / (stem + ".toml"), out);
 }

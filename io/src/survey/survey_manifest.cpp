@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "metadata_table.hpp"
 #include "toml_support.hpp"
 
 namespace echoslice::io {
@@ -16,8 +17,9 @@ Result<SurveyManifest> read_survey_manifest(const std::filesystem::path& survey_
     return Error{parsed.error().message + " (a survey directory holds survey.toml and scans/)"};
   }
   const toml::table& table = parsed.value();
-  detail::warn_unknown_keys(table, {"format_version", "name", "description", "geometry", "source"},
-                            file, "survey.toml", warnings);
+  detail::warn_unknown_keys(
+      table, {"format_version", "name", "description", "geometry", "metadata", "source"}, file,
+      "survey.toml", warnings);
   SurveyManifest manifest;
   manifest.path = file;
   if (const toml::node* version = table.get("format_version")) {
@@ -50,6 +52,15 @@ Result<SurveyManifest> read_survey_manifest(const std::filesystem::path& survey_
     if (!geometry) return geometry.error();
     manifest.default_geometry = geometry.value();
   }
+  if (const toml::node* node = table.get("metadata")) {
+    if (!node->is_table()) {
+      return Error{fmt::format("{}metadata must be a table ([metadata])",
+                               detail::location(file, detail::line_of(*node)))};
+    }
+    auto metadata = detail::parse_metadata(*node->as_table(), file, warnings);
+    if (!metadata) return metadata.error();
+    manifest.default_metadata = metadata.value();
+  }
   if (const toml::node* node = table.get("source")) {
     if (const toml::table* source = node->as_table()) {
       for (const auto& [key, value] : *source) {
@@ -77,6 +88,9 @@ Status write_survey_manifest(const std::filesystem::path& survey_dir,
   }
   if (manifest.default_geometry) {
     out += "\n" + detail::format_geometry(*manifest.default_geometry);
+  }
+  if (manifest.default_metadata) {
+    out += "\n" + detail::format_metadata(*manifest.default_metadata);
   }
   if (!manifest.source.empty()) {
     out += "\n[source]\n";

@@ -8,9 +8,7 @@
 
 namespace echoslice::io::detail {
 
-namespace {
-
-const char* type_name(const toml::node& node) {
+const char* toml_type_name(const toml::node& node) {
   switch (node.type()) {
     case toml::node_type::table:
       return "a table";
@@ -48,7 +46,7 @@ Result<std::vector<double>> number_array(const toml::table& table, std::string_v
   const toml::array* array = node->as_array();
   if (array == nullptr) {
     return Error{fmt::format("{}{} is {} (must be {})", location(file, line_of(*node)), field,
-                             type_name(*node), accepted)};
+                             toml_type_name(*node), accepted)};
   }
   if (size && array->size() != *size) {
     return Error{fmt::format("{}{} has {} elements (must be {})", location(file, line_of(*node)),
@@ -60,14 +58,13 @@ Result<std::vector<double>> number_array(const toml::table& table, std::string_v
     const toml::node& element = *array->get(i);
     if (!element.is_number()) {
       return Error{fmt::format("{}{}[{}] is {} (must be a number)",
-                               location(file, line_of(element)), field, i, type_name(element))};
+                               location(file, line_of(element)), field, i,
+                               toml_type_name(element))};
     }
     values.push_back(toml_number(element));
   }
   return values;
 }
-
-}  // namespace
 
 Result<double> number_at(const toml::table& table, std::string_view key,
                          const std::filesystem::path& file, std::string_view field,
@@ -79,7 +76,7 @@ Result<double> number_at(const toml::table& table, std::string_view key,
   }
   if (!node->is_number()) {
     return Error{fmt::format("{}{} is {} (must be {})", location(file, line_of(*node)), field,
-                             type_name(*node), accepted)};
+                             toml_type_name(*node), accepted)};
   }
   return toml_number(*node);
 }

@@ -21,6 +21,16 @@ using io::line_of;
 using io::location;
 using io::parse_toml_file;
 
+// "a table", "an integer", … for messages that say what a value is.
+const char* toml_type_name(const toml::node& node);
+
+// An array of numbers (of `size` elements, when given) or an error naming the key, its line
+// and what is wrong.
+Result<std::vector<double>> number_array(const toml::table& table, std::string_view key,
+                                         const std::filesystem::path& file, std::string_view field,
+                                         std::optional<std::size_t> size,
+                                         std::string_view accepted);
+
 // A number (integer or float) or an error naming the key, its line and its actual type.
 Result<double> number_at(const toml::table& table, std::string_view key,
                          const std::filesystem::path& file, std::string_view field,

@@ -39,7 +39,8 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
 
 // Writes DIR/scans/NUMBER.<ext> and DIR/scans/NUMBER.toml, each through a temporary name
 // and a rename, bitmap first, so that a directory watcher never sees half a scan.
-// The [geometry] table is omitted when the scan's geometry equals the manifest's default.
+// The [geometry] table is omitted when the scan's geometry equals the manifest's default, the
+// [metadata] table when the scan's metadata equals the manifest's (unknown without one).
 Status write_scan_files(const std::filesystem::path& survey_dir, std::uint64_t number,
                         const Scan& scan, const SurveyManifest& manifest,
                         std::optional<BitmapFormat> bitmap_format = std::nullopt);

@@ -9,6 +9,7 @@
 
 #include "echoslice/io/core/result.hpp"
 #include "echoslice/io/core/scan_geometry.hpp"
+#include "echoslice/io/core/scan_metadata.hpp"
 
 namespace echoslice::io {
 
@@ -18,6 +19,8 @@ struct SurveyManifest {
   std::string description;
   // Geometry of every scan whose header has no [geometry] table.
   std::optional<ScanGeometry> default_geometry;
+  // Metadata of every scan whose header has no [metadata] table (none: unknown).
+  std::optional<ScanMetadata> default_metadata;
   // Free-form provenance, written as the [source] table (e.g. the synthesizer's settings).
   std::map<std::string, std::string> source;
 
