@@ -160,4 +160,15 @@ TEST(RecordingCli, ConvertWritesASurveyThatReadsBackTheSame) {
   EXPECT_THAT(again.output, HasSubstr("exists and is not empty"));
 }
 
+TEST(RecordingCli, ConvertKeepsTheRecordingsMetadataWithTheDbRangeItWasReadWith) {
+  ECHOSLICE_REQUIRE_SHARED_DATA(kEm2040);
+  TempDir dir;
+  const auto sonar = run_command(echoslice_cli(
+      "convert " + data(kEm2040) + " --db-range -60,0 -o " + quoted((dir / "em2040").string())));
+  ASSERT_EQ(sonar.exit_status, 0) << sonar.output;
+  EXPECT_THAT(read_file(dir / "em2040/survey.toml"),
+              HasSubstr("[metadata]\nmodality = \"sonar\"\ndb_quantity = \"amplitude\"\n"
+                        "db_range = [-60.0, 0.0]"));
+}
+
 }  // namespace

@@ -21,6 +21,7 @@ add_executable(echoslice_io_tests
   synthetic/synthetic_survey_test.cpp
   recordings/plus_sequence_test.cpp
   recordings/kmall_reader_test.cpp
+  recordings/recording_metadata_test.cpp
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_tests PRIVATE

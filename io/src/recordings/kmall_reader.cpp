@@ -264,6 +264,11 @@ Result<KmallReader> KmallReader::open(const std::filesystem::path& file) {
   return reader;
 }
 
+ScanMetadata kmall_scan_metadata(const KmallOptions& options) {
+  return {Modality::Sonar,
+          DbScale{DbQuantity::Amplitude, options.db_range.min_db, options.db_range.max_db}};
+}
+
 Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& options) const {
   const KmallPing& info = pings_.at(ping_index);
   const std::string where =
@@ -326,6 +331,7 @@ Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& optio
   scan.pose = glm::dmat4(glm::dvec4(x, 0), glm::dvec4(y, 0), glm::dvec4(z, 0),
                          glm::dvec4(nav->transducer_enu_m, 1));
   scan.geometry = fan;
+  scan.metadata = kmall_scan_metadata(options);
   scan.pixel_format = options.pixel_format == PixelFormat::F32 ? PixelFormat::F32 : PixelFormat::U8;
   scan.width = static_cast<std::uint32_t>(beams);
   scan.height = rows;

@@ -375,6 +375,7 @@ SurveyReadReport PlusSequenceReader::read(const std::function<void(Scan&&)>& on_
     // centres); echoslice's pixel centres are half a pixel in from the origin.
     scan.geometry =
         CartesianGeometry{pose->spacing_m, {-0.5 * pose->spacing_m[0], -0.5 * pose->spacing_m[1]}};
+    scan.metadata = scan_metadata();
     scan.pixel_format = pixel_format_;
     scan.width = width_;
     scan.height = height_;

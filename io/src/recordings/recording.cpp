@@ -83,6 +83,7 @@ Result<Recording> open_recording(const std::filesystem::path& input,
     recording.manifest_.source["input"] = input.string();
     if (options.calibration)
       recording.manifest_.source["calibration"] = options.calibration->string();
+    recording.manifest_.default_metadata = PlusSequenceReader::scan_metadata();
     source->reader = std::move(reader.value());
   } else if (ext == ".kmall" || ext == ".kmwcd") {
     auto reader = KmallReader::open(input);
@@ -99,6 +100,8 @@ Result<Recording> open_recording(const std::filesystem::path& input,
         fmt::format("{:.9f}", reader->origin_longitude_deg());
     recording.manifest_.source["db_range"] =
         fmt::format("{},{}", options.db_range.min_db, options.db_range.max_db);
+    recording.manifest_.default_metadata =
+        kmall_scan_metadata(KmallOptions{options.db_range, options.sonar_pixel_format});
     source->reader = std::move(reader.value());
   } else {  // a survey directory; its reader says what is wrong with anything else
     auto reader = SurveyReader::open(input, options.limits);

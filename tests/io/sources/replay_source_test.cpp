@@ -38,7 +38,8 @@ SyntheticSurvey small_synthetic(std::uint32_t count) {
   return SyntheticSurvey(options);
 }
 
-// Ten 64×48 synthetic sonar scans, 0.1 s apart, sequences 5…14, written as a survey.
+// Ten 64×48 synthetic sonar scans, 0.1 s apart, sequences 5…14, each with metadata of its
+// own, written as a survey.
 std::vector<Scan> write_survey(const std::filesystem::path& dir, std::uint32_t count = 10) {
   const SyntheticSurvey synthetic = small_synthetic(count);
   auto writer = SurveyWriter::create(dir, synthetic.manifest());
@@ -48,6 +49,9 @@ std::vector<Scan> write_survey(const std::filesystem::path& dir, std::uint32_t c
     Scan scan = synthetic.scan(i);
     scan.timestamp_s = kFirstTimestamp_s + kInterval_s * i;
     scan.sequence = 5 + i;
+    // Each header's own [metadata], which the replay must pass on.
+    scan.metadata = {i % 2 == 0 ? Modality::Sonar : Modality::Other,
+                     DbScale{DbQuantity::Sv, -80.0 - i, -20.0}};
     const Status written = writer->write(scan);
     EXPECT_TRUE(written.ok()) << (written.ok() ? "" : written.error().message);
     scans.push_back(std::move(scan));
@@ -73,6 +77,7 @@ void expect_same_scan(const Scan& actual, const Scan& expected, std::size_t inde
   EXPECT_EQ(actual.width, expected.width);
   EXPECT_EQ(actual.height, expected.height);
   EXPECT_EQ(actual.pixels, expected.pixels) << "scan " << index << ": pixels not bit-exact";
+  EXPECT_EQ(actual.metadata, expected.metadata) << "scan " << index;
 }
 
 TEST(ReplayClock, ScanKIsDueTkMinusT0OverSpeedAfterTheFirst) {
@@ -256,6 +261,7 @@ TEST(ReplaySource, ReplaysAPlusSequenceAsItsReaderReadsIt) {
   for (std::size_t i = 0; i < scans.size(); ++i) {
     EXPECT_EQ(scans[i].timestamp_s, expected[i].timestamp_s) << "frame " << i;
     EXPECT_EQ(scans[i].pixels, expected[i].pixels) << "frame " << i;
+    EXPECT_EQ(scans[i].metadata, (ScanMetadata{Modality::Ultrasound, std::nullopt}));
   }
   // The reader's problems are reported (and counted) when the pass ends.
   EXPECT_EQ(reported.load(), report.problems.size());

@@ -29,6 +29,10 @@ struct KmallOptions {
   PixelFormat pixel_format = PixelFormat::U8;  // u8 or f32 intensities
 };
 
+// What every scan of a KMALL recording is: sonar, its intensities uncalibrated amplitudes
+// (TVG applied) in dB, linear between the options' db_range (docs/formats.md).
+ScanMetadata kmall_scan_metadata(const KmallOptions& options);
+
 // One #SPO fix (corrected position of the vessel reference point).
 struct KmallPosition {
   double time_s = 0.0;  // the sensor's time of the fix (UTC seconds since 1970)

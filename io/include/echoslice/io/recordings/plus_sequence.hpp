@@ -18,6 +18,7 @@
 
 #include "echoslice/io/core/pixel_format.hpp"
 #include "echoslice/io/core/result.hpp"
+#include "echoslice/io/core/scan_metadata.hpp"
 #include "echoslice/io/core/scan_validator.hpp"
 #include "echoslice/io/recordings/plus_calibration.hpp"
 #include "echoslice/io/survey/survey_reader.hpp"
@@ -43,6 +44,9 @@ PlusFramePose plus_frame_pose(const glm::dmat4& probe_to_reference_mm,
 
 class PlusSequenceReader {
  public:
+  // What every scan of a sequence is: ultrasound; its intensities are not dB.
+  static ScanMetadata scan_metadata() { return {Modality::Ultrasound, std::nullopt}; }
+
   // Reads the header (not the pixels). Without a calibration, ImageToProbe is the header's
   // ElementSpacing (millimetres per pixel) and a warning says so.
   static Result<PlusSequenceReader> open(const std::filesystem::path& file,

@@ -38,7 +38,8 @@ class Recording {
   const std::filesystem::path& path() const { return path_; }
   // Scans the recording holds at most (for progress and the store's size).
   std::size_t scan_count() const { return scan_count_; }
-  // name, description, provenance ([source]) for a survey written from it.
+  // name, description, provenance ([source]) and the scans' metadata for a survey written
+  // from it.
   const SurveyManifest& manifest() const { return manifest_; }
 
   // Streams every scan: bad ones are reported, counted and skipped, like read_scans. `stop`
