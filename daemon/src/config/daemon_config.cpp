@@ -44,7 +44,7 @@ const std::map<std::string, std::vector<std::string>, std::less<>>& source_keys(
       {"usb", {"type", "device", "serial", "interface", "endpoint", "transfer_bytes", "poll_s"}},
       {"igtl",
        {"type", "connect", "image_device", "transform_device", "max_transform_age_s", "reconnect_s",
-        "clip"}},
+        "clip", "modality"}},
       {"watch", {"type", "directory", "existing"}},
   };
   return kKeys;
@@ -271,6 +271,14 @@ SourceConfig parse_source(const toml::table& table, const std::string& from,
         v[i] = static_cast<std::uint32_t>(*value);
       }
       o.valid_extent = io::PixelRect{v[0], v[1], v[2], v[3]};
+    }
+    if (const toml::node* n = table.get("modality")) {
+      constexpr const char* kAccepted = R"("ultrasound", "sonar", "other" or "unknown")";
+      const std::string value = text(*n, where("modality"), kAccepted);
+      const auto modality = io::parse_modality(value);
+      if (!modality)
+        fail(where("modality"), fmt::format("is \"{}\" (must be {})", value, kAccepted));
+      o.modality = *modality;
     }
     source.settings = igtl;
   } else if (type == "synthetic") {

@@ -444,6 +444,7 @@ struct IgtlScanClient::Impl {
       swap_in_place(scan.pixels, bytes_per_pixel(*format));
     }
     scan.valid_extent = options.valid_extent;
+    scan.metadata.modality = options.modality;
     if (auto problems = validate_scan(scan, options.limits); !problems.empty()) {
       std::string what = problems.front().message;
       if (problems.size() > 1) what += fmt::format(" (and {} more)", problems.size() - 1);

@@ -121,6 +121,7 @@ max_width = 512
   EXPECT_EQ(igtl.options.image_device, "Image_Reference");
   EXPECT_EQ(igtl.options.transform_device, "ImageToReference");
   EXPECT_EQ(igtl.options.valid_extent, (io::PixelRect{10, 20, 300, 200}));
+  EXPECT_EQ(igtl.options.modality, io::Modality::Ultrasound);  // IMAGE carries none
   EXPECT_EQ(config.render.limits.max_width, 512u);
   EXPECT_EQ(config.decoder.scan.max_width, 512u);  // the wire decoder validates with them
 }
@@ -192,6 +193,36 @@ TEST(DaemonConfig, AnIntegerBeyondWhatADoubleHoldsExactlyIsCheckedAsANumber) {
   apply_daemon_config_file(file, config);
   ASSERT_TRUE(config.render.settings.camera);
   EXPECT_EQ(config.render.settings.camera->eye.x, 9007199254740992.0);
+}
+
+TEST(DaemonConfig, AnIgtlSourceStampsTheModalityItIsGiven) {
+  TempDir dir;
+  DaemonConfig config = default_daemon_config();
+  const auto file = dir / "igtl.toml";
+  write_file(file, "[[source]]\ntype = \"igtl\"\nmodality = \"sonar\"\n");
+  apply_daemon_config_file(file, config);
+  ASSERT_EQ(config.sources.size(), 1u);
+  EXPECT_EQ(std::get<IgtlSourceConfig>(config.sources[0].settings).options.modality,
+            io::Modality::Sonar);
+  add_daemon_source(R"({type = "igtl", modality = "other"})", config);
+  EXPECT_EQ(std::get<IgtlSourceConfig>(config.sources.back().settings).options.modality,
+            io::Modality::Other);
+
+  write_file(file, "[[source]]\ntype = \"igtl\"\n\nmodality = \"Ultrasound\"\n");
+  EXPECT_THAT(error_of([&] { apply_daemon_config_file(file, config); }),
+              HasSubstr("igtl.toml:4: source.modality: is \"Ultrasound\" (must be \"ultrasound\", "
+                        "\"sonar\", \"other\" or \"unknown\")"));
+  EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "igtl", modality = 2})", config); }),
+              HasSubstr("--source: source.modality: must be a string"));
+  EXPECT_THAT(error_of([&] { add_daemon_source(R"({type = "igtl", modalty = "sonar"})", config); }),
+              HasSubstr("source.modalty: unknown key for a igtl source"));
+  // The other sources' scans carry their own metadata (frames, files, recordings): no key.
+  EXPECT_THAT(error_of([&] {
+                add_daemon_source(R"({type = "tcp", listen = "127.0.0.1:0", )"
+                                  R"(modality = "sonar"})",
+                                  config);
+              }),
+              HasSubstr("source.modality: unknown key for a tcp source"));
 }
 
 TEST(DaemonConfig, ErrorsNameWhereAndWhatIsAccepted) {

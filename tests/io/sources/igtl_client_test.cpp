@@ -103,6 +103,8 @@ TEST_F(IgtlClient, DeliversThePlusFramesInOrderBitExactPosedAsThePlusReaderPoses
   for (std::size_t i = 0; i < kFrames; ++i) {
     EXPECT_EQ(scans[i].sequence, i);
     EXPECT_EQ(scans[i].valid_extent, frames[i].scan.valid_extent);
+    // The default for IMAGE messages, which say nothing of it: ultrasound, no dB.
+    EXPECT_EQ(scans[i].metadata, (ScanMetadata{Modality::Ultrasound, std::nullopt}));
     expect_same_scan(scans[i], frames[i].scan, i);
   }
   EXPECT_EQ(client.counters().accepted.load(), kFrames);
@@ -384,6 +386,7 @@ TEST_F(IgtlClient, ReadsBigEndianU16AndF32ImagesWithTheCentreAsOrigin) {
   ScanQueue queue(8);
   IgtlClientOptions options = options_for(server.port());
   options.image_device = "";  // any
+  options.modality = Modality::Other;
   IgtlScanClient client(options, queue);
   igtl::ClientSocket::Pointer connection = server.accept();
   ASSERT_TRUE(connection.IsNotNull());
@@ -426,6 +429,7 @@ TEST_F(IgtlClient, ReadsBigEndianU16AndF32ImagesWithTheCentreAsOrigin) {
   EXPECT_EQ(scans[0].pixels, expected_u16);
   EXPECT_EQ(scans[1].pixels, expected_f32);
   for (const Scan& scan : scans) {
+    EXPECT_EQ(scan.metadata, (ScanMetadata{Modality::Other, std::nullopt}));  // as configured
     // float32 on the wire: 0.5, 0.25 and the centre are exact; the subtraction is in double.
     const auto& g = std::get<CartesianGeometry>(scan.geometry);
     EXPECT_DOUBLE_EQ(g.spacing_m[0], 0.5e-3);

@@ -39,6 +39,9 @@ struct IgtlClientOptions {
   ValidationLimits limits;
   // IMAGE messages carry no clip rectangle; the calibration's, when given, goes on every scan.
   std::optional<PixelRect> valid_extent;
+  // IMAGE messages say nothing of what acquired them: this goes on every scan (source.modality).
+  // PlusServer streams ultrasound; their intensities are not dB.
+  Modality modality = Modality::Ultrasound;
 };
 
 class IgtlScanClient final : public ScanSource {
