@@ -1,6 +1,7 @@
 // Seeds for the fuzzers' corpora that no file in the repository holds as such: wire-protocol
-// frames of valid scans (each pixel format, both geometries), survey headers (a manifest with
-// and without a default geometry, a scan header with and without its own), datagram sequences
+// frames of valid scans (each pixel format, both geometries, version 2's metadata block), survey
+// headers (a manifest with and without a default geometry and metadata, a scan header with and
+// without its own), datagram sequences
 // of fragmented scans from three senders (in order, interleaved, reordered, duplicated, lost,
 // overtaken, over the bounds) and raw frame stream commands and headers (from the tables of
 // docs/protocol.md). scripts/fuzz.sh --merge adds the real recordings' heads, the shipped
@@ -43,9 +44,17 @@ int write_survey_header_seeds(const std::filesystem::path& dir) {
       io::SurveyManifest manifest;
       manifest.name = "seed";
       manifest.source["generator"] = "write_seeds";
-      if (default_fan) manifest.default_geometry = io::FanGeometry{-60.0, 60.0, {}, 0.5, 20.0};
+      if (default_fan) {
+        manifest.default_geometry = io::FanGeometry{-60.0, 60.0, {}, 0.5, 20.0};
+        manifest.default_metadata =
+            io::ScanMetadata{io::Modality::Sonar, io::DbScale{io::DbQuantity::Sv, -90.0, -30.0}};
+      }
       io::Scan scan = testing::make_scan(6, 4, io::PixelFormat::U8);
-      if (own_geometry) scan.geometry = io::FanGeometry{-45.0, 45.0, {}, 1.0, 30.0};
+      scan.metadata = manifest.default_metadata.value_or(io::ScanMetadata{});
+      if (own_geometry) {
+        scan.geometry = io::FanGeometry{-45.0, 45.0, {}, 1.0, 30.0};
+        scan.metadata = {io::Modality::Other, io::DbScale{io::DbQuantity::Ts, -70.0, -10.0}};
+      }
       if (!io::write_survey_manifest(work, manifest) ||
           !io::write_scan_files(work, 0, scan, manifest, io::BitmapFormat::Png)) {
         std::fprintf(stderr, "write_seeds: cannot write a survey in %s\n", work.c_str());
@@ -84,6 +93,17 @@ int write_wire_seeds(const std::filesystem::path& dir) {
       write_file(dir / ("scans-" + std::to_string(n++) + ".bin"), two);
     }
   }
+  // Version 2's metadata block with both documented entries: a sonar scan with a dB scale,
+  // then an ultrasound one without.
+  io::Scan sonar = testing::make_scan(6, 4, io::PixelFormat::U8);
+  sonar.metadata = {io::Modality::Sonar, io::DbScale{io::DbQuantity::Sv, -90.0, -30.0}};
+  io::Scan ultrasound = testing::make_scan(6, 4, io::PixelFormat::U16);
+  ultrasound.timestamp_s = sonar.timestamp_s + 1.0;
+  ultrasound.metadata.modality = io::Modality::Ultrasound;
+  std::vector<std::uint8_t> metadata = io::encode_scan(sonar);
+  const auto second = io::encode_scan(ultrasound);
+  metadata.insert(metadata.end(), second.begin(), second.end());
+  write_file(dir / ("metadata-" + std::to_string(n++) + ".bin"), metadata);
   return n;
 }
 
