@@ -6,6 +6,7 @@ add_subdirectory(core)
 add_library(echoslice_io
   # survey/: a survey directory (manifest, scan TOML + bitmap pairs), read, written, summarised.
   src/survey/toml_support.cpp
+  src/survey/metadata_table.cpp
   src/survey/bitmap_file.cpp
   src/survey/survey_manifest.cpp
   src/survey/scan_files.cpp
@@ -29,6 +30,7 @@ add_library(echoslice_io
   src/synthetic/synthetic_ultrasound.cpp
   # wire/: the scan wire protocol (docs/protocol.md), UDP fragments and their reassembly.
   src/wire/wire_protocol.cpp
+  src/wire/metadata_block.cpp
   src/wire/udp_fragments.cpp
   src/wire/udp_reassembly.cpp
   src/wire/udp_scan_sender.cpp

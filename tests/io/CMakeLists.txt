@@ -17,9 +17,11 @@ add_executable(echoslice_io_tests
   survey/bitmap_pixel_types_test.cpp
   survey/survey_round_trip_test.cpp
   survey/partial_failure_test.cpp
+  survey/survey_metadata_test.cpp
   synthetic/synthetic_survey_test.cpp
   recordings/plus_sequence_test.cpp
   recordings/kmall_reader_test.cpp
+  recordings/recording_metadata_test.cpp
 )
 target_include_directories(echoslice_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_tests PRIVATE
@@ -35,6 +37,7 @@ gtest_discover_tests(echoslice_io_tests DISCOVERY_TIMEOUT 60)
 add_executable(echoslice_io_stream_tests
   wire/wire_protocol_test.cpp
   wire/wire_conformance_test.cpp
+  wire/wire_metadata_conformance_test.cpp
   wire/udp_reassembly_test.cpp
   sources/tcp_scan_server_test.cpp
   sources/tcp_server_limits_test.cpp
