@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -67,6 +68,10 @@ struct Case {
   std::string input;  // arguments before -o
   bool volumetric = true;
   bool kongsberg = false;
+  // Thin reflectors in a clear phantom (the N-wire sweep): the wires are what is there, and
+  // lighting the gel around them to fill the box would hide them — the 40 % does
+  // not apply (docs/rendering.md, "Defaults", says so).
+  bool sparse = false;
 };
 
 std::vector<Case> cases(const std::filesystem::path& synthetic_dir) {
@@ -78,7 +83,7 @@ std::vector<Case> cases(const std::filesystem::path& synthetic_dir) {
       {"nwire",
        data("ultrasound/NwirePhantomFreehand.igs.mha") + " --calibration " +
            data("ultrasound/PlusDeviceSet_NwirePhantomFreehand_vtkVolumeReconstructorTest2.xml"),
-       true, false},
+       true, false, true},
       {"em2040", data("sonar/kmall/em2040-tampa-bay.kmall"), false, true},
       {"em2042", data("sonar/kmall/em2042-ostend.kmall"), false, true},
       {"synthetic-sonar", quoted((synthetic_dir / "sonar").string()), true, false},
@@ -97,18 +102,23 @@ TEST(DefaultView, RealAndSyntheticDataFillTheViewBrightly) {
   for (const Case& c : cases(dir.path())) {
     for (const auto& [width, height] : {std::pair{384u, 204u}, std::pair{768u, 407u}}) {
       const auto file = dir.path() / fmt::format("{}-{}.png", c.name, width);
-      const auto rendered = run_command(fmt::format("{} render {} --width {} --height {} -o {}",
-                                                    quoted(ECHOSLICE_CLI_PATH), c.input, width,
-                                                    height, quoted(file.string())));
+      // The content alone: the colour scale is looked at below.
+      const auto rendered = run_command(
+          fmt::format("{} render {} --width {} --height {} --set render.colour_scale=false -o {}",
+                      quoted(ECHOSLICE_CLI_PATH), c.input, width, height, quoted(file.string())));
       ASSERT_EQ(rendered.exit_status, 0) << rendered.output;
       const auto image = echoslice::io::read_image(file);
       ASSERT_TRUE(image.ok()) << image.error().message;
       const ViewMeasures m = measure(image.value());
       const std::string where =
           fmt::format("{} at {}×{} ({})", c.name, width, height, file.string());
+      std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
+                   where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
       EXPECT_GE(m.fill, 0.7) << where;
       if (c.volumetric) {
-        EXPECT_GE(m.lit_in_box, 0.4) << where;
+        if (!c.sparse) {
+          EXPECT_GE(m.lit_in_box, 0.4) << where;
+        }
         EXPECT_GE(m.brightest_percent, 160) << where;
       }
       if (c.kongsberg) {
@@ -116,6 +126,42 @@ TEST(DefaultView, RealAndSyntheticDataFillTheViewBrightly) {
       }
     }
   }
+}
+
+// On by default, with dB on Kongsberg data: the scale's corner differs from the same frame
+// without it, and its units label is there (the words' pixels: lit in the corner only with it).
+TEST(DefaultView, TheColourScaleIsDrawnWithDecibelsOnKongsbergData) {
+  TempDir dir;
+  const auto with = dir.path() / "with.png";
+  const auto without = dir.path() / "without.png";
+  const std::string input = data("sonar/kmall/em2040-tampa-bay.kmall");
+  ASSERT_EQ(run_command(fmt::format("{} render {} --width 384 --height 204 -o {}",
+                                    quoted(ECHOSLICE_CLI_PATH), input, quoted(with.string())))
+                .exit_status,
+            0);
+  ASSERT_EQ(run_command(fmt::format("{} render {} --width 384 --height 204 --set "
+                                    "render.colour_scale=false -o {}",
+                                    quoted(ECHOSLICE_CLI_PATH), input, quoted(without.string())))
+                .exit_status,
+            0);
+  const auto a = echoslice::io::read_image(with);
+  const auto b = echoslice::io::read_image(without);
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::size_t differing = 0;
+  for (std::uint32_t y = 204 - 40; y < 204; ++y) {
+    for (std::uint32_t x = 384 / 2; x < 384; ++x) {
+      const std::uint8_t* p = a->at(x, y);
+      const std::uint8_t* q = b->at(x, y);
+      differing +=
+          std::max({std::abs(p[0] - q[0]), std::abs(p[1] - q[1]), std::abs(p[2] - q[2])}) > 8;
+    }
+  }
+  EXPECT_GT(differing, 500u) << "no colour scale in the bottom right corner";
+  // dB: the command's own status says which units the frame had.
+  const auto info = run_command(fmt::format("{} render {} --width 64 --height 48 -o {}",
+                                            quoted(ECHOSLICE_CLI_PATH), input,
+                                            quoted((dir.path() / "small.png").string())));
+  EXPECT_THAT(info.output, ::testing::HasSubstr("colour scale in amplitude dB"));
 }
 
 }  // namespace

@@ -447,7 +447,8 @@ TEST(EchoslicedControl, CommandsOverTheWebSocketAndPostChangeTheNextFramesAndThe
   // POST: a threshold above every echo leaves only the background (black).
   HttpClient client(port);
   const auto reply =
-      client.post("/control", R"({"set": {"render.threshold": 1.0, "measures.legend": false}})");
+      client.post("/control", R"({"set": {"render.threshold": 1.0, "measures.legend": false,
+                                          "render.colour_scale": false}})");
   ASSERT_EQ(reply.status, 200u) << reply.body;
   const auto empty = ws_frame(ws, dir, 2);
   ASSERT_TRUE(empty);

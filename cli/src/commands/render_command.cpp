@@ -15,6 +15,7 @@
 #include "echoslice/daemon/config/config_keys.hpp"
 #include "echoslice/daemon/config/render_config.hpp"
 #include "echoslice/io/recordings/recording.hpp"
+#include "echoslice/render/core/measures.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "echoslice/render/volume_renderer.hpp"
@@ -102,8 +103,9 @@ int run_render_command(const RenderCommandOptions& options) {
                  options.input.string());
       return 1;
     }
+    const render::RenderSettings last_settings = frame_settings();
     if (!options.frames_every) {
-      const io::RgbaImage image = renderer.render(frame_settings());
+      const io::RgbaImage image = renderer.render(last_settings);
       if (io::Status written = io::write_image(options.output, image); !written) {
         fmt::print(stderr, "echoslice render: {}\n", written.error().message);
         return 1;
@@ -119,11 +121,21 @@ int run_render_command(const RenderCommandOptions& options) {
             ? fmt::format("shaded in {} steps on a {}×{} occlusion grid", stats.shadow_steps,
                           stats.shadow_grid_width, stats.shadow_grid_height)
             : std::string("unshaded");
+    // What the data decided: the modality, the window and the scale's units.
+    const io::ScanMetadata metadata = render::live_metadata(renderer.store());
+    render::ColourScale units;
+    units.db = metadata.db;
+    const std::string defaults = fmt::format(
+        "{}, window {:.2f}–{:.2f}{}{}", io::to_string(metadata.modality), last_settings.window.lo,
+        last_settings.window.hi, options.render.choices.window ? "" : " (auto)",
+        last_settings.colour_scale
+            ? fmt::format(", colour scale in {}", render::colour_scale_units(units))
+            : std::string());
     fmt::print(
         "rendered {} scans ({} skipped) on {}: {} planes {} apart, {} hexahedra "
-        "({} prisms, {} culled as transparent), {} → {}\n",
+        "({} prisms, {} culled as transparent), {}; {} → {}\n",
         accepted, report.skipped, context->renderer(), stats.planes, spacing, stats.hexahedra,
-        stats.prisms, stats.transparent_hexahedra, shading,
+        stats.prisms, stats.transparent_hexahedra, shading, defaults,
         options.frames_every ? fmt::format("{} frames in {}", frames, options.output.string())
                              : options.output.string());
     return 0;

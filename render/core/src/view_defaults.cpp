@@ -4,9 +4,12 @@
 #include <cmath>
 #include <string>
 
+#include <glm/geometric.hpp>
+
 #include <fmt/format.h>
 
 #include "echoslice/io/core/assert.hpp"
+#include "echoslice/render/core/framing.hpp"
 
 namespace echoslice::render {
 
@@ -67,6 +70,15 @@ io::ScanMetadata live_metadata(const reconstruction::ScanStore& store) {
   return store.newest().metadata;
 }
 
+double sheet_thickness(const reconstruction::ScanStore& store) {
+  const std::vector<std::uint32_t> live = store.live_layers();
+  if (live.size() < 2 || live.size() >= kSheetScans) return 0.0;
+  const glm::dmat4& first = store.layer(live.front()).pose;
+  const glm::dmat4& last = store.layer(live.back()).pose;
+  const glm::dvec3 normal = glm::normalize(glm::dvec3(last[2]));
+  return std::abs(glm::dot(glm::dvec3(last[3]) - glm::dvec3(first[3]), normal));
+}
+
 void apply_data_defaults(const ViewChoices& choices, double threshold,
                          const reconstruction::ScanStore& store,
                          std::optional<IntensityWindow>& window_in_force,
@@ -76,6 +88,13 @@ void apply_data_defaults(const ViewChoices& choices, double threshold,
     auto preset = transfer_preset(defaults.transfer_preset);
     ECHOSLICE_ASSERT(preset.ok(), "the built-in presets parse");
     settings.transfer = preset.value().thresholded(threshold);
+    // A few scans seen face-on are thinner than the preset's reference path: its opacities
+    // then refer to the sheet's thickness, so that a sheet shows its echoes as a volume
+    // that deep would (otherwise a few pings over 0.4 m of track stay faint).
+    const double thickness = sheet_thickness(store);
+    if (thickness > 0.0 && thickness < settings.transfer.reference_spacing_m()) {
+      settings.transfer = TransferFunction(thickness, settings.transfer.points());
+    }
   }
   if (choices.window) {
     settings.window = *choices.window;

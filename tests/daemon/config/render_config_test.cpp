@@ -78,7 +78,7 @@ TEST(RenderConfig, ErrorsNameTheKeyTheLineAndWhatIsAccepted) {
   RenderOptions options;
   EXPECT_THAT(error_of([&] { apply_render_config_file(dir / "typo.toml", options); }),
               HasSubstr("typo.toml:3: render.compositng: unknown key (known: render.background, "
-                        "render.compositing"));
+                        "render.colour_scale, render.compositing"));
   write_file(dir / "type.toml", "[render]\nskip = \"two\"\n");
   EXPECT_THAT(error_of([&] { apply_render_config_file(dir / "type.toml", options); }),
               HasSubstr("type.toml:2: render.skip: must be an integer from 1 to"));

@@ -49,6 +49,10 @@ ModalityDefaults modality_defaults(io::Modality modality);
 // The newest live scan's metadata (Unknown when the store is empty).
 io::ScanMetadata live_metadata(const reconstruction::ScanStore& store);
 
+// A sheet's thickness (fewer than kSheetScans live scans): the distance from the first live
+// scan's plane to the last's along the latter's normal; 0 for one scan or a volume.
+double sheet_thickness(const reconstruction::ScanStore& store);
+
 // What the user chose; everything else is decided from the data.
 struct ViewChoices {
   bool transfer = false;          // a transfer function was given (a preset or a file)
@@ -62,7 +66,8 @@ struct ViewChoices {
 // what `choices` leaves open decided from the store — the modality's preset (thresholded at
 // `threshold`, the control API's render.threshold), the window (fitted; `window_in_force`
 // is the previous frame's, for the hysteresis, and is updated), outlines off where the
-// modality has none, the colour scale on.
+// modality has none, the colour scale on; a preset's opacities refer to a sheet's thickness
+// where that is less than its reference path.
 void apply_data_defaults(const ViewChoices& choices, double threshold,
                          const reconstruction::ScanStore& store,
                          std::optional<IntensityWindow>& window_in_force, RenderSettings& settings);
