@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -18,14 +19,24 @@ std::string_view transfer_preset_text(std::string_view file_name);  // embedded 
 }  // namespace detail
 
 io::Result<TransferFunction> transfer_preset(std::string_view name) {
-  if (std::find(kTransferPresets.begin(), kTransferPresets.end(), name) == kTransferPresets.end()) {
-    std::string names;
-    for (const char* preset : kTransferPresets)
-      names += (names.empty() ? "" : ", ") + std::string(preset);
-    return io::Error{fmt::format("\"{}\" is not a transfer-function preset ({})", name, names)};
+  // Parsed once: the daemon asks for the modality's preset every frame.
+  static const std::vector<io::Result<TransferFunction>> parsed = [] {
+    std::vector<io::Result<TransferFunction>> all;
+    for (const char* preset : kTransferPresets) {
+      const std::string file = std::string(preset) + ".toml";
+      all.push_back(
+          TransferFunction::parse(detail::transfer_preset_text(file), "transfer/" + file));
+    }
+    return all;
+  }();
+  for (std::size_t i = 0; i < kTransferPresets.size(); ++i) {
+    if (name == kTransferPresets[i]) return parsed[i];
   }
-  const std::string file = std::string(name) + ".toml";
-  return TransferFunction::parse(detail::transfer_preset_text(file), "transfer/" + file);
+  std::string names;
+  for (const char* preset : kTransferPresets) {
+    names += (names.empty() ? "" : ", ") + std::string(preset);
+  }
+  return io::Error{fmt::format("\"{}\" is not a transfer-function preset ({})", name, names)};
 }
 
 IntensityWindow fit_window(const reconstruction::IntensityHistogram& histogram) {
