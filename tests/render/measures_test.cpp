@@ -140,13 +140,13 @@ TEST(ColourScale, LabelsTheWindowsEndsInTheStreamsDecibels) {
   const ColourScale scale = colour_scale(windowed(shape, window), window, db);
   EXPECT_EQ(colour_scale_label(scale, scale.lo), "-70 dB");  // −90 + 0.25 · 80
   EXPECT_EQ(colour_scale_label(scale, scale.hi), "-30 dB");
-  EXPECT_EQ(colour_scale_units(scale), "Sv dB");
+  EXPECT_EQ(colour_scale_units(scale.db), "Sv dB");
   // The default is transparent up to 0.35 of its window: the tick sits there.
   ASSERT_TRUE(scale.visible_from.has_value());
   EXPECT_NEAR(*scale.visible_from, 0.25 + 0.35 * 0.5, 0.5 / 1024);
   const ColourScale plain = colour_scale(shape, {}, std::nullopt);
   EXPECT_EQ(colour_scale_label(plain, 0.35), "0.35");
-  EXPECT_EQ(colour_scale_units(plain), "intensity");
+  EXPECT_EQ(colour_scale_units(plain.db), "intensity");
 }
 
 TEST(ColourScale, TheStripShowsTheTransferFunctionsColours) {

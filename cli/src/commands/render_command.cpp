@@ -123,13 +123,11 @@ int run_render_command(const RenderCommandOptions& options) {
             : std::string("unshaded");
     // What the data decided: the modality, the window and the scale's units.
     const io::ScanMetadata metadata = render::live_metadata(renderer.store());
-    render::ColourScale units;
-    units.db = metadata.db;
     const std::string defaults = fmt::format(
         "{}, window {:.2f}–{:.2f}{}{}", io::to_string(metadata.modality), last_settings.window.lo,
         last_settings.window.hi, options.render.choices.window ? "" : " (auto)",
         last_settings.colour_scale
-            ? fmt::format(", colour scale in {}", render::colour_scale_units(units))
+            ? fmt::format(", colour scale in {}", render::colour_scale_units(metadata.db))
             : std::string());
     fmt::print(
         "rendered {} scans ({} skipped) on {}: {} planes {} apart, {} hexahedra "

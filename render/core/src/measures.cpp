@@ -123,7 +123,7 @@ bool draw_colour_scale(OIIO::ImageBuf& buffer, const io::RgbaImage& image, const
                  OIIO::ImageBufAlgo::TextAlignX::Left);
   ok &= text(buffer, {x1, label_y}, colour_scale_label(scale, scale.hi), label_colour,
              OIIO::ImageBufAlgo::TextAlignX::Right);
-  ok &= text(buffer, {x0 - 6.0, 0.5 * (y0 + y1)}, colour_scale_units(scale), label_colour,
+  ok &= text(buffer, {x0 - 6.0, 0.5 * (y0 + y1)}, colour_scale_units(scale.db), label_colour,
              OIIO::ImageBufAlgo::TextAlignX::Right);
   return ok;
 }
@@ -159,9 +159,9 @@ std::string colour_scale_label(const ColourScale& scale, double intensity) {
   return fmt::format("{:.2f}", intensity);
 }
 
-std::string colour_scale_units(const ColourScale& scale) {
-  if (!scale.db) return "intensity";
-  return fmt::format("{} dB", io::to_string(scale.db->quantity));
+std::string colour_scale_units(const std::optional<io::DbScale>& db) {
+  if (!db) return "intensity";
+  return fmt::format("{} dB", io::to_string(db->quantity));
 }
 
 std::array<int, 4> colour_scale_strip_rect(std::uint32_t width, std::uint32_t height) {

@@ -80,7 +80,7 @@ ColourScale colour_scale(const TransferFunction& transfer, const IntensityWindow
 // An intensity as the scale labels it: "-40 dB" (DbScale::db, nearest dB), else "0.35".
 std::string colour_scale_label(const ColourScale& scale, double intensity);
 // What the values are: "Sv dB", "TS dB", "amplitude dB", or "intensity".
-std::string colour_scale_units(const ColourScale& scale);
+std::string colour_scale_units(const std::optional<io::DbScale>& db);
 // Where the strip lies in a width × height frame (pixels, row 0 at the top): x0, y0, x1, y1.
 std::array<int, 4> colour_scale_strip_rect(std::uint32_t width, std::uint32_t height);
 
