@@ -48,6 +48,7 @@ add_library(echoslice_daemon
   src/pipeline/frame_file_writer.cpp
   src/pipeline/status_counters.cpp
   src/pipeline/allocator_tuning.cpp
+  src/pipeline/crash_report.cpp
 )
 add_library(echoslice::daemon ALIAS echoslice_daemon)
 target_include_directories(echoslice_daemon PUBLIC include PRIVATE src)

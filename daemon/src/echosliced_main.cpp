@@ -16,6 +16,7 @@
 
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/pipeline/allocator_tuning.hpp"
+#include "echoslice/daemon/pipeline/crash_report.hpp"
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
 #include "echoslice/daemon/pipeline/servers.hpp"
 
@@ -69,6 +70,7 @@ void reload(echoslice::daemon::LiveDaemon& live, const ConfigurationSources& fro
 int main(int argc, char** argv) {
   using namespace echoslice;
   daemon::keep_scan_buffers_mapped();
+  daemon::report_fatal_signals();
   CLI::App app{
       "echosliced — the echoslice live daemon: renders a stream of posed 2D acoustic scans as "
       "an illuminated volume, without a voxel grid, and writes the newest frame.\n"

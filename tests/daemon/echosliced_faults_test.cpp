@@ -227,6 +227,21 @@ TEST(EchoslicedFaults, ScansOutOfTimeOrderAreRefusedByTheStoreAndTheDaemonGoesOn
   EXPECT_EQ(daemon.wait(20s), 0) << daemon.output();
 }
 
+TEST(EchoslicedFaults, AFaultIsReportedInTheLogWithItsSignalAndABacktrace) {
+  // A daemon that dies of a fault says which and where in its log, and exits as the signal
+  // would (status 128 + SIGSEGV for a shell, a core dump where enabled). The sanitizers'
+  // builds keep their own, better reports.
+  if (kInstrumented) GTEST_SKIP() << "the sanitizer reports faults in this build";
+  testing::TempDir dir;
+  ChildProcess daemon(daemon_args(dir, {"--source", kTcpSource}), dir / "log.txt");
+  ASSERT_TRUE(status_when(dir, daemon, [](const json& s) { return s.contains("http"); }))
+      << daemon.output();
+  daemon.signal(SIGSEGV);
+  EXPECT_EQ(daemon.wait(20s), 128 + SIGSEGV) << daemon.output();
+  EXPECT_THAT(daemon.output(), HasSubstr("echosliced: fatal signal SEGV, backtrace:"));
+  EXPECT_THAT(daemon.output(), HasSubstr("echosliced("));  // a frame in the executable
+}
+
 void write_file(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file, std::ios::trunc) << text;
 }

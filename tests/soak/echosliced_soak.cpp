@@ -268,9 +268,14 @@ int main(int argc, char** argv) {
                              << "\n";
   }
   if (!failures.empty()) {
-    std::printf("daemon log (last lines):\n");
+    // The last lines, or from a fault's report on (its backtrace, crash_report.hpp).
     const std::string log = daemon.output();
-    std::printf("%s\n", log.substr(log.size() > 4000 ? log.size() - 4000 : 0).c_str());
+    const std::size_t fault = log.find("echosliced: fatal signal");
+    const std::size_t from = fault != std::string::npos ? fault
+                             : log.size() > 4000    ? log.size() - 4000
+                                                    : 0;
+    std::printf("daemon log (%s):\n%s\n", fault != std::string::npos ? "its fault" : "last lines",
+                log.substr(from, 12000).c_str());
     return 1;
   }
   return 0;

@@ -40,7 +40,7 @@ class ChildProcess {
     if (error != 0) throw std::runtime_error("cannot start " + argv[0]);
   }
   ~ChildProcess() {
-    if (!exited_) {
+    if (!exit_status_) {
       ::kill(pid_, SIGKILL);
       int status = 0;
       ::waitpid(pid_, &status, 0);
@@ -56,24 +56,19 @@ class ChildProcess {
   // killed). A child ended by a signal gives 128 + the signal, as shells report it.
   std::optional<int> wait(std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
+    while (!exit_status_ && std::chrono::steady_clock::now() < deadline) {
+      if (!running()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    return std::nullopt;
+    return exit_status_;
   }
+  // Reaps the child once it has exited, keeping its status for wait().
   bool running() {
-    if (exited_) return false;
+    if (exit_status_) return false;
     int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      exited_ = true;
-      return false;
-    }
-    return true;
+    if (::waitpid(pid_, &status, WNOHANG) != pid_) return true;
+    exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return false;
   }
 
   std::string output() const {
@@ -86,7 +81,7 @@ class ChildProcess {
  private:
   std::filesystem::path log_file_;
   pid_t pid_ = -1;
-  bool exited_ = false;
+  std::optional<int> exit_status_;  // once reaped
 };
 
 }  // namespace echoslice::testing
