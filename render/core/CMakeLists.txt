@@ -11,6 +11,7 @@ add_library(echoslice_render_core
   src/window_input.cpp
   src/frame_plan.cpp
   src/framing.cpp
+  src/camera_follow.cpp
   src/view_defaults.cpp
 )
 add_library(echoslice::render_core ALIAS echoslice_render_core)

@@ -9,10 +9,11 @@ add_executable(echoslice_render_tests
   measures_test.cpp
   frame_plan_test.cpp
   framing_test.cpp
+  camera_follow_test.cpp
   view_defaults_test.cpp
 )
 target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
-target_link_libraries(echoslice_render_tests PRIVATE echoslice::render_core GTest::gmock GTest::gtest_main)
+target_link_libraries(echoslice_render_tests PRIVATE echoslice::render_core echoslice::io GTest::gmock GTest::gtest_main)
 target_compile_definitions(echoslice_render_tests PRIVATE
   ECHOSLICE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 echoslice_target_defaults(echoslice_render_tests)

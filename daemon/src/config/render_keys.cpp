@@ -411,6 +411,25 @@ json get_camera_ortho_height_m(const RenderOptions& o) {
   return camera_value(o, [](const render::Camera& c) { return optional_json(c.ortho_height_m); });
 }
 
+void set_camera_follow(const ConfigValue& n, const Where& w, RenderOptions& o,
+                       const std::filesystem::path& /*base*/) {
+  if (n.is_string() && n.text() == "auto") {
+    o.choices.follow.reset();
+    return;
+  }
+  if (!n.is_boolean()) fail(w, "must be \"auto\" (sonar while scans arrive), true or false");
+  o.choices.follow = boolean(n, w);
+}
+json get_camera_follow(const RenderOptions& o) {
+  return o.choices.follow ? json(*o.choices.follow) : json("auto");
+}
+
+void set_camera_follow_s(const ConfigValue& n, const Where& w, RenderOptions& o,
+                         const std::filesystem::path& /*base*/) {
+  o.choices.follow_s = positive_number(n, w);
+}
+json get_camera_follow_s(const RenderOptions& o) { return o.choices.follow_s; }
+
 void set_store_capacity(const ConfigValue& n, const Where& w, RenderOptions& o,
                         const std::filesystem::path& /*base*/) {
   o.capacity = positive_integer(n, w, 1u << 16);

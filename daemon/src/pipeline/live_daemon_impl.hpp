@@ -24,6 +24,8 @@
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/core/scan_queue.hpp"
 #include "echoslice/io/sources/scan_source.hpp"
+#include "echoslice/render/core/camera_follow.hpp"
+#include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/volume_renderer.hpp"
 
 namespace echoslice::daemon {
@@ -128,6 +130,9 @@ struct LiveDaemon::Impl {
 
   // The render thread (render_worker.cpp): store, frames, controls between frames.
   void take_controls(ControlledSettings& current, render::VolumeRenderer& renderer);
+  void follow_newest_scans(const render::ViewChoices& choices,
+                           const render::VolumeRenderer& renderer,
+                           render::CameraFollower& follower, render::RenderSettings& settings);
   void render_loop(std::promise<void>& ready);
   // The frame-file thread (frame_file_writer.cpp).
   void frame_file_loop();

@@ -32,6 +32,30 @@ void LiveDaemon::Impl::take_controls(ControlledSettings& current,
   current = std::move(*newer);
 }
 
+// Follow mode (render/core/camera_follow.hpp) unless a camera was set: the newest seconds
+// of track framed, reached smoothly. Scans arrive while the newest entered the store within
+// that many seconds.
+void LiveDaemon::Impl::follow_newest_scans(const render::ViewChoices& choices,
+                                           const render::VolumeRenderer& renderer,
+                                           render::CameraFollower& follower,
+                                           render::RenderSettings& settings) {
+  const reconstruction::ScanStore& store = renderer.store();
+  bool arriving = false;
+  {
+    std::lock_guard lock(stats_mutex);
+    arriving = last_stored_at && seconds_between(*last_stored_at, Clock::now()) < choices.follow_s;
+  }
+  if (settings.camera || store.empty() ||
+      !render::follows(choices.follow, render::live_metadata(store).modality, arriving)) {
+    follower.reset();
+    return;
+  }
+  const double aspect = static_cast<double>(settings.width) / settings.height;
+  const render::FollowFraming framing = render::follow_framing(
+      store, render::windowed(settings.transfer, settings.window), choices.follow_s, aspect);
+  settings.camera = follower.next(framing.camera, framing.content, aspect);
+}
+
 void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
   std::unique_ptr<render::HeadlessContext> context;
   std::unique_ptr<render::VolumeRenderer> renderer;
@@ -71,6 +95,7 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
   std::uint64_t refusals_logged = 0;
   ControlledSettings current{config.render.settings, capacity, 0, config.render.choices, 0.0};
   std::optional<render::IntensityWindow> window_in_force;  // the fitted window's hysteresis
+  render::CameraFollower follower;                         // camera.follow, frame to frame
   // Rendered, its pixels on their way back (VolumeRenderer::render_async): published as soon
   // as the GPU is done, while the thread waits for scans in short steps meanwhile.
   std::shared_ptr<Frame> in_flight;
@@ -140,6 +165,7 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       render::RenderSettings settings = current.settings;
       render::apply_data_defaults(current.choices, current.threshold, renderer->store(),
                                   window_in_force, settings);
+      follow_newest_scans(current.choices, *renderer, follower, settings);
       renderer->render_async(settings);
       frame->camera = settings.camera.value_or(renderer->default_camera(settings));
       frame->settings_version = current.version;

@@ -56,6 +56,25 @@ glm::dvec3 up_for(const glm::dvec3& forward, const glm::dvec3& preferred,
   return normalised_or(up, glm::dvec3(0.0, 0.0, 1.0));
 }
 
+// The content's longest horizontal extent: the way a stationary vessel's scans lie.
+glm::dvec3 longest_horizontal_extent(const FramingContent& content) {
+  glm::dvec3 along = principal_axis(content.points, kWorldUp, glm::dvec3(0.0, 1.0, 0.0));
+  along.z = 0.0;
+  return along;
+}
+
+// Sonar's view: from the side of `along` (horizontal), slightly above, `along` running left
+// to right.
+ViewAxes side_view(const glm::dvec3& along_horizontal) {
+  const glm::dvec3 along = normalised_or(along_horizontal, glm::dvec3(1.0, 0.0, 0.0));
+  const glm::dvec3 side = glm::cross(kWorldUp, along);  // right = side × up = along
+  const double elevation = kSonarElevationDeg * kDegree;
+  ViewAxes axes;
+  axes.forward = glm::normalize(std::cos(elevation) * side - std::sin(elevation) * kWorldUp);
+  axes.up = up_for(axes.forward, kWorldUp, glm::dvec3(0.0, 1.0, 0.0));
+  return axes;
+}
+
 }  // namespace
 
 FramingContent framing_content(const reconstruction::ScanStore& store,
@@ -132,16 +151,20 @@ ViewAxes framing_axes(const FramingContent& content) {
   // Sonar: the track left to right; a stationary vessel: the content's longest horizontal
   // extent instead.
   glm::dvec3 along(content.track.x, content.track.y, 0.0);
-  if (glm::length(along) < 1e-9) {
-    along = principal_axis(content.points, kWorldUp, glm::dvec3(0.0, 1.0, 0.0));
-    along.z = 0.0;
-  }
-  along = normalised_or(along, glm::dvec3(1.0, 0.0, 0.0));
-  const glm::dvec3 side = glm::cross(kWorldUp, along);  // right = side × up = along
-  const double elevation = kSonarElevationDeg * kDegree;
-  axes.forward = glm::normalize(std::cos(elevation) * side - std::sin(elevation) * kWorldUp);
-  axes.up = up_for(axes.forward, kWorldUp, glm::dvec3(0.0, 1.0, 0.0));
-  return axes;
+  if (glm::length(along) < 1e-9) along = longest_horizontal_extent(content);
+  return side_view(along);
+}
+
+ViewAxes follow_axes(const FramingContent& content) {
+  const glm::dvec3 track(content.track.x, content.track.y, 0.0);
+  glm::dvec3 heading = normalised_or(glm::dvec3(content.normal.x, content.normal.y, 0.0),
+                                     glm::dvec3(0.0));
+  if (glm::dot(heading, track) < 0.0) heading = -heading;  // a normal pointing astern
+  // Continuous in the track's length: the heading at the first ping, the track once it is
+  // much longer than kFollowHeadingTrack_m.
+  glm::dvec3 along = kFollowHeadingTrack_m * heading + track;
+  if (glm::length(along) < 1e-9) along = longest_horizontal_extent(content);
+  return side_view(along);
 }
 
 Camera fit_camera(const std::vector<glm::dvec3>& points, const ViewAxes& axes, double aspect,

@@ -39,6 +39,24 @@ TEST(RenderConfig, ShippedConfigurationAppliesItsDocumentedDefaults) {
   EXPECT_EQ(options.settings.outlines.bands, 5u);
   EXPECT_EQ(options.settings.outlines.band_duration_s, 10.0);
   EXPECT_EQ(options.settings.outlines.scale_px, 8.0);
+  EXPECT_FALSE(options.choices.follow.has_value());  // "auto"
+  EXPECT_EQ(options.choices.follow_s, 30.0);
+}
+
+TEST(RenderConfig, FollowIsAutoOrABooleanOverSomeSeconds) {
+  RenderOptions options;
+  apply_render_override("camera.follow=false", options);
+  EXPECT_EQ(options.choices.follow, false);
+  EXPECT_FALSE(options.settings.camera.has_value()) << "following is not a camera";
+  apply_render_override("camera.follow=auto", options);
+  EXPECT_FALSE(options.choices.follow.has_value());
+  apply_render_override("camera.follow_s=120", options);
+  EXPECT_EQ(options.choices.follow_s, 120.0);
+  EXPECT_THAT(error_of([&] { apply_render_override("camera.follow=yes", options); }),
+              HasSubstr("camera.follow: must be \"auto\" (sonar while scans arrive), true or "
+                        "false"));
+  EXPECT_THAT(error_of([&] { apply_render_override("camera.follow_s=0", options); }),
+              HasSubstr("camera.follow_s: must be"));
 }
 
 TEST(RenderConfig, FileThenOverridesKeyByKey) {

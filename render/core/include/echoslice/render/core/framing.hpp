@@ -46,6 +46,12 @@ struct ViewAxes {
   glm::dvec3 up{0.0, 0.0, 1.0};
 };
 ViewAxes framing_axes(const FramingContent& content);
+// Follow mode's axes (camera_follow.hpp): the sonar side view at any number of scans, the
+// track's direction blended from the scans' mean normal (their heading) while the track is
+// short, so that the first pings and the hundredth are seen alike, without a turn between.
+ViewAxes follow_axes(const FramingContent& content);
+// Below this length of track (m) the heading weighs as much as the track in follow_axes.
+inline constexpr double kFollowHeadingTrack_m = 5.0;
 
 // The closest perspective camera looking along `axes` (fov: vertical, degrees) that keeps
 // every point within kFramingFill of the view, centred along both axes.

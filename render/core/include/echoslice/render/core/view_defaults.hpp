@@ -15,6 +15,7 @@
 #include "echoslice/io/core/scan_metadata.hpp"
 #include "echoslice/reconstruction/intensity_summary.hpp"
 #include "echoslice/reconstruction/scan_store.hpp"
+#include "echoslice/render/core/camera_follow.hpp"
 #include "echoslice/render/core/render_settings.hpp"
 #include "echoslice/render/core/transfer_function.hpp"
 
@@ -60,6 +61,8 @@ struct ViewChoices {
   std::optional<IntensityWindow> window;  // render.window = [lo, hi]; none: "auto", fitted
   bool outlines = false;                  // outline.enabled was given
   bool colour_scale = false;              // render.colour_scale was given (default: on)
+  std::optional<bool> follow;             // camera.follow; none: "auto" (follows())
+  double follow_s = kFollowSeconds;       // camera.follow_s: the newest seconds in view
 };
 
 // The settings a frame of the live store is rendered with: `settings` as configured, with
