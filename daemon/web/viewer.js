@@ -115,7 +115,36 @@ function formatStatus(s) {
     parts.push(`${frames.scans_without_own_frame} scans without their own frame`);
   }
   if (s.http) parts.push(`${s.http.clients} HTTP clients`);
+  if (s.view) parts.push(`${s.view.modality}${s.view.following ? ', following the track' : ''}`);
   return parts.join(' · ');
+}
+
+// The colour scale of /status "view": the strip over a dark backing (as on the frame), a
+// tick where it stops being transparent, the window's ends in the data's units.
+function showColourScale(view) {
+  const scale = view && view.colour_scale;
+  $('colour-scale').hidden = !scale;
+  if (!scale) return;
+  $('colour-scale-lo').textContent = scale.labels[0];
+  $('colour-scale-hi').textContent = scale.labels[1];
+  $('colour-scale-units').textContent = scale.units;
+  const canvas = $('colour-scale-strip');
+  const context = canvas.getContext('2d');
+  context.fillStyle = '#1f1f1f';
+  context.fillRect(0, 0, canvas.width, canvas.height);
+  const n = scale.strip.length;
+  for (let x = 0; x < canvas.width; ++x) {
+    const [r, g, b, a] = scale.strip[Math.round(x / (canvas.width - 1) * (n - 1))];
+    context.fillStyle = `rgba(${Math.round(255 * r)}, ${Math.round(255 * g)}, ` +
+                        `${Math.round(255 * b)}, ${a})`;
+    context.fillRect(x, 0, 1, canvas.height);
+  }
+  if (scale.visible_from !== null) {
+    const [lo, hi] = scale.window;
+    const x = Math.round((scale.visible_from - lo) / (hi - lo) * (canvas.width - 1));
+    context.fillStyle = '#ddd';
+    context.fillRect(x, 0, 1, canvas.height);
+  }
 }
 
 async function pollStatus() {
@@ -126,6 +155,7 @@ async function pollStatus() {
     $('status').textContent = formatStatus(s);
     if (s.frames && s.frames.rendered !== undefined) $('frame-count').textContent = s.frames.rendered;
     if (s.controls) applyControls(s.controls);
+    showColourScale(s.view);
   } catch (error) {
     $('status').textContent = `no status from the daemon (${error.message}); retrying`;
   }

@@ -321,6 +321,23 @@ def case_frames(echosliced, chromium, chromedriver, out):
             lambda t: t if "frames/s" in t and "HTTP clients" in t else None)(
                 browser.text("status")), 10)
         print(f"frames: #status: {status}")
+        # The colour scale from /status "view": synthetic sonar is Sv in dB; the strip drawn.
+        units = eventually("#colour-scale-units filled in from /status view", lambda: (
+            lambda t: t if t else None)(browser.text("colour-scale-units")), 10)
+        labels = (browser.text("colour-scale-lo"), browser.text("colour-scale-hi"))
+        if units != "Sv dB" or not all(re.fullmatch(r"-?\d+ dB", t) for t in labels):
+            raise Failure(f"colour scale: units {units!r}, labels {labels!r} (want Sv dB, "
+                          "'-NN dB' at both ends)")
+        # The canvas's distinct colours: a drawn strip has many, a blank one 1.
+        colours = browser.script(
+            "const c = document.getElementById('colour-scale-strip');"
+            "const d = c.getContext('2d').getImageData(0, 0, c.width, 1).data;"
+            "const seen = new Set();"
+            "for (let i = 0; i < d.length; i += 4) seen.add(d[i] + ',' + d[i+1] + ',' + d[i+2]);"
+            "return seen.size;")
+        if colours < 16:
+            raise Failure(f"colour scale: the strip has {colours} distinct colours (want ≥ 16)")
+        print(f"frames: colour scale {labels[0]} … {labels[1]} {units}, {colours} colours")
 
         # A control reaches the daemon: a checkbox click makes the page POST /control and
         # show the answer, ok (with the settings version) and no error.

@@ -65,6 +65,21 @@ std::string status_json(const DaemonStatus& status) {
         {"failed", status.reloads_failed},
         {"last_error", status.last_reload_error}}},
   };
+  if (status.view) {
+    const ViewStatus& v = *status.view;
+    nlohmann::json strip = nlohmann::json::array();
+    for (const auto& c : v.strip) strip.push_back({c[0], c[1], c[2], c[3]});
+    json["view"] = {
+        {"modality", v.modality},
+        {"following", v.following},
+        {"colour_scale",
+         {{"window", {v.window[0], v.window[1]}},
+          {"units", v.units},
+          {"labels", {v.lo_label, v.hi_label}},
+          {"visible_from", v.visible_from ? nlohmann::json(*v.visible_from) : nlohmann::json()},
+          {"on_frame", v.on_frame},
+          {"strip", strip}}}};
+  }
   if (status.http) {
     const HttpStatus& h = *status.http;
     json["http"] = {{"url", h.url},

@@ -102,6 +102,7 @@ struct LiveDaemon::Impl {
   double newest_scan_time_s = 0.0;
   std::uint64_t rendered_settings_version = 0;
   std::optional<Clock::time_point> last_stored_at;
+  std::optional<ViewStatus> view;  // of the newest frame rendered
   std::uint64_t reloads_applied = 0;
   std::uint64_t reloads_failed = 0;
   std::string last_reload_error;
@@ -130,7 +131,8 @@ struct LiveDaemon::Impl {
 
   // The render thread (render_worker.cpp): store, frames, controls between frames.
   void take_controls(ControlledSettings& current, render::VolumeRenderer& renderer);
-  void follow_newest_scans(const render::ViewChoices& choices,
+  // Returns whether the frame follows.
+  bool follow_newest_scans(const render::ViewChoices& choices,
                            const render::VolumeRenderer& renderer,
                            render::CameraFollower& follower, render::RenderSettings& settings);
   void render_loop(std::promise<void>& ready);

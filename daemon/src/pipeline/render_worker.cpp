@@ -2,11 +2,13 @@
 // the store, applies control commands between frames, and renders a frame when scans arrived
 // or the settings changed, at most daemon.max_frame_rate_hz (live_daemon.hpp).
 
+#include <algorithm>
 #include <exception>
 
 #include <fmt/format.h>
 
 #include "echoslice/reconstruction/store_admission.hpp"
+#include "echoslice/render/core/measures.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/headless_context.hpp"
 #include "pipeline/live_daemon_impl.hpp"
@@ -35,7 +37,34 @@ void LiveDaemon::Impl::take_controls(ControlledSettings& current,
 // Follow mode (render/core/camera_follow.hpp) unless a camera was set: the newest seconds
 // of track framed, reached smoothly. Scans arrive while the newest entered the store within
 // that many seconds.
-void LiveDaemon::Impl::follow_newest_scans(const render::ViewChoices& choices,
+namespace {
+
+// What /status says of a frame rendered with `settings` from `store`.
+ViewStatus view_status(const render::RenderSettings& settings,
+                       const reconstruction::ScanStore& store, bool following) {
+  const io::ScanMetadata metadata = render::live_metadata(store);
+  const render::ColourScale scale = render::colour_scale(
+      render::windowed(settings.transfer, settings.window), settings.window, metadata.db);
+  ViewStatus view;
+  view.modality = io::to_string(metadata.modality);
+  view.window = {scale.lo, scale.hi};
+  view.units = render::colour_scale_units(scale.db);
+  view.lo_label = render::colour_scale_label(scale, scale.lo);
+  view.hi_label = render::colour_scale_label(scale, scale.hi);
+  double most_opaque = 0.0;
+  for (const glm::dvec4& c : scale.strip) most_opaque = std::max(most_opaque, c.a);
+  for (const glm::dvec4& c : scale.strip) {
+    view.strip.push_back({c.r, c.g, c.b, most_opaque > 0.0 ? c.a / most_opaque : 0.0});
+  }
+  view.visible_from = scale.visible_from;
+  view.on_frame = settings.colour_scale;
+  view.following = following;
+  return view;
+}
+
+}  // namespace
+
+bool LiveDaemon::Impl::follow_newest_scans(const render::ViewChoices& choices,
                                            const render::VolumeRenderer& renderer,
                                            render::CameraFollower& follower,
                                            render::RenderSettings& settings) {
@@ -48,12 +77,13 @@ void LiveDaemon::Impl::follow_newest_scans(const render::ViewChoices& choices,
   if (settings.camera || store.empty() ||
       !render::follows(choices.follow, render::live_metadata(store).modality, arriving)) {
     follower.reset();
-    return;
+    return false;
   }
   const double aspect = static_cast<double>(settings.width) / settings.height;
   const render::FollowFraming framing = render::follow_framing(
       store, render::windowed(settings.transfer, settings.window), choices.follow_s, aspect);
   settings.camera = follower.next(framing.camera, framing.content, aspect);
+  return true;
 }
 
 void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
@@ -165,7 +195,7 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       render::RenderSettings settings = current.settings;
       render::apply_data_defaults(current.choices, current.threshold, renderer->store(),
                                   window_in_force, settings);
-      follow_newest_scans(current.choices, *renderer, follower, settings);
+      const bool following = follow_newest_scans(current.choices, *renderer, follower, settings);
       renderer->render_async(settings);
       frame->camera = settings.camera.value_or(renderer->default_camera(settings));
       frame->settings_version = current.version;
@@ -176,10 +206,12 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
         frame->oldest_scan_time_s = store.layer(live.front()).timestamp_s;
         frame->newest_scan_time_s = store.layer(live.back()).timestamp_s;
       }
+      ViewStatus frame_view = view_status(settings, store, following);
       {
         std::lock_guard lock(stats_mutex);
         if (scans_since_frame > 0) scans_without_own_frame += scans_since_frame - 1;
         rendered_settings_version = current.version;
+        view = std::move(frame_view);
       }
       in_flight = std::move(frame);
       in_flight_since = begin;

@@ -69,6 +69,20 @@ struct FrameStreamStatus {
   double last_jpeg_ms = 0.0;
 };
 
+// What the newest frame shows of the data (render/core/view_defaults.hpp decides it unless
+// the user chose): for a page that draws its own colour scale and says what it looks at.
+struct ViewStatus {
+  std::string modality = "unknown";  // io::Modality
+  std::array<double, 2> window{0.0, 1.0};  // the intensities the colour scale spans
+  std::string units;                       // "Sv dB", "amplitude dB", "intensity"
+  std::string lo_label, hi_label;          // the window's ends in those units
+  // Straight RGBA, lo to hi, opacity relative to the most opaque (as drawn on frames).
+  std::vector<std::array<double, 4>> strip;
+  std::optional<double> visible_from;  // intensity where the strip stops being transparent
+  bool on_frame = false;               // render.colour_scale: the frames carry it too
+  bool following = false;              // camera.follow in effect
+};
+
 struct DaemonStatus {
   double uptime_s = 0.0;
   std::string renderer;  // GL_RENDERER
@@ -98,6 +112,7 @@ struct DaemonStatus {
   std::uint64_t reloads_applied = 0;
   std::uint64_t reloads_failed = 0;
   std::string last_reload_error;
+  std::optional<ViewStatus> view;                 // none before the first frame
   std::optional<HttpStatus> http;                 // none: no HTTP server
   std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
 };
