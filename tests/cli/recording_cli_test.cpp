@@ -130,11 +130,15 @@ TEST(RecordingCli, InfoReportsKmallAndPlusRecordings) {
   EXPECT_THAT(kmall.output, HasSubstr("(kmall)"));
   EXPECT_THAT(kmall.output, HasSubstr("6 scans loaded, 0 skipped"));
   EXPECT_THAT(kmall.output, HasSubstr("fan: 256 listed beams over -45.234° to 45.234°"));
+  // What the intensities are: KMALL water column is amplitude in dB over --db-range.
+  EXPECT_THAT(kmall.output,
+              HasSubstr("data:         sonar, amplitude in dB: intensity 0 to 1 is -40 to 20 dB"));
   const auto plus =
       run_command(echoslice_cli("info " + data(kSpine) + " --calibration " + data(kSpineXml)));
   ASSERT_EQ(plus.exit_status, 0) << plus.output;
   EXPECT_THAT(plus.output, HasSubstr("21 scans loaded, 0 skipped"));
   EXPECT_THAT(plus.output, HasSubstr("image size:   820 × 616 pixels (21 scans)"));
+  EXPECT_THAT(plus.output, HasSubstr("data:         ultrasound, intensity without a unit (21"));
   const auto bad_range = run_command(echoslice_cli("info " + data(kEm2040) + " --db-range 5,1"));
   EXPECT_EQ(bad_range.exit_status, 2);
   EXPECT_THAT(bad_range.output, HasSubstr("--db-range"));

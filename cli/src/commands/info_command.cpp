@@ -54,6 +54,9 @@ void print_text(const InfoReport& r) {
     for (const auto& [description, count] : s.geometries()) {
       fmt::print("geometry:     {} ({} scans)\n", description, count);
     }
+    for (const auto& [description, count] : s.metadata()) {
+      fmt::print("data:         {} ({} scans)\n", description, count);
+    }
     const io::Aabb& b = s.world_bounds();
     fmt::print(
         "world bounds: x {:.3f} to {:.3f}, y {:.3f} to {:.3f}, z {:.3f} to {:.3f} m "
@@ -99,6 +102,8 @@ void print_json(const InfoReport& r) {
   }
   j["geometries"] = nlohmann::json::object();
   for (const auto& [description, count] : s.geometries()) j["geometries"][description] = count;
+  j["data"] = nlohmann::json::object();
+  for (const auto& [description, count] : s.metadata()) j["data"][description] = count;
   if (s.scan_count() > 0) {
     const io::Aabb& b = s.world_bounds();
     j["world_bounds_m"] = {{"min", {b.min.x, b.min.y, b.min.z}},

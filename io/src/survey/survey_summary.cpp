@@ -19,6 +19,7 @@ void SurveySummary::add(const Scan& scan) {
   ++image_sizes_[{scan.width, scan.height}];
   ++pixel_formats_[scan.pixel_format];
   ++geometries_[describe_geometry(scan.geometry, scan.width, scan.height)];
+  ++metadata_[describe_metadata(scan.metadata)];
   bounds_.extend(io::world_bounds(scan));
 }
 
@@ -30,6 +31,16 @@ double SurveySummary::mean_rate_hz() const {
 double SurveySummary::mean_speed_m_s() const {
   const double span = time_span_s();
   return span > 0.0 ? track_length_m_ / span : 0.0;
+}
+
+std::string describe_metadata(const ScanMetadata& metadata) {
+  const std::string modality = metadata.modality == Modality::Unknown
+                                   ? "unknown modality (the stream does not say)"
+                                   : to_string(metadata.modality);
+  if (!metadata.db) return modality + ", intensity without a unit";
+  return fmt::format("{}, {} in dB: intensity 0 to 1 is {:g} to {:g} dB", modality,
+                     to_string(metadata.db->quantity), metadata.db->at_zero_db,
+                     metadata.db->at_one_db);
 }
 
 std::string describe_geometry(const ScanGeometry& geometry, std::uint32_t width,

@@ -37,6 +37,8 @@ class SurveySummary {
   const std::map<PixelFormat, std::size_t>& pixel_formats() const { return pixel_formats_; }
   // Geometry descriptions ("fan: 45 beams from -70° to 70°, range 0 to 100 m") and counts.
   const std::map<std::string, std::size_t>& geometries() const { return geometries_; }
+  // What the scans say they are (describe_metadata) and counts.
+  const std::map<std::string, std::size_t>& metadata() const { return metadata_; }
   const Aabb& world_bounds() const { return bounds_; }
 
  private:
@@ -50,8 +52,13 @@ class SurveySummary {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> image_sizes_;
   std::map<PixelFormat, std::size_t> pixel_formats_;
   std::map<std::string, std::size_t> geometries_;
+  std::map<std::string, std::size_t> metadata_;
   Aabb bounds_;
 };
+
+// "sonar, Sv in dB: intensity 0 to 1 is -90 to 0 dB", "ultrasound, intensity without a
+// unit", "unknown modality (the stream does not say), …".
+std::string describe_metadata(const ScanMetadata& metadata);
 
 // One line describing a geometry for an image `width` columns wide.
 std::string describe_geometry(const ScanGeometry& geometry, std::uint32_t width,
