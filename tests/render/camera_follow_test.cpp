@@ -1,7 +1,8 @@
 // Follow mode (issue 22's criteria) over a 600-ping synthetic sonar loop fed ping by ping
 // into a store the daemon's size, a frame per ping with the daemon's defaults: the newest
 // ping's echoes always in view, the last 30 s of track filling at least half the limiting
-// axis, and the picture moving less than 5 % of the view from frame to frame. Positions on
+// axis, and the picture moving less than 5 % of the view from frame to frame (but for the
+// one cut from the first pings' face-on view to the side view). Positions on
 // screen are worked out here from the cameras' matrices (camera.hpp, checked against glm by
 // camera_test), over every visible cell corner, not the follower's own samples.
 
@@ -104,7 +105,11 @@ TEST(FollowMode, A600PingLoopKeepsTheNewestPingInViewAndMovesSmoothly) {
     // From the first 30 s on (before, the track is shorter than the window it is to fill).
     if (ping >= 45) least_fill = std::min(least_fill, 0.5 * std::max(hi.x - lo.x, hi.y - lo.y));
 
-    if (previous) {
+    // The first frame with kSheetScans in the window turns from the sheet's face-on view to
+    // the side view, a cut by design; every other frame pans.
+    const bool turns_to_the_side =
+        recent_layers(store, live, kFollowSeconds).size() == kSheetScans;
+    if (previous && !turns_to_the_side) {
       const glm::dmat4 before = clip_of(*previous);
       for (const glm::dvec3& p : recent) {
         const glm::dvec2 step = 0.5 * glm::abs(on_screen(clip, p) - on_screen(before, p));
@@ -144,6 +149,13 @@ TEST(FollowMode, AJumpInTheFramingIsACutAndASmallOneIsLimited) {
   EXPECT_GT(part.eye.x, panned.eye.x + 1.0);
   EXPECT_LT(part.eye.x, farther.eye.x - 1.0);
   EXPECT_NEAR(view_motion(panned, part, content.points, kAspect), kFollowMaxStep, 1e-3);
+  EXPECT_FALSE(follower.settled()) << "another frame is due to get there";
+  Camera there = part;
+  for (int frame = 0; frame < 3 && !follower.settled(); ++frame) {
+    there = follower.next(farther, content, kAspect);
+  }
+  EXPECT_TRUE(follower.settled());
+  EXPECT_EQ(there.eye, farther.eye);
   // 100 m: 84 %, beyond kFollowCutSteps steps: a cut.
   Camera elsewhere = farther;
   elsewhere.eye.x += 100.0;

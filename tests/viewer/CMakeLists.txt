@@ -13,10 +13,14 @@ target_include_directories(echoslice_view_window_tests PRIVATE ${CMAKE_CURRENT_S
 target_link_libraries(echoslice_view_window_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
   Boost::headers GTest::gmock GTest::gtest_main Threads::Threads)
 target_compile_definitions(echoslice_view_window_tests PRIVATE
-  ECHOSLICE_VIEW_PATH="$<TARGET_FILE:echoslice-view>" ECHOSLICED_PATH="$<TARGET_FILE:echosliced>")
+  ECHOSLICE_VIEW_PATH="$<TARGET_FILE:echoslice-view>" ECHOSLICED_PATH="$<TARGET_FILE:echosliced>"
+  ECHOSLICE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(echoslice_view_window_tests echoslice-view echosliced)
 echoslice_target_defaults(echoslice_view_window_tests)
-foreach(test_name ShowsTheSurveyOrbitsAwayAndBackAndZoomsIn RemoteModeShowsTheDaemonsFramesAndSendsItsCommands
+# Each name must be a test of the file: a filter that matches none runs nothing and passes.
+foreach(test_name ShowsTheSurveyOrbitsAwayAndBackAndZoomsOut
+                  RemoteModeShowsTheDaemonsFramesAndSendsItsCommands
+                  ThePanelStaysLeftOfThePictureCentreWithALongSourceName
                   ABadScriptIsAStartUpErrorNamingItsLine)
   add_test(NAME ViewerWindow.${test_name}
     COMMAND ${XVFB_RUN} -a -s "-screen 0 640x480x24"

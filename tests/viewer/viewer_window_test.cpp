@@ -12,6 +12,7 @@
 
 #include "clients/http_client.hpp"
 #include "echoslice/io/core/rgba_image.hpp"
+#include "fixtures/shared_data.hpp"
 #include "fixtures/temp_dir.hpp"
 #include "process/child_process.hpp"
 #include "process/daemon_http_port.hpp"
@@ -38,6 +39,8 @@ std::vector<std::string> viewer_args(const testing::TempDir& dir,
           "render.width=" + std::to_string(kWidth),
           "--set",
           "render.height=" + std::to_string(kHeight),
+          "--set",
+          "render.colour_scale=false",  // its labels would count as the survey's extent
           "--screenshots",
           dir.path().string(),
           "--source",
@@ -187,6 +190,55 @@ TEST(ViewerWindow, RemoteModeShowsTheDaemonsFramesAndSendsItsCommands) {
   EXPECT_EQ(daemon_status["controls"]["render.planes"], nullptr);  // back to full ("auto")
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+}
+
+TEST(ViewerWindow, ThePanelStaysLeftOfThePictureCentreWithALongSourceName) {
+  // A recording in a long-named folder: unbounded, the panel grew as wide as the source's
+  // name (about 800 px of text here). Its title bar, in ImGui's title colours, spans its
+  // width; nothing else on a white background has those colours.
+  ECHOSLICE_REQUIRE_SHARED_DATA("sonar/kmall/em2040-tampa-bay.kmall");
+  testing::TempDir dir;
+  const auto folder =
+      dir / "a-survey-folder-with-a-very-long-name-from-the-acquisition-computer-2026-12-18";
+  std::filesystem::create_directories(folder);
+  for (const char* file : {"em2040-tampa-bay.kmall", "em2040-tampa-bay.kmwcd"}) {
+    std::filesystem::create_symlink(testing::shared_data_dir() / "sonar/kmall" / file,
+                                    folder / file);
+  }
+  const auto script = dir / "script.txt";
+  std::ofstream(script) << "wait_scans 6\nwait_settled\nscreenshot p.png\nquit\n";
+  constexpr int kWide = 640, kHigh = 360;
+  ChildProcess viewer({ECHOSLICE_VIEW_PATH, "--width", std::to_string(kWide), "--height",
+                       std::to_string(kHigh), "--set", "render.width=" + std::to_string(kWide),
+                       "--set", "render.height=" + std::to_string(kHigh), "--set",
+                       "render.background=[1, 1, 1]", "--screenshots", dir.path().string(),
+                       "--source",
+                       R"({type = "replay", path = ")" +
+                           (folder / "em2040-tampa-bay.kmall").string() + R"("})",
+                       "--script", script.string()},
+                      dir / "log.txt");
+  const auto status = viewer.wait(120s);
+  ASSERT_TRUE(status) << viewer.output();
+  ASSERT_EQ(*status, 0) << viewer.output();
+  auto image = io::read_image(dir / "p.png");
+  ASSERT_TRUE(image) << image.error().message;
+  // ImGui's dark style: TitleBg (10, 10, 10), TitleBgActive (41, 74, 122).
+  const auto title_coloured = [](const std::uint8_t* p) {
+    const auto near = [&](int r, int g, int b) {
+      return std::abs(p[0] - r) <= 6 && std::abs(p[1] - g) <= 6 && std::abs(p[2] - b) <= 6;
+    };
+    return near(10, 10, 10) || near(41, 74, 122);
+  };
+  int right = -1;
+  for (std::uint32_t y = 8; y < 30; ++y) {
+    for (std::uint32_t x = 0; x < image.value().width; ++x) {
+      if (title_coloured(image.value().at(x, y))) right = std::max(right, static_cast<int>(x));
+    }
+  }
+  RecordProperty("panel_right_px", right);
+  EXPECT_GT(right, 100) << "no panel title bar in the top left";
+  EXPECT_LT(right, kWide / 2) << "the panel reaches the picture's centre";
+  EXPECT_LE(right, 8 + static_cast<int>(0.38 * kWide) + 1);
 }
 
 TEST(ViewerWindow, ABadScriptIsAStartUpErrorNamingItsLine) {

@@ -3,6 +3,8 @@
 // the keyboard and the panel send control commands (docs/protocol.md, "Control"). Rendering
 // runs on the pipeline's own thread: the window never waits for a frame.
 
+#include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -55,13 +57,47 @@ std::string status_line(const std::string& status_text, double shown_per_s) {
       s["frames"].value("scans_without_own_frame", 0));
 }
 
+// The panel is at most this fraction of the window's width (and kPanelMaxWidth_px): from
+// its corner at the left it never reaches the picture's centre.
+constexpr float kPanelMaxFraction = 0.38f;
+constexpr float kPanelMaxWidth_px = 420.0f;
+
+// `text` cut to `width` pixels in the panel's font, its middle replaced by "..." (the
+// built-in font has no "…"): a source's kind at the start and its file name at the end both
+// stay readable.
+std::string elided(const std::string& text, float width) {
+  if (ImGui::CalcTextSize(text.c_str()).x <= width) return text;
+  const std::string ellipsis = "...";
+  std::size_t keep = text.size();
+  std::string cut;
+  do {
+    keep = keep * 9 / 10;
+    std::size_t head = keep / 2, tail = keep - head;
+    // Whole UTF-8 characters only: not from inside a multi-byte sequence.
+    while (head > 0 && (static_cast<unsigned char>(text[head]) & 0xC0) == 0x80) --head;
+    std::size_t tail_from = text.size() - tail;
+    while (tail_from < text.size() && (static_cast<unsigned char>(text[tail_from]) & 0xC0) == 0x80)
+      ++tail_from;
+    cut = text.substr(0, head) + ellipsis + text.substr(tail_from);
+  } while (keep > 8 && ImGui::CalcTextSize(cut.c_str()).x > width);
+  return cut;
+}
+
 // The panel: the same commands the shortcuts send, plus the status line and the shortcuts.
 void draw_panel(viewer::Interaction& interaction, const std::string& status,
                 const std::string& message, const std::string& description) {
+  const float max_width =
+      std::min(kPanelMaxWidth_px, kPanelMaxFraction * ImGui::GetIO().DisplaySize.x);
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSizeConstraints(ImVec2(0.0f, 0.0f), ImVec2(max_width, FLT_MAX));
   ImGui::SetNextWindowBgAlpha(0.8f);
   ImGui::Begin("echoslice", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-  ImGui::TextUnformatted(description.c_str());
+  const float text_width = max_width - 2.0f * ImGui::GetStyle().WindowPadding.x;
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + text_width);
+  // Room for the longest label ("transfer function") right of each control.
+  ImGui::PushItemWidth(-ImGui::CalcTextSize("transfer function").x - ImGui::GetStyle().ItemInnerSpacing.x);
+  ImGui::TextUnformatted(elided(description, text_width).c_str());
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", description.c_str());
   ImGui::TextWrapped("%s", status.c_str());
   if (!message.empty()) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1.0f), "%s", message.c_str());
   const viewer::ViewState& state = interaction.state();
@@ -102,6 +138,8 @@ void draw_panel(viewer::Interaction& interaction, const std::string& status,
   if (ImGui::Button("reset view (r)")) interaction.reset_camera();
   if (ImGui::CollapsingHeader("shortcuts"))
     ImGui::TextUnformatted(viewer::Interaction::shortcuts().c_str());
+  ImGui::PopItemWidth();
+  ImGui::PopTextWrapPos();
   ImGui::End();
 }
 

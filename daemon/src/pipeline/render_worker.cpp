@@ -176,7 +176,9 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       if (in_flight && renderer->frame_ready()) publish_in_flight();
       take_controls(current, *renderer);
       // A frame is due when scans arrived or a command changed the settings since the last.
-      const bool settings_changed = current.version != rendered_settings_version;
+      // (A follow camera still on its way counts: the view settles where the framing is.)
+      const bool settings_changed =
+          current.version != rendered_settings_version || !follower.settled();
       // Wait for scans, but not past the next frame when one is already due.
       const auto wait = in_flight ? std::chrono::milliseconds(1)
                         : scans_since_frame > 0 || settings_changed

@@ -70,6 +70,7 @@ double view_motion(const Camera& from, const Camera& to, const std::vector<glm::
 }
 
 Camera CameraFollower::next(const Camera& framed, const FramingContent& content, double aspect) {
+  settled_ = true;
   if (!current_ || content.points.empty()) {
     current_ = framed;
     return framed;
@@ -80,6 +81,7 @@ Camera CameraFollower::next(const Camera& framed, const FramingContent& content,
     current_ = framed;
     return framed;
   }
+  settled_ = false;
   // The farthest point along the way from the current camera to the framing that moves the
   // picture at most one step (the motion grows with the way: bisection).
   double lo = 0.0, hi = 1.0;
@@ -98,9 +100,13 @@ FollowFraming follow_framing(const reconstruction::ScanStore& store,
   FollowFraming framing;
   framing.content = framing_content(store, recent_layers(store, store.live_layers(), seconds),
                                     transfer);
-  framing.camera = framing.content.points.empty()
-                       ? framed_camera(framing.content, aspect)
-                       : fit_camera(framing.content.points, follow_axes(framing.content), aspect);
+  // A sheet (the first pings) face-on, as without follow mode: seen from the track's side
+  // a fan is edge-on, a line. From kSheetScans on, the side view (one cut between the two).
+  framing.camera =
+      framing.content.points.empty() ? framed_camera(framing.content, aspect)
+      : framing.content.scans < kSheetScans
+          ? fit_camera(framing.content.points, framing_axes(framing.content), aspect)
+          : fit_camera(framing.content.points, follow_axes(framing.content), aspect);
   return framing;
 }
 

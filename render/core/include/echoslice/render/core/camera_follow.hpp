@@ -45,15 +45,23 @@ class CameraFollower {
   // The camera for this frame, given the one that frames `content` exactly.
   Camera next(const Camera& framed, const FramingContent& content, double aspect);
   // Forget the previous frame: the next camera is the framing itself.
-  void reset() { current_.reset(); }
+  void reset() {
+    current_.reset();
+    settled_ = true;
+  }
   const std::optional<Camera>& current() const { return current_; }
+  // Whether the last camera was the framing itself; until then another frame is due even
+  // when no scan arrives, so the view settles where the framing is.
+  bool settled() const { return settled_; }
 
  private:
   std::optional<Camera> current_;
+  bool settled_ = true;
 };
 
 // Follow mode's framing of the store's newest `seconds`: framing_content of recent_layers,
-// fitted along follow_axes (framing.hpp).
+// fitted along follow_axes (framing.hpp) — or, while those are fewer than kSheetScans, seen
+// face-on as framing_axes sees a sheet.
 struct FollowFraming {
   FramingContent content;
   Camera camera;
