@@ -199,7 +199,9 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
                                   window_in_force, settings);
       const bool following = follow_newest_scans(current.choices, *renderer, follower, settings);
       renderer->render_async(settings);
-      frame->camera = settings.camera.value_or(renderer->default_camera(settings));
+      // Not value_or: that would work out the default framing (ms for a full store) for a
+      // frame whose camera is set or follows.
+      frame->camera = settings.camera ? *settings.camera : renderer->default_camera(settings);
       frame->settings_version = current.version;
       const reconstruction::ScanStore& store = renderer->store();
       const std::vector<std::uint32_t> live = store.live_layers();
