@@ -12,7 +12,7 @@ echoslice_target_defaults(echoslice_daemon_tests)
 gtest_discover_tests(echoslice_daemon_tests DISCOVERY_TIMEOUT 60)
 
 # echosliced, the live daemon, run in the background as a user runs it (it renders: GL).
-add_executable(echosliced_tests echosliced_test.cpp)
+add_executable(echosliced_tests echosliced_test.cpp echosliced_default_view_test.cpp)
 target_include_directories(echosliced_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echosliced_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json
   PkgConfig::OpenImageIO Boost::headers Threads::Threads OpenIGTLink::OpenIGTLink GTest::gmock
