@@ -21,6 +21,7 @@ echoslice_target_defaults(echoslice_view_window_tests)
 foreach(test_name ShowsTheSurveyOrbitsAwayAndBackAndZoomsOut
                   RemoteModeShowsTheDaemonsFramesAndSendsItsCommands
                   ThePanelStaysLeftOfThePictureCentreWithALongSourceName
+                  RecordingsFillTheWindowByDefault
                   ABadScriptIsAStartUpErrorNamingItsLine)
   add_test(NAME ViewerWindow.${test_name}
     COMMAND ${XVFB_RUN} -a -s "-screen 0 640x480x24"

@@ -17,6 +17,7 @@
 #include "process/child_process.hpp"
 #include "process/daemon_http_port.hpp"
 #include "reference/image_compare.hpp"
+#include "reference/view_measures.hpp"
 
 namespace echoslice {
 namespace {
@@ -239,6 +240,66 @@ TEST(ViewerWindow, ThePanelStaysLeftOfThePictureCentreWithALongSourceName) {
   EXPECT_GT(right, 100) << "no panel title bar in the top left";
   EXPECT_LT(right, kWide / 2) << "the panel reaches the picture's centre";
   EXPECT_LE(right, 8 + static_cast<int>(0.38 * kWide) + 1);
+}
+
+TEST(ViewerWindow, RecordingsFillTheWindowByDefault) {
+  // Issue 22's criteria on a viewer screenshot (as EchoslicedDefaultView on /frame.png):
+  // each real recording replayed in the viewer, its own defaults (outlines on for sonar),
+  // the panel hidden so the picture is measured, the colour scale left out of the extent.
+  ECHOSLICE_REQUIRE_SHARED_DATA("sonar/kmall/em2040-tampa-bay.kmall");
+  struct Recording {
+    const char* name;
+    const char* path;
+    const char* calibration;
+    bool volumetric;
+    bool sparse;  // the N-wire sweep: thin wires in clear gel (DefaultView)
+    int scans;    // all of them stored before the picture settles
+  };
+  const Recording recordings[] = {
+      {"em2040", "sonar/kmall/em2040-tampa-bay.kmall", "", false, false, 6},
+      {"em2042", "sonar/kmall/em2042-ostend.kmall", "", false, false, 5},
+      {"spine", "ultrasound/SpinePhantomFreehand.igs.mha",
+       "ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml", true, false, 21},
+      {"nwire", "ultrasound/NwirePhantomFreehand.igs.mha",
+       "ultrasound/PlusDeviceSet_NwirePhantomFreehand_vtkVolumeReconstructorTest2.xml", true,
+       true, 97},
+  };
+  for (const Recording& r : recordings) {
+    testing::TempDir dir;
+    std::string source = R"({type = "replay", speed = 20, path = ")" +
+                         (testing::shared_data_dir() / r.path).string() + "\"";
+    if (*r.calibration) {
+      source += R"(, calibration = ")" + (testing::shared_data_dir() / r.calibration).string() +
+                "\"";
+    }
+    source += "}";
+    const auto script = dir / "script.txt";
+    std::ofstream(script) << "wait_scans " << r.scans << "\nwait_settled\nscreenshot v.png\nquit\n";
+    ChildProcess viewer({ECHOSLICE_VIEW_PATH, "--no-panel", "--width", "384", "--height", "204",
+                         "--set", "render.width=384", "--set", "render.height=204", "--set",
+                         "render.colour_scale=false", "--screenshots", dir.path().string(),
+                         "--source", source, "--script", script.string()},
+                        dir / "log.txt");
+    const auto status = viewer.wait(120s);
+    ASSERT_TRUE(status) << r.name << ": " << viewer.output();
+    ASSERT_EQ(*status, 0) << viewer.output();
+    auto image = io::read_image(dir / "v.png");
+    ASSERT_TRUE(image) << image.error().message;
+    const testing::ViewMeasures m = testing::measure_view(image.value());
+    const std::string where =
+        std::string(r.name) + " in the viewer (" + (dir / "v.png").string() + ")";
+    std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
+                 where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
+    EXPECT_GE(m.fill, 0.7) << where;
+    if (r.volumetric) {
+      if (!r.sparse) {
+        EXPECT_GE(m.lit_in_box, 0.4) << where;
+      }
+      EXPECT_GE(m.brightest_percent, 160) << where;
+    } else {
+      EXPECT_GE(m.box_width, 0.6) << where << ": the seabed across the view";
+    }
+  }
 }
 
 TEST(ViewerWindow, ABadScriptIsAStartUpErrorNamingItsLine) {

@@ -288,13 +288,22 @@ int main(int argc, char** argv) {
                        static_cast<std::uint64_t>(step.count);
             break;
           }
-          case viewer::ScriptStep::Kind::WaitSettled:
-            // Every command in the frame shown, and no newer frame for a while: the pipeline
-            // has nothing left to render (a finite survey, or one between pings).
-            done = !interaction.dragging() && shown > 0 &&
+          case viewer::ScriptStep::Kind::WaitSettled: {
+            // Every command in the frame shown, every stored scan in a rendered frame (a
+            // frame can take longer than the quiet time below), and no newer frame for a
+            // while: the pipeline has nothing left to render (a finite survey, or one
+            // between pings).
+            const json s = json::parse(backend.status_json(), nullptr, false);
+            const bool scans_in_frames =
+                !s.is_object() || !s.contains("frames") ||
+                s["frames"].value("rendered", std::uint64_t{0}) +
+                        s["frames"].value("scans_without_own_frame", std::uint64_t{0}) >=
+                    s["store"].value("stored", std::uint64_t{0});
+            done = !interaction.dragging() && shown > 0 && scans_in_frames &&
                    shown_settings >= backend.accepted_version() &&
                    Clock::now() - last_shown_at > std::chrono::milliseconds(1500);
             break;
+          }
           case viewer::ScriptStep::Kind::Drag: {
             const auto at = [&](render::InputEvent::Kind kind, double x, double y, bool pressed) {
               render::InputEvent e;
