@@ -5,13 +5,11 @@
 #include <string.h>
 #include <unistd.h>
 
-#include <array>
+#include <iterator>
 
 namespace echoslice::daemon {
 
 namespace {
-
-constexpr std::array kFatalSignals = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
 
 // Only async-signal-safe calls: write(2), backtrace_symbols_fd (backtrace itself is made
 // safe by calling it once before, which loads libgcc), sigaction, raise.
@@ -46,7 +44,9 @@ void report_fatal_signals() {
   action.sa_handler = on_fatal_signal;
   ::sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESETHAND;
-  for (const int number : kFatalSignals) ::sigaction(number, &action, nullptr);
+  for (const int number : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) {
+    ::sigaction(number, &action, nullptr);
+  }
 #endif
 }
 
