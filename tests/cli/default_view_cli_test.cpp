@@ -37,28 +37,25 @@ using echoslice::testing::ViewMeasures;
 struct Case {
   std::string name;
   std::string input;  // arguments before -o
-  bool volumetric = true;
-  bool kongsberg = false;
-  // Thin reflectors in a clear phantom (the N-wire sweep): the wires are what is there, and
-  // lighting the gel around them to fill the box would hide them — the 40 % does
-  // not apply (docs/rendering.md, "Defaults", says so).
-  bool sparse = false;
+  echoslice::testing::ViewKind kind;
 };
+
+constexpr echoslice::testing::ViewKind kKongsberg{.volumetric = false, .kongsberg = true};
 
 std::vector<Case> cases(const std::filesystem::path& synthetic_dir) {
   return {
       {"spine",
        data("ultrasound/SpinePhantomFreehand.igs.mha") + " --calibration " +
            data("ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml"),
-       true, false},
+       {}},
       {"nwire",
        data("ultrasound/NwirePhantomFreehand.igs.mha") + " --calibration " +
            data("ultrasound/PlusDeviceSet_NwirePhantomFreehand_vtkVolumeReconstructorTest2.xml"),
-       true, false, true},
-      {"em2040", data("sonar/kmall/em2040-tampa-bay.kmall"), false, true},
-      {"em2042", data("sonar/kmall/em2042-ostend.kmall"), false, true},
-      {"synthetic-sonar", quoted((synthetic_dir / "sonar").string()), true, false},
-      {"synthetic-ultrasound", quoted((synthetic_dir / "ultrasound").string()), true, false},
+       {.sparse = true}},
+      {"em2040", data("sonar/kmall/em2040-tampa-bay.kmall"), kKongsberg},
+      {"em2042", data("sonar/kmall/em2042-ostend.kmall"), kKongsberg},
+      {"synthetic-sonar", quoted((synthetic_dir / "sonar").string()), {}},
+      {"synthetic-ultrasound", quoted((synthetic_dir / "ultrasound").string()), {}},
   };
 }
 
@@ -83,18 +80,7 @@ TEST(DefaultView, RealAndSyntheticDataFillTheViewBrightly) {
       const ViewMeasures m = measure_view(image.value());
       const std::string where =
           fmt::format("{} at {}×{} ({})", c.name, width, height, file.string());
-      std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
-                   where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
-      EXPECT_GE(m.fill, 0.7) << where;
-      if (c.volumetric) {
-        if (!c.sparse) {
-          EXPECT_GE(m.lit_in_box, 0.4) << where;
-        }
-        EXPECT_GE(m.brightest_percent, 160) << where;
-      }
-      if (c.kongsberg) {
-        EXPECT_GE(m.box_width, 0.6) << where;
-      }
+      echoslice::testing::expect_default_view(m, c.kind, where);
     }
   }
 }

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "clients/http_client.hpp"
+#include "fixtures/recordings.hpp"
 #include "fixtures/shared_data.hpp"
 #include "fixtures/temp_dir.hpp"
 #include "process/child_process.hpp"
@@ -26,26 +27,9 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-struct Recording {
-  const char* name;
-  const char* path;         // in ../shared/data
-  const char* calibration;  // a PlusDeviceSet, or empty
-  bool volumetric;
-  bool sparse;  // thin wires in clear gel: the 40 % of the box does not apply (DefaultView)
-};
-
 TEST(EchoslicedDefaultView, RecordingsReplayedFillTheViewBrightly) {
   ECHOSLICE_REQUIRE_SHARED_DATA("sonar/kmall/em2040-tampa-bay.kmall");
-  const Recording recordings[] = {
-      {"em2040", "sonar/kmall/em2040-tampa-bay.kmall", "", false, false},
-      {"em2042", "sonar/kmall/em2042-ostend.kmall", "", false, false},
-      {"spine", "ultrasound/SpinePhantomFreehand.igs.mha",
-       "ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml", true, false},
-      {"nwire", "ultrasound/NwirePhantomFreehand.igs.mha",
-       "ultrasound/PlusDeviceSet_NwirePhantomFreehand_vtkVolumeReconstructorTest2.xml", true,
-       true},
-  };
-  for (const Recording& r : recordings) {
+  for (const testing::SharedRecording& r : testing::kSharedRecordings) {
     testing::TempDir dir;  // kept on failure, with frame.png
     std::string source = fmt::format(R"({{type = "replay", path = "{}", speed = 20)",
                                      (testing::shared_data_dir() / r.path).string());
@@ -82,17 +66,7 @@ TEST(EchoslicedDefaultView, RecordingsReplayedFillTheViewBrightly) {
     const testing::ViewMeasures m = testing::measure_view(image.value());
     const std::string where = fmt::format("{} through /frame.png ({})", r.name,
                                           (dir / "frame.png").string());
-    std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
-                 where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
-    EXPECT_GE(m.fill, 0.7) << where;
-    if (r.volumetric) {
-      if (!r.sparse) {
-        EXPECT_GE(m.lit_in_box, 0.4) << where;
-      }
-      EXPECT_GE(m.brightest_percent, 160) << where;
-    } else {
-      EXPECT_GE(m.box_width, 0.6) << where << ": the seabed across the view";
-    }
+    testing::expect_default_view(m, r.kind, where);
     daemon.signal(SIGTERM);
     EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
   }

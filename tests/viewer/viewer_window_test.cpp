@@ -12,6 +12,7 @@
 
 #include "clients/http_client.hpp"
 #include "echoslice/io/core/rgba_image.hpp"
+#include "fixtures/recordings.hpp"
 #include "fixtures/shared_data.hpp"
 #include "fixtures/temp_dir.hpp"
 #include "process/child_process.hpp"
@@ -247,24 +248,7 @@ TEST(ViewerWindow, RecordingsFillTheWindowByDefault) {
   // each real recording replayed in the viewer, its own defaults (outlines on for sonar),
   // the panel hidden so the picture is measured, the colour scale left out of the extent.
   ECHOSLICE_REQUIRE_SHARED_DATA("sonar/kmall/em2040-tampa-bay.kmall");
-  struct Recording {
-    const char* name;
-    const char* path;
-    const char* calibration;
-    bool volumetric;
-    bool sparse;  // the N-wire sweep: thin wires in clear gel (DefaultView)
-    int scans;    // all of them stored before the picture settles
-  };
-  const Recording recordings[] = {
-      {"em2040", "sonar/kmall/em2040-tampa-bay.kmall", "", false, false, 6},
-      {"em2042", "sonar/kmall/em2042-ostend.kmall", "", false, false, 5},
-      {"spine", "ultrasound/SpinePhantomFreehand.igs.mha",
-       "ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml", true, false, 21},
-      {"nwire", "ultrasound/NwirePhantomFreehand.igs.mha",
-       "ultrasound/PlusDeviceSet_NwirePhantomFreehand_vtkVolumeReconstructorTest2.xml", true,
-       true, 97},
-  };
-  for (const Recording& r : recordings) {
+  for (const testing::SharedRecording& r : testing::kSharedRecordings) {
     testing::TempDir dir;
     std::string source = R"({type = "replay", speed = 20, path = ")" +
                          (testing::shared_data_dir() / r.path).string() + "\"";
@@ -288,17 +272,7 @@ TEST(ViewerWindow, RecordingsFillTheWindowByDefault) {
     const testing::ViewMeasures m = testing::measure_view(image.value());
     const std::string where =
         std::string(r.name) + " in the viewer (" + (dir / "v.png").string() + ")";
-    std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
-                 where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
-    EXPECT_GE(m.fill, 0.7) << where;
-    if (r.volumetric) {
-      if (!r.sparse) {
-        EXPECT_GE(m.lit_in_box, 0.4) << where;
-      }
-      EXPECT_GE(m.brightest_percent, 160) << where;
-    } else {
-      EXPECT_GE(m.box_width, 0.6) << where << ": the seabed across the view";
-    }
+    testing::expect_default_view(m, r.kind, where);
   }
 }
 

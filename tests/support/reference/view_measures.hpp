@@ -3,9 +3,14 @@
 // background: a pixel is lit when some channel exceeds 8/255.
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdint>
 #include <functional>
 #include <vector>
+
+#include <string>
+
+#include <gtest/gtest.h>
 
 #include "echoslice/io/core/rgba_image.hpp"
 
@@ -42,6 +47,35 @@ inline ViewMeasures measure_view(const io::RgbaImage& image) {
   std::sort(lit_values.begin(), lit_values.end(), std::greater<>());
   m.brightest_percent = lit_values[std::max<std::size_t>(1, lit_values.size() / 100) - 1];
   return m;
+}
+
+// What the view is of, for the criteria that apply to it.
+struct ViewKind {
+  bool volumetric = true;  // ≥ 20 scans
+  bool kongsberg = false;  // a Kongsberg file's few pings, seen face-on
+  // Thin reflectors in a clear phantom (the N-wire sweep): the wires are what is there, and
+  // lighting the gel around them to fill the box would hide them — the 40 % does not apply
+  // (docs/rendering.md, "Defaults").
+  bool sparse = false;
+};
+
+// Issue 22's thresholds: the lit box fills ≥ 70 % of the limiting axis; a volume lights
+// ≥ 40 % of its box and its brightest 1 % reach 160/255; a Kongsberg file's seabed spans
+// ≥ 60 % of the width.
+inline void expect_default_view(const ViewMeasures& m, const ViewKind& kind,
+                                const std::string& where) {
+  std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
+               where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
+  EXPECT_GE(m.fill, 0.7) << where;
+  if (kind.volumetric) {
+    if (!kind.sparse) {
+      EXPECT_GE(m.lit_in_box, 0.4) << where;
+    }
+    EXPECT_GE(m.brightest_percent, 160) << where;
+  }
+  if (kind.kongsberg) {
+    EXPECT_GE(m.box_width, 0.6) << where << ": the seabed across the view";
+  }
 }
 
 }  // namespace echoslice::testing
