@@ -4,8 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 
 #include "echoslice/io/core/assert.hpp"
 #include "echoslice/io/core/scan_bounds.hpp"
@@ -88,34 +90,39 @@ FramingContent framing_content(const reconstruction::ScanStore& store,
   content.modality = newest.metadata.modality;
   content.track = glm::dvec3(newest.pose[3]) - glm::dvec3(oldest.pose[3]);
   const glm::dvec3 reference_normal = glm::normalize(glm::dvec3(newest.pose[2]));
-  std::vector<glm::dvec3> all;
-  // Cells' image-plane boxes, their four corners under the pose.
   for (const std::uint32_t layer : live) {
     const reconstruction::StoredScan& scan = store.layer(layer);
     content.beam += normalised_or(glm::dvec3(scan.pose[1]), glm::dvec3(0.0));
     const glm::dvec3 normal = normalised_or(glm::dvec3(scan.pose[2]), reference_normal);
     content.normal += glm::dot(normal, reference_normal) < 0.0 ? -normal : normal;
-    for (std::uint32_t j = 0; j < reconstruction::kCoverageGrid; ++j) {
-      for (std::uint32_t i = 0; i < reconstruction::kCoverageGrid; ++i) {
-        const io::PixelRect cell = reconstruction::coverage_cell(scan.valid, i, j);
-        if (cell.width == 0 || cell.height == 0) continue;
-        const io::Aabb box =
-            io::geometry_bounds(scan.geometry, scan.width, scan.height, cell, glm::dmat4(1.0));
-        if (box.empty()) continue;
-        const float brightest =
-            scan.intensities.cell_max[std::size_t{j} * reconstruction::kCoverageGrid + i];
-        const bool visible = !transfer.transparent_over(brightest, brightest);
-        for (const double x : {box.min.x, box.max.x}) {
-          for (const double y : {box.min.y, box.max.y}) {
-            const glm::dvec3 corner = point_of(scan.pose, {x, y, 0.0});
-            all.push_back(corner);
-            if (visible) content.points.push_back(corner);
+  }
+  // Cells' image-plane boxes, their four corners under the pose: of the visible cells only
+  // (the box of a fan's cell is the costly part, and most of a water column is transparent),
+  // of every cell where none is visible.
+  const auto add_corners = [&](bool only_visible) {
+    for (const std::uint32_t layer : live) {
+      const reconstruction::StoredScan& scan = store.layer(layer);
+      for (std::uint32_t j = 0; j < reconstruction::kCoverageGrid; ++j) {
+        for (std::uint32_t i = 0; i < reconstruction::kCoverageGrid; ++i) {
+          const float brightest =
+              scan.intensities.cell_max[std::size_t{j} * reconstruction::kCoverageGrid + i];
+          if (only_visible && transfer.transparent_over(brightest, brightest)) continue;
+          const io::PixelRect cell = reconstruction::coverage_cell(scan.valid, i, j);
+          if (cell.width == 0 || cell.height == 0) continue;
+          const io::Aabb box =
+              io::geometry_bounds(scan.geometry, scan.width, scan.height, cell, glm::dmat4(1.0));
+          if (box.empty()) continue;
+          for (const double x : {box.min.x, box.max.x}) {
+            for (const double y : {box.min.y, box.max.y}) {
+              content.points.push_back(point_of(scan.pose, {x, y, 0.0}));
+            }
           }
         }
       }
     }
-  }
-  if (content.points.empty()) content.points = std::move(all);
+  };
+  add_corners(true);
+  if (content.points.empty()) add_corners(false);
   content.beam = normalised_or(content.beam, glm::dvec3(0.0, 0.0, -1.0));
   content.normal = normalised_or(content.normal, glm::dvec3(1.0, 0.0, 0.0));
   return content;
@@ -200,16 +207,22 @@ Camera fit_camera(const std::vector<glm::dvec3>& points, const ViewAxes& axes, d
   // differ, means equal tangents on both sides — the eye's coordinate where the largest and
   // the smallest of (p − e)/(depth) sum to 0, which decreases as it grows (bisection).
   const auto centred = [&](const glm::dvec3& axis, double lo, double hi) {
+    // Each point's coordinate along the axis and depth, once (the bisection asks 40 times).
+    std::vector<glm::dvec2> along_and_depth;
+    along_and_depth.reserve(points.size());
+    for (const glm::dvec3& p : points) {
+      along_and_depth.emplace_back(glm::dot(axis, p), glm::dot(f, p) - ez);
+    }
     const auto imbalance = [&](double e) {
       double most = -kInf, least = kInf;
-      for (const glm::dvec3& p : points) {
-        const double t = (glm::dot(axis, p) - e) / (glm::dot(f, p) - ez);
+      for (const glm::dvec2& q : along_and_depth) {
+        const double t = (q.x - e) / q.y;
         most = std::max(most, t);
         least = std::min(least, t);
       }
       return most + least;
     };
-    for (int i = 0; i < 60; ++i) {
+    for (int i = 0; i < 40; ++i) {  // 2⁻⁴⁰ of the extent: far below a pixel
       const double mid = 0.5 * (lo + hi);
       (imbalance(mid) > 0.0 ? lo : hi) = mid;
     }
