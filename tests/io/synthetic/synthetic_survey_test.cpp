@@ -169,29 +169,37 @@ TEST(SyntheticSurvey, TracksTurnAndLoopAsNamed) {
   EXPECT_GT(hi - lo, 0.8);  // legs about 70° apart
 }
 
+// Every pixel of every scan of the survey: f(scan, u, v, its centre on the plane, in world).
+template <class F>
+void for_each_pixel(const SyntheticSurvey& survey, F&& f) {
+  for (std::uint32_t i = 0; i < survey.size(); ++i) {
+    const Scan scan = survey.scan(i);
+    for (std::uint32_t v = 0; v < scan.height; ++v) {
+      for (std::uint32_t u = 0; u < scan.width; ++u) {
+        const glm::dvec2 q = pixel_centre_on_plane(scan.geometry, scan.width, scan.height, u, v);
+        f(scan, u, v, q, glm::dvec3(scan.pose * glm::dvec4(q, 0.0, 1.0)));
+      }
+    }
+  }
+}
+
 // Mean intensity of the pixels whose ground-truth density is above 0.5, minus that of the
 // pixels whose density is below `dark_below`: the scans must show what the ground truth holds.
 void expect_scans_show_ground_truth(const SyntheticSurvey& survey, double dark_below,
                                     double margin) {
   double bright_sum = 0.0, dark_sum = 0.0;
   std::size_t bright = 0, dark = 0;
-  for (std::uint32_t i = 0; i < survey.size(); ++i) {
-    const Scan scan = survey.scan(i);
-    for (std::uint32_t v = 0; v < scan.height; ++v) {
-      for (std::uint32_t u = 0; u < scan.width; ++u) {
-        const glm::dvec2 q = pixel_centre_on_plane(scan.geometry, scan.width, scan.height, u, v);
-        const glm::dvec3 p(scan.pose * glm::dvec4(q, 0.0, 1.0));
-        const double d = survey.density(p, scan.timestamp_s);
-        if (d > 0.5) {
-          bright_sum += static_cast<double>(scan.intensity(u, v));
-          ++bright;
-        } else if (d < dark_below) {
-          dark_sum += static_cast<double>(scan.intensity(u, v));
-          ++dark;
-        }
-      }
+  for_each_pixel(survey, [&](const Scan& scan, std::uint32_t u, std::uint32_t v,
+                             const glm::dvec2&, const glm::dvec3& p) {
+    const double d = survey.density(p, scan.timestamp_s);
+    if (d > 0.5) {
+      bright_sum += static_cast<double>(scan.intensity(u, v));
+      ++bright;
+    } else if (d < dark_below) {
+      dark_sum += static_cast<double>(scan.intensity(u, v));
+      ++dark;
     }
-  }
+  });
   ASSERT_GT(bright, 20u);
   ASSERT_GT(dark, 20u);
   EXPECT_GT(bright_sum / static_cast<double>(bright) - dark_sum / static_cast<double>(dark),
@@ -222,18 +230,12 @@ struct Pixel {
 
 std::map<SyntheticRegion, std::vector<Pixel>> pixels_by_region(const SyntheticSurvey& survey) {
   std::map<SyntheticRegion, std::vector<Pixel>> out;
-  for (std::uint32_t i = 0; i < survey.size(); ++i) {
-    const Scan scan = survey.scan(i);
-    for (std::uint32_t v = 0; v < scan.height; ++v) {
-      for (std::uint32_t u = 0; u < scan.width; ++u) {
-        const glm::dvec2 q = pixel_centre_on_plane(scan.geometry, scan.width, scan.height, u, v);
-        const glm::dvec3 p(scan.pose * glm::dvec4(q, 0.0, 1.0));
-        out[survey.region(p, scan.timestamp_s)].push_back(
-            {static_cast<double>(scan.intensity(u, v)), survey.density(p, scan.timestamp_s),
-             glm::length(q), -p.z});
-      }
-    }
-  }
+  for_each_pixel(survey, [&](const Scan& scan, std::uint32_t u, std::uint32_t v,
+                             const glm::dvec2& q, const glm::dvec3& p) {
+    out[survey.region(p, scan.timestamp_s)].push_back(
+        {static_cast<double>(scan.intensity(u, v)), survey.density(p, scan.timestamp_s),
+         glm::length(q), -p.z});
+  });
   return out;
 }
 
