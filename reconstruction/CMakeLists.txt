@@ -7,13 +7,15 @@ add_library(echoslice_reconstruction
   src/plane_slicing.cpp
   src/store_admission.cpp
   src/intensity_summary.cpp
+  src/near_field.cpp
 )
 add_library(echoslice::reconstruction ALIAS echoslice_reconstruction)
 target_include_directories(echoslice_reconstruction PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_reconstruction PUBLIC echoslice::io_core glm::glm PRIVATE fmt::fmt)
 echoslice_target_defaults(echoslice_reconstruction)
-# The intensity ranges of every arriving scan (min/max reductions over its pixels, on the
-# render thread): GCC 12's -O2 "very cheap" cost model leaves those loops scalar.
+# The intensity ranges and near-field bands of every arriving scan (passes over its pixels,
+# on the render thread): GCC 12's -O2 "very cheap" cost model leaves those loops scalar.
 # (GCC's options; clang, which builds the fuzzers, vectorises these at -O2 by itself.)
-set_source_files_properties(src/scan_store.cpp src/intensity_summary.cpp PROPERTIES
+set_source_files_properties(src/scan_store.cpp src/intensity_summary.cpp src/near_field.cpp
+  PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")

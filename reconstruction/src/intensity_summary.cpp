@@ -17,8 +17,8 @@ std::uint32_t cell_edge(std::uint32_t start, std::uint32_t length, std::uint32_t
 // One pass over the valid pixels, row by row: the cell of a pixel changes at most
 // kCoverageGrid times per row, so the column edges are worked out once.
 template <class T>
-void summarise_raw(const io::Scan& scan, float scale, IntensitySummary& summary) {
-  const io::PixelRect valid = scan.valid_rect();
+void summarise_raw(const io::Scan& scan, const io::PixelRect& valid, float scale,
+                   IntensitySummary& summary) {
   std::array<std::uint32_t, kCoverageGrid + 1> columns{};
   for (std::uint32_t i = 0; i <= kCoverageGrid; ++i)
     columns[i] = cell_edge(valid.x, valid.width, i);
@@ -49,19 +49,25 @@ void summarise_raw(const io::Scan& scan, float scale, IntensitySummary& summary)
 }  // namespace
 
 IntensitySummary summarise_intensities(const io::Scan& scan) {
+  return summarise_intensities(scan, scan.valid_rect());
+}
+
+IntensitySummary summarise_intensities(const io::Scan& scan, const io::PixelRect& valid) {
   ECHOSLICE_ASSERT(scan.pixels.size() >= std::size_t{scan.width} * scan.height *
                                              io::bytes_per_pixel(scan.pixel_format),
                    "a summarised scan holds its pixels");
+  ECHOSLICE_ASSERT(valid.x + valid.width <= scan.width && valid.y + valid.height <= scan.height,
+                   "the summarised extent lies inside the scan");
   IntensitySummary summary;
   switch (scan.pixel_format) {
     case io::PixelFormat::U8:
-      summarise_raw<std::uint8_t>(scan, 255.0f, summary);
+      summarise_raw<std::uint8_t>(scan, valid, 255.0f, summary);
       break;
     case io::PixelFormat::U16:
-      summarise_raw<std::uint16_t>(scan, 65535.0f, summary);
+      summarise_raw<std::uint16_t>(scan, valid, 65535.0f, summary);
       break;
     case io::PixelFormat::F32:
-      summarise_raw<float>(scan, 1.0f, summary);
+      summarise_raw<float>(scan, valid, 1.0f, summary);
       break;
   }
   return summary;

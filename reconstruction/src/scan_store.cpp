@@ -52,7 +52,8 @@ std::array<float, 2> range_over(const io::Scan& scan, std::uint32_t u0, std::uin
   return {0.0f, 0.0f};
 }
 
-StoredScan describe(const io::Scan& scan, std::uint32_t grid) {
+// `valid`: the scan's valid extent less its near field.
+StoredScan describe(const io::Scan& scan, const io::PixelRect& valid, std::uint32_t grid) {
   StoredScan stored;
   stored.sequence = scan.sequence;
   stored.timestamp_s = scan.timestamp_s;
@@ -60,10 +61,9 @@ StoredScan describe(const io::Scan& scan, std::uint32_t grid) {
   stored.geometry = scan.geometry;
   stored.width = scan.width;
   stored.height = scan.height;
-  stored.valid = scan.valid_rect();
+  stored.valid = valid;
   stored.metadata = scan.metadata;
-  stored.intensities = summarise_intensities(scan);
-  const io::PixelRect& valid = stored.valid;
+  stored.intensities = summarise_intensities(scan, valid);
   const auto whole =
       range_over(scan, valid.x, valid.x + valid.width, valid.y, valid.y + valid.height);
   stored.min_intensity = whole[0];
@@ -102,9 +102,10 @@ io::PixelRect StoredScan::tile(std::uint32_t i, std::uint32_t j) const {
 }
 
 ScanStore::ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s,
-                     std::uint32_t tile_grid)
+                     std::uint32_t tile_grid, NearField near_field)
     : capacity_(capacity),
       tile_grid_(tile_grid),
+      near_field_(near_field),
       time_to_live_s_(time_to_live_s),
       layers_(capacity) {
   ECHOSLICE_ASSERT(capacity >= 1, "the store holds at least one scan");
@@ -122,7 +123,7 @@ LayerUpload ScanStore::insert(const io::Scan& scan) {
     target = entry_;  // the oldest scan's layer
     entry_ = (entry_ + 1) % capacity_;
   }
-  layers_[target] = describe(scan, tile_grid_);
+  layers_[target] = describe(scan, near_field_.apply(scan, scan.valid_rect()), tile_grid_);
   ++generation_;
   return {target, target == 0};
 }

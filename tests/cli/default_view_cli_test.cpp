@@ -121,4 +121,39 @@ TEST(DefaultView, TheColourScaleIsDrawnWithDecibelsOnKongsbergData) {
   EXPECT_THAT(info.output, ::testing::HasSubstr("colour scale in amplitude dB"));
 }
 
+// The spine sweep's saturated first rows are left out by default and said so, with their
+// depth: 141–176 rows of 0.079 mm by an independent measurement (near_field_test.cpp), so
+// 11–14 mm; `--near-field off` keeps them, and a typo is refused naming the key.
+TEST(DefaultView, TheSpinesSaturatedNearFieldIsLeftOutAndSaidSo) {
+  ECHOSLICE_REQUIRE_SHARED_DATA("ultrasound/SpinePhantomFreehand.igs.mha");
+  TempDir dir;
+  const std::string spine =
+      data("ultrasound/SpinePhantomFreehand.igs.mha") + " --calibration " +
+      data("ultrasound/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml");
+  const auto render = [&](const std::string& flags) {
+    return run_command(fmt::format("{} render {} --width 96 --height 51 {} -o {}",
+                                   quoted(ECHOSLICE_CLI_PATH), spine, flags,
+                                   quoted((dir.path() / "s.png").string())));
+  };
+  const auto cut = render("");
+  ASSERT_EQ(cut.exit_status, 0) << cut.output;
+  const std::string said = "mm of each scan left out (near field)";
+  const std::size_t at = cut.output.find(said);
+  ASSERT_NE(at, std::string::npos) << cut.output;
+  const std::size_t number = cut.output.rfind("the first ", at) + std::string("the first ").size();
+  const double depth_mm = std::stod(cut.output.substr(number, at - number));
+  EXPECT_GE(depth_mm, 11.0);
+  EXPECT_LE(depth_mm, 14.2);
+
+  const auto kept = render("--near-field off");
+  ASSERT_EQ(kept.exit_status, 0) << kept.output;
+  EXPECT_THAT(kept.output, ::testing::Not(::testing::HasSubstr("near field")));
+
+  const auto typo = render("--near-field skin");
+  EXPECT_NE(typo.exit_status, 0);
+  EXPECT_THAT(typo.output,
+              ::testing::HasSubstr("--near-field: --set: render.near_field: is \"skin\" (must be "
+                                   "\"auto\", \"off\" or a depth in metres)"));
+}
+
 }  // namespace

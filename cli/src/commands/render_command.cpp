@@ -61,7 +61,7 @@ int run_render_command(const RenderCommandOptions& options) {
                  capacity, entries);
     }
     render::VolumeRenderer renderer(capacity, options.render.time_to_live_s,
-                                    options.render.tile_grid);
+                                    options.render.tile_grid, options.render.near_field);
     std::uint32_t refused = 0;
     Progress progress(fmt::format("render {}", options.input.string()), entries);
     std::uint32_t accepted = 0;
@@ -123,9 +123,14 @@ int run_render_command(const RenderCommandOptions& options) {
             : std::string("unshaded");
     // What the data decided: the modality, the window and the scale's units.
     const io::ScanMetadata metadata = render::live_metadata(renderer.store());
+    const reconstruction::NearFieldCut& near_field = renderer.store().near_field();
     const std::string defaults = fmt::format(
-        "{}, window {:.2f}–{:.2f}{}{}", io::to_string(metadata.modality), last_settings.window.lo,
+        "{}, window {:.2f}–{:.2f}{}{}{}", io::to_string(metadata.modality), last_settings.window.lo,
         last_settings.window.hi, options.render.choices.window ? "" : " (auto)",
+        near_field.rows_in_force() > 0
+            ? fmt::format(", the first {:.1f} mm of each scan left out (near field)",
+                          1e3 * near_field.depth_in_force_m())
+            : std::string(),
         last_settings.colour_scale
             ? fmt::format(", colour scale in {}", render::colour_scale_units(metadata.db))
             : std::string());
@@ -156,6 +161,7 @@ struct RenderFlags {
   std::string compositing = "alpha";
   std::string transfer_file;
   std::string window;
+  std::string near_field;
   std::vector<double> background;
 };
 
@@ -221,6 +227,17 @@ int run_render_flags(const RenderFlags& flags, const CLI::App& command) {
       daemon::apply_render_override(std::string(daemon::keys::render_window) + "=" + value, render);
     } catch (const std::exception& error) {
       fmt::print(stderr, "echoslice render: --window: {}\n", error.what());
+      return 1;
+    }
+  }
+  if (!flags.near_field.empty()) {
+    const bool word = flags.near_field == "auto" || flags.near_field == "off";
+    const std::string value = word ? "\"" + flags.near_field + "\"" : flags.near_field;
+    try {
+      daemon::apply_render_override(std::string(daemon::keys::render_near_field) + "=" + value,
+                                    render);
+    } catch (const std::exception& error) {
+      fmt::print(stderr, "echoslice render: --near-field: {}\n", error.what());
       return 1;
     }
   }
@@ -307,6 +324,10 @@ void add_render_command(CLI::App& app, Commands& commands) {
   command->add_option("--window", flags->window,
                       "Intensities the transfer function's preset spans: auto (fitted to the "
                       "data's histogram, the default) or LO,HI in [0, 1]");
+  command->add_option("--near-field", flags->near_field,
+                      "Rows next to the transducer left out of each scan: auto (an ultrasound "
+                      "sweep's saturated band, the default), off, or a depth in metres "
+                      "(docs/rendering.md, \"Near field\")");
   command->add_option("--background", flags->background, "Background colour r,g,b in [0, 1]")
       ->expected(3)
       ->delimiter(',');

@@ -122,6 +122,37 @@ void set_render_tiles(const ConfigValue& n, const Where& w, RenderOptions& o,
 }
 json get_render_tiles(const RenderOptions& o) { return o.tile_grid; }
 
+void set_render_near_field(const ConfigValue& n, const Where& w, RenderOptions& o,
+                           const std::filesystem::path& /*base*/) {
+  using Mode = reconstruction::NearField::Mode;
+  if (n.is_string() && n.text() == "auto") {
+    o.near_field = {Mode::Saturated};
+    return;
+  }
+  if (n.is_string() && n.text() == "off") {
+    o.near_field = {Mode::Off};
+    return;
+  }
+  if (n.is_string()) {
+    fail(w, fmt::format("is \"{}\" (must be \"auto\", \"off\" or a depth in metres)", n.text()));
+  }
+  if (!n.is_number()) fail(w, "must be \"auto\", \"off\" or a depth in metres");
+  const double depth = finite_number(n, w);
+  if (!(depth > 0.0)) fail(w, fmt::format("{} m must be a positive depth", depth));
+  o.near_field = {Mode::Depth, depth};
+}
+json get_render_near_field(const RenderOptions& o) {
+  switch (o.near_field.mode) {
+    case reconstruction::NearField::Mode::Off:
+      return "off";
+    case reconstruction::NearField::Mode::Saturated:
+      return "auto";
+    case reconstruction::NearField::Mode::Depth:
+      return o.near_field.depth_m;
+  }
+  return nullptr;
+}
+
 void set_render_compositing(const ConfigValue& n, const Where& w, RenderOptions& o,
                             const std::filesystem::path& /*base*/) {
   const std::string mode = text(n, w, "\"alpha\" or \"overwrite\"");

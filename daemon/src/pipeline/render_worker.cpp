@@ -93,7 +93,8 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
   try {
     context = render::HeadlessContext::create();
     renderer = std::make_unique<render::VolumeRenderer>(capacity, config.render.time_to_live_s,
-                                                        config.render.tile_grid);
+                                                        config.render.tile_grid,
+                                                        config.render.near_field);
     std::lock_guard lock(stats_mutex);
     renderer_name = context->renderer();
   } catch (...) {

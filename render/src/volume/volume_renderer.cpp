@@ -75,8 +75,9 @@ struct VolumeRenderer::Impl {
   bool read_async = false;
   std::deque<std::optional<MeasureFrame>> pending_measures;
 
-  Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid)
-      : store(capacity, ttl, tile_grid) {}
+  Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid,
+       reconstruction::NearField near_field)
+      : store(capacity, ttl, tile_grid, near_field) {}
 
   void ensure_targets(const RenderSettings& settings) {
     slices.ensure(settings.width, settings.height);
@@ -126,9 +127,9 @@ std::uint32_t VolumeRenderer::largest_scan_side() {
 std::uint32_t VolumeRenderer::largest_capacity() { return largest_scan_side() - 1; }
 
 VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> time_to_live_s,
-                               std::uint32_t tile_grid)
+                               std::uint32_t tile_grid, reconstruction::NearField near_field)
     : impl_((check_capacity(capacity),
-             std::make_unique<Impl>(capacity, time_to_live_s, tile_grid))) {}
+             std::make_unique<Impl>(capacity, time_to_live_s, tile_grid, near_field))) {}
 
 VolumeRenderer::~VolumeRenderer() = default;
 

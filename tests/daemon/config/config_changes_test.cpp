@@ -37,6 +37,7 @@ TEST(ConfigChanges, RenderKeysReloadAndEachRestartOnlySectionIsNamedWhenItChange
   // The render keys a reload cannot take are named one by one.
   EXPECT_THAT(changed_by("store.time_to_live_s=30"), ElementsAre("store.time_to_live_s"));
   EXPECT_THAT(changed_by("render.tiles=4"), ElementsAre("render.tiles"));
+  EXPECT_THAT(changed_by("render.near_field=off"), ElementsAre("render.near_field"));
   EXPECT_THAT(changed_by("scan.max_width=640"), ElementsAre("scan.max_width"));
   // run_for_s bounds one run: a reload neither takes nor names it.
   EXPECT_THAT(changed_by("daemon.run_for_s=5"), IsEmpty());

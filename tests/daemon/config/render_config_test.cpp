@@ -41,6 +41,26 @@ TEST(RenderConfig, ShippedConfigurationAppliesItsDocumentedDefaults) {
   EXPECT_EQ(options.settings.outlines.scale_px, 8.0);
   EXPECT_FALSE(options.choices.follow.has_value());  // "auto"
   EXPECT_EQ(options.choices.follow_s, 30.0);
+  EXPECT_EQ(options.near_field.mode, reconstruction::NearField::Mode::Saturated);  // "auto"
+}
+
+TEST(RenderConfig, NearFieldIsAutoOffOrADepthInMetres) {
+  using Mode = reconstruction::NearField::Mode;
+  RenderOptions options;
+  EXPECT_EQ(options.near_field.mode, Mode::Saturated) << "the default without a file";
+  apply_render_override("render.near_field=off", options);
+  EXPECT_EQ(options.near_field.mode, Mode::Off);
+  apply_render_override("render.near_field=0.012", options);
+  EXPECT_EQ(options.near_field, (reconstruction::NearField{Mode::Depth, 0.012}));
+  apply_render_override("render.near_field=auto", options);
+  EXPECT_EQ(options.near_field.mode, Mode::Saturated);
+  EXPECT_THAT(error_of([&] { apply_render_override("render.near_field=skin", options); }),
+              HasSubstr("render.near_field: is \"skin\" (must be \"auto\", \"off\" or a depth in "
+                        "metres)"));
+  EXPECT_THAT(error_of([&] { apply_render_override("render.near_field=-0.01", options); }),
+              HasSubstr("render.near_field: -0.01 m must be a positive depth"));
+  EXPECT_THAT(error_of([&] { apply_render_override("render.near_field=[1]", options); }),
+              HasSubstr("render.near_field: must be \"auto\", \"off\" or a depth in metres"));
 }
 
 TEST(RenderConfig, FollowIsAutoOrABooleanOverSomeSeconds) {

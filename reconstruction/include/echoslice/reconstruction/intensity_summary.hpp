@@ -23,8 +23,10 @@ struct IntensitySummary {
   std::array<float, kCoverageGrid * kCoverageGrid> cell_max{};
 };
 
-// Every valid pixel counts once (a full pass, on the thread that stores the scan).
+// Every pixel of the valid extent (the scan's own, or `valid`) counts once (a full pass, on
+// the thread that stores the scan).
 IntensitySummary summarise_intensities(const io::Scan& scan);
+IntensitySummary summarise_intensities(const io::Scan& scan, const io::PixelRect& valid);
 
 // Cell (i, j) of `valid`: the columns and rows ⌊i · width / grid⌋ … (as StoredScan::tile).
 io::PixelRect coverage_cell(const io::PixelRect& valid, std::uint32_t i, std::uint32_t j);

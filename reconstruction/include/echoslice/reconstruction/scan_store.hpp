@@ -14,6 +14,7 @@
 
 #include "echoslice/io/core/scan.hpp"
 #include "echoslice/reconstruction/intensity_summary.hpp"
+#include "echoslice/reconstruction/near_field.hpp"
 
 namespace echoslice::reconstruction {
 
@@ -59,9 +60,10 @@ class ScanStore {
   // `capacity` n ≥ 1 scans. Scans older than `time_to_live_s` behind the newest scan leave
   // the rendered set even while the store is not full (none: they stay until overwritten).
   // `tile_grid` g: each scan's valid extent is cut into g × g tiles whose hexahedra are
-  // culled one by one where the transfer function makes them transparent.
+  // culled one by one where the transfer function makes them transparent. `near_field`: the
+  // rows next to the transducer left out of each scan's valid extent (near_field.hpp).
   explicit ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s = std::nullopt,
-                     std::uint32_t tile_grid = 1);
+                     std::uint32_t tile_grid = 1, NearField near_field = {});
 
   // Stores a validated scan whose timestamp is later than the newest stored one.
   LayerUpload insert(const io::Scan& scan);
@@ -69,6 +71,7 @@ class ScanStore {
   std::uint32_t capacity() const { return capacity_; }
   std::uint32_t layer_count() const { return capacity_ + 1; }  // with the parity layer
   std::uint32_t tile_grid() const { return tile_grid_; }
+  const NearFieldCut& near_field() const { return near_field_; }
   std::uint32_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
   // E: the layer of the oldest stored scan.
@@ -94,6 +97,7 @@ class ScanStore {
  private:
   std::uint32_t capacity_;
   std::uint32_t tile_grid_;
+  NearFieldCut near_field_;
   std::uint32_t size_ = 0;
   std::uint32_t entry_ = 0;
   std::optional<double> time_to_live_s_;

@@ -20,12 +20,14 @@ namespace echoslice::render {
 class VolumeRenderer {
  public:
   // A store of `capacity` scans, each cut into tile_grid × tile_grid tiles whose hexahedra
-  // are left out where the transfer function makes them transparent (docs/performance.md).
+  // are left out where the transfer function makes them transparent (docs/performance.md),
+  // and the rows of `near_field` left out of each (reconstruction/near_field.hpp).
   // Throws std::runtime_error if the shaders do not build or the capacity exceeds
   // largest_capacity().
   explicit VolumeRenderer(std::uint32_t capacity,
                           std::optional<double> time_to_live_s = std::nullopt,
-                          std::uint32_t tile_grid = kDefaultTileGrid);
+                          std::uint32_t tile_grid = kDefaultTileGrid,
+                          reconstruction::NearField near_field = {});
   static constexpr std::uint32_t kDefaultTileGrid = 1;
   ~VolumeRenderer();
   VolumeRenderer(const VolumeRenderer&) = delete;

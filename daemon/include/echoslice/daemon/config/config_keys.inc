@@ -33,6 +33,8 @@ ECHOSLICE_RENDER_KEY(render_window, "render.window", Live, Set)
 ECHOSLICE_RENDER_KEY(render_colour_scale, "render.colour_scale", Live, Set)
 // A new tiling needs a new store.
 ECHOSLICE_RENDER_KEY(render_tiles, "render.tiles", Restart, No)
+// The near field is cut from scans as they are stored.
+ECHOSLICE_RENDER_KEY(render_near_field, "render.near_field", Restart, No)
 ECHOSLICE_RENDER_KEY(camera_eye, "camera.eye", Live, Set)
 ECHOSLICE_RENDER_KEY(camera_target, "camera.target", Live, Set)
 ECHOSLICE_RENDER_KEY(camera_up, "camera.up", Live, Set)

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "echoslice/io/core/scan_validator.hpp"
+#include "echoslice/reconstruction/near_field.hpp"
 #include "echoslice/render/core/render_settings.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
 
@@ -16,6 +17,8 @@ struct RenderOptions {
   std::optional<std::uint32_t> capacity;  // store size; none: every scan of the survey
   std::optional<double> time_to_live_s;
   std::uint32_t tile_grid = 1;
+  // Ultrasound's saturated near field is left out unless the configuration says otherwise.
+  reconstruction::NearField near_field = {reconstruction::NearField::Mode::Saturated};
   render::RenderSettings settings;
   bool camera_from_config = false;  // the camera was set key by key, not by --eye/--target
   // What was given; the rest is decided from the data as frames are rendered
