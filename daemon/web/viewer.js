@@ -115,7 +115,11 @@ function formatStatus(s) {
     parts.push(`${frames.scans_without_own_frame} scans without their own frame`);
   }
   if (s.http) parts.push(`${s.http.clients} HTTP clients`);
-  if (s.view) parts.push(`${s.view.modality}${s.view.following ? ', following the track' : ''}`);
+  if (s.view) {
+    const cut = s.view.near_field_m > 0
+      ? `, the first ${(s.view.near_field_m * 1000).toFixed(1)} mm of each scan left out` : '';
+    parts.push(`${s.view.modality}${s.view.following ? ', following the track' : ''}${cut}`);
+  }
   return parts.join(' · ');
 }
 

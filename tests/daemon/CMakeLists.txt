@@ -79,10 +79,11 @@ echoslice_test_labels(echoslice_http_tests network)
 # only where Debian's chromium or chromium-driver is not installed (scripts/install-deps.sh
 # installs both).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(viewer_case frames light-drag)
+foreach(viewer_case frames light-drag ultrasound)
   add_test(NAME echosliced_viewer.${viewer_case}
     COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/echosliced_viewer_test.py
-            --echosliced $<TARGET_FILE:echosliced> --case ${viewer_case})
+            --echosliced $<TARGET_FILE:echosliced> --case ${viewer_case}
+            --shared-data ${PROJECT_SOURCE_DIR}/../shared/data)
   set_tests_properties(echosliced_viewer.${viewer_case} PROPERTIES SKIP_RETURN_CODE 77
     TIMEOUT 120 ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}" LABELS "gl;network;browser")
 endforeach()

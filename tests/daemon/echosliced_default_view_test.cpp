@@ -7,6 +7,7 @@
 
 #include <fstream>
 #include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -67,6 +68,15 @@ TEST(EchoslicedDefaultView, RecordingsReplayedFillTheViewBrightly) {
     const std::string where = fmt::format("{} through /frame.png ({})", r.name,
                                           (dir / "frame.png").string());
     testing::expect_default_view(m, r.kind, where);
+    // The spine's saturated first 141–176 rows of 0.079 mm are left out (near_field_test.cpp
+    // measured them apart from the code); nothing of the others.
+    const double near_field_m = (*done)["view"]["near_field_m"].get<double>();
+    if (std::string_view(r.name) == "spine") {
+      EXPECT_GE(near_field_m, 0.011);
+      EXPECT_LE(near_field_m, 0.0142);
+    } else {
+      EXPECT_EQ(near_field_m, 0.0) << r.name;
+    }
     daemon.signal(SIGTERM);
     EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
   }

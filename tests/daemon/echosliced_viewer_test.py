@@ -12,9 +12,12 @@ under Debian's chromedriver, driven through the W3C WebDriver HTTP API by the cl
               URL's token, answered ok; without the token the page shows the daemon's 401
   light-drag  on a finished survey (a static scene), dragging the light-tilt slider is
               answered ok by POST /control and the image afterwards differs from before
+  ultrasound  the spine sweep replayed: the status line names ultrasound and the depth of
+              its saturated near field left out; the colour scale is in intensity
 
 Exit status 0: passed; 1: failed (the screenshots and logs stay in the folder printed);
-77: skipped, only because chromium or chromedriver is not installed (ctest SKIP_RETURN_CODE).
+77: skipped, only because chromium or chromedriver is not installed (ctest SKIP_RETURN_CODE),
+or, for the ultrasound case, the shared data folder is missing.
 """
 
 import argparse
@@ -518,13 +521,50 @@ def case_light_drag(echosliced, chromium, chromedriver, out):
             raise Failure(f"echosliced did not exit cleanly on SIGTERM:\n{daemon.output()}")
 
 
-CASES = {"frames": case_frames, "light-drag": case_light_drag}
+def case_ultrasound(echosliced, chromium, chromedriver, out, shared_data):
+    # The spine sweep replayed: the page says what it is and that its saturated near field is
+    # left out — 141–176 rows of 0.079 mm by a measurement apart from the code
+    # (near_field_test.cpp), so 11–14 mm — and its colour scale is in intensity (no dB).
+    sweep = os.path.join(shared_data, "ultrasound", "SpinePhantomFreehand.igs.mha")
+    device_set = os.path.join(shared_data, "ultrasound",
+                              "PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml")
+    if not os.path.exists(sweep):
+        print(f"SKIPPED: no {sweep} (the shared data folder beside the repository)")
+        return SKIP
+    daemon = Daemon(echosliced, out, ["--source", f'{{type = "replay", path = "{sweep}", '
+                                      f'calibration = "{device_set}", speed = 20}}'])
+    browser = None
+    try:
+        eventually("the sweep's 21 scans stored", lambda: daemon.status()["store"]["stored"] == 21,
+                   30)
+        browser = Browser(chromium, chromedriver, out)
+        open_viewer(browser, daemon, out)
+        status = eventually("#status naming the modality and the near field", lambda: (
+            lambda t: t if "ultrasound" in t and "mm of each scan left out" in t else None)(
+                browser.text("status")), 20)
+        print(f"ultrasound: #status: {status}")
+        depth_mm = float(re.search(r"the first (\d+\.\d) mm of each scan left out", status).group(1))
+        if not 11.0 <= depth_mm <= 14.2:
+            raise Failure(f"#status says {depth_mm} mm left out (want 11–14.2 mm)")
+        units = eventually("#colour-scale-units filled in from /status view", lambda: (
+            lambda t: t if t else None)(browser.text("colour-scale-units")), 10)
+        if units != "intensity":
+            raise Failure(f"colour scale: units {units!r} (want intensity)")
+    finally:
+        if browser:
+            browser.close()
+        if daemon.stop() != 0:
+            raise Failure(f"echosliced did not exit cleanly on SIGTERM:\n{daemon.output()}")
+
+
+CASES = {"frames": case_frames, "light-drag": case_light_drag, "ultrasound": case_ultrasound}
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--echosliced", required=True)
     parser.add_argument("--case", choices=CASES, required=True)
+    parser.add_argument("--shared-data", help="../shared/data (the ultrasound case reads it)")
     options = parser.parse_args()
 
     chromium = os.environ.get("ECHOSLICE_CHROMIUM") or shutil.which("chromium")
@@ -539,7 +579,9 @@ def main():
     out = tempfile.mkdtemp(prefix=f"echosliced_viewer_{options.case}_")
     started = time.monotonic()
     try:
-        CASES[options.case](options.echosliced, chromium, chromedriver, out)
+        extra = (options.shared_data,) if options.case == "ultrasound" else ()
+        if CASES[options.case](options.echosliced, chromium, chromedriver, out, *extra) == SKIP:
+            return SKIP
     except Exception as failure:  # a Failure, or a broken browser or daemon: keep the evidence
         if not isinstance(failure, Failure):
             traceback.print_exc()

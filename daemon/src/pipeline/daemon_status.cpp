@@ -72,6 +72,7 @@ std::string status_json(const DaemonStatus& status) {
     json["view"] = {
         {"modality", v.modality},
         {"following", v.following},
+        {"near_field_m", v.near_field_m},
         {"colour_scale",
          {{"window", {v.window[0], v.window[1]}},
           {"units", v.units},

@@ -59,6 +59,7 @@ ViewStatus view_status(const render::RenderSettings& settings,
   view.visible_from = scale.visible_from;
   view.on_frame = settings.colour_scale;
   view.following = following;
+  view.near_field_m = store.near_field().depth_in_force_m();
   return view;
 }
 

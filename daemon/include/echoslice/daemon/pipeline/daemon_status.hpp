@@ -81,6 +81,7 @@ struct ViewStatus {
   std::optional<double> visible_from;  // intensity where the strip stops being transparent
   bool on_frame = false;               // render.colour_scale: the frames carry it too
   bool following = false;              // camera.follow in effect
+  double near_field_m = 0.0;           // the depth left out of each scan (render.near_field)
 };
 
 struct DaemonStatus {
