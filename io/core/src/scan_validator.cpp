@@ -200,6 +200,8 @@ const char* to_string(ScanProblemCode code) {
       return "valid_extent_outside_image";
     case ScanProblemCode::InvalidDbScale:
       return "invalid_db_scale";
+    case ScanProblemCode::InvalidBottomRange:
+      return "invalid_bottom_range";
   }
   return "unknown";
 }
@@ -265,6 +267,21 @@ std::vector<ScanProblem> validate_scan(const Scan& scan, const ValidationLimits&
           fmt::format("metadata.db_range is [{}, {}] (must be two finite, different dB values: "
                       "those of intensity 0 and 1)",
                       db->at_zero_db, db->at_one_db));
+    }
+  }
+  const std::vector<float>& bottom = scan.bottom_range_m;
+  if (!bottom.empty() && bottom.size() != scan.width) {
+    add(problems, ScanProblemCode::InvalidBottomRange, "bottom_range_m",
+        fmt::format("bottom_range_m has {} ranges for {} columns (must be one per column)",
+                    bottom.size(), scan.width));
+  } else {
+    for (std::size_t c = 0; c < bottom.size(); ++c) {
+      if (std::isnan(bottom[c]) || (std::isfinite(bottom[c]) && bottom[c] >= 0.0f)) continue;
+      add(problems, ScanProblemCode::InvalidBottomRange, "bottom_range_m",
+          fmt::format("bottom_range_m[{}] is {} m (must be a range ≥ 0, or nan for no "
+                      "detection)",
+                      c, bottom[c]));
+      break;  // one line for the scan, not one per beam
     }
   }
   return problems;

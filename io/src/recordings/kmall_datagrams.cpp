@@ -70,6 +70,7 @@ Result<MwcContents> parse_mwc(const KmallDatagram& b, bool with_amplitudes,
     }
     ping.beam_angles_deg.push_back(b.f32(o));
     ping.start_samples.push_back(b.u16(o + 4));
+    ping.detected_samples.push_back(b.u16(o + 6));
     const std::uint16_t samples = b.u16(o + 10);
     ping.sample_counts.push_back(samples);
     o += beam_entry_bytes;

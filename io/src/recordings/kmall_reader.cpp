@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -354,6 +355,13 @@ Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& optio
         std::memcpy(scan.pixels.data() + p, &value, sizeof value);
       }
     }
+  }
+  // The sounder's own bottom, per column: a range like the rows' (sample s at s · c / (2·fs)).
+  scan.bottom_range_m.resize(beams);
+  for (std::size_t c = 0; c < beams; ++c) {
+    const std::uint16_t detected = ping.detected_samples[order[c]];
+    scan.bottom_range_m[c] = detected > 0 ? static_cast<float>(detected * sample_m)
+                                          : std::numeric_limits<float>::quiet_NaN();
   }
   return scan;
 }

@@ -93,10 +93,10 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
 
   ScanRead read;
   Scan& scan = read.scan;
-  detail::warn_unknown_keys(
-      header,
-      {"timestamp", "pose", "sequence", "width", "height", "geometry", "valid_extent", "metadata"},
-      file, "the scan header", read.warnings);
+  detail::warn_unknown_keys(header,
+                            {"timestamp", "pose", "sequence", "width", "height", "geometry",
+                             "valid_extent", "metadata", "bottom_range_m"},
+                            file, "the scan header", read.warnings);
 
   auto timestamp = detail::number_at(header, "timestamp", file, "timestamp", "a number of seconds");
   if (!timestamp) return timestamp.error();
@@ -183,6 +183,14 @@ Result<ScanRead> read_scan_files(const ScanFilePair& files, const SurveyManifest
     scan.valid_extent = rect;
   }
 
+  // One range per column (validate_scan checks the count against the bitmap's width).
+  if (header.contains("bottom_range_m")) {
+    auto ranges = detail::number_array(header, "bottom_range_m", file, "bottom_range_m",
+                                       std::nullopt, "metres per column, nan for none");
+    if (!ranges) return ranges.error();
+    scan.bottom_range_m.assign(ranges->begin(), ranges->end());
+  }
+
   auto bitmap = detail::read_bitmap(*files.bitmap);
   if (!bitmap) return bitmap.error();
   scan.width = bitmap->width;
@@ -250,6 +258,17 @@ Status write_scan_files(const std::filesystem::path& survey_dir, std::uint64_t n
     const PixelRect& r = *scan.valid_extent;
     out += fmt::format("valid_extent = {{ x = {}, y = {}, width = {}, height = {} }}\n", r.x, r.y,
                        r.width, r.height);
+  }
+  if (!scan.bottom_range_m.empty()) {
+    // Floats as the shortest text that reads back as the same float.
+    out += "# the sounder's bottom per column, metres along the beam; nan: none in that beam\n";
+    out += "bottom_range_m = [";
+    for (std::size_t c = 0; c < scan.bottom_range_m.size(); ++c) {
+      std::string text = fmt::format("{}", scan.bottom_range_m[c]);
+      if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
+      out += (c == 0 ? "" : ", ") + text;
+    }
+    out += "]\n";
   }
   if (!manifest.default_geometry || !(*manifest.default_geometry == scan.geometry)) {
     out += "\n" + detail::format_geometry(scan.geometry);

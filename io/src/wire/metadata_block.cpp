@@ -63,9 +63,12 @@ std::optional<DbQuantity> db_quantity_from_wire(std::uint8_t code) {
 
 namespace detail {
 
-void append_metadata_block(std::vector<std::uint8_t>& body, const ScanMetadata& metadata) {
+void append_metadata_block(std::vector<std::uint8_t>& body, const MetadataBlock& block) {
+  const ScanMetadata& metadata = block.metadata;
+  const bool with_bottom = !block.bottom_range_m.empty();
   append_little<std::uint16_t>(body, kMetadataBlockVersion);
-  append_little<std::uint16_t>(body, static_cast<std::uint16_t>(metadata.db ? 2 : 1));
+  append_little<std::uint16_t>(
+      body, static_cast<std::uint16_t>(1 + (metadata.db ? 1 : 0) + (with_bottom ? 1 : 0)));
   append_little<std::uint16_t>(body, kMetadataTagModality);
   append_little<std::uint32_t>(body, kMetadataModalityBytes);
   append_little<std::uint8_t>(body, wire_modality(metadata.modality));
@@ -77,9 +80,14 @@ void append_metadata_block(std::vector<std::uint8_t>& body, const ScanMetadata& 
     append_little<double>(body, metadata.db->at_zero_db);
     append_little<double>(body, metadata.db->at_one_db);
   }
+  if (with_bottom) {
+    append_little<std::uint16_t>(body, kMetadataTagBottomRange);
+    append_little<std::uint32_t>(body, static_cast<std::uint32_t>(4 * block.bottom_range_m.size()));
+    for (const float range : block.bottom_range_m) append_little<float>(body, range);
+  }
 }
 
-Result<ScanMetadata> read_metadata_block(std::span<const std::uint8_t> bytes) {
+Result<MetadataBlock> read_metadata_block(std::span<const std::uint8_t> bytes) {
   LittleEndianReader in(bytes);
   std::uint16_t version = 0, count = 0;
   if (!in.read(version) || !in.read(count)) {
@@ -87,11 +95,11 @@ Result<ScanMetadata> read_metadata_block(std::span<const std::uint8_t> bytes) {
         fmt::format("metadata block cut short: {} bytes, its header needs 4", bytes.size())};
   }
   if (version == 0) {
-    return Error{
-        fmt::format("metadata block version 0 (versions start at {})", kMetadataBlockVersion)};
+    return Error{"metadata block version 0 (versions start at 1)"};
   }
-  ScanMetadata metadata;
-  bool seen_modality = false, seen_db = false;
+  MetadataBlock block;
+  ScanMetadata& metadata = block.metadata;
+  bool seen_modality = false, seen_db = false, seen_bottom = false;
   for (std::uint16_t i = 0; i < count; ++i) {
     const std::size_t at = in.offset();
     std::uint16_t tag = 0;
@@ -149,6 +157,21 @@ Result<ScanMetadata> read_metadata_block(std::span<const std::uint8_t> bytes) {
       metadata.db = DbScale{*quantity, load_little<double>(value.data() + 8),
                             load_little<double>(value.data() + 16)};
       seen_db = true;
+    } else if (tag == kMetadataTagBottomRange) {
+      // One f32 per column; the count against the width is validate_scan's (the block does
+      // not know the width).
+      if (seen_bottom) return repeated();
+      if (length == 0 || length % 4 != 0) {
+        return Error{fmt::format(
+            "metadata entry {} (tag {}) at block byte {}: length {} (must be 4 bytes a column, "
+            "at least one)",
+            i, tag, at, length)};
+      }
+      block.bottom_range_m.resize(length / 4);
+      for (std::size_t c = 0; c < block.bottom_range_m.size(); ++c) {
+        block.bottom_range_m[c] = load_little<float>(value.data() + 4 * c);
+      }
+      seen_bottom = true;
     }
     // Any other tag is a later version's: stepped over by its length.
   }
@@ -156,7 +179,7 @@ Result<ScanMetadata> read_metadata_block(std::span<const std::uint8_t> bytes) {
     return Error{
         fmt::format("{} bytes after the metadata block's {} entries", in.remaining(), count)};
   }
-  return metadata;
+  return block;
 }
 
 }  // namespace detail

@@ -12,11 +12,17 @@
 
 namespace echoslice::io::detail {
 
-// Appends the block: modality always, the dB scale when there is one.
-void append_metadata_block(std::vector<std::uint8_t>& body, const ScanMetadata& metadata);
+// What the block carries of a scan: its stream's metadata, and what was measured on it.
+struct MetadataBlock {
+  ScanMetadata metadata;
+  std::vector<float> bottom_range_m;  // Scan::bottom_range_m
+};
+
+// Appends the block: modality always, the dB scale and the bottom when there are.
+void append_metadata_block(std::vector<std::uint8_t>& body, const MetadataBlock& block);
 
 // Reads a block that fills `bytes` exactly. The error says what is malformed, with the byte
 // offset inside the block.
-Result<ScanMetadata> read_metadata_block(std::span<const std::uint8_t> bytes);
+Result<MetadataBlock> read_metadata_block(std::span<const std::uint8_t> bytes);
 
 }  // namespace echoslice::io::detail

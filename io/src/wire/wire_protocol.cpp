@@ -1,6 +1,7 @@
 #include "echoslice/io/wire/wire_protocol.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -111,7 +112,7 @@ std::vector<std::uint8_t> encode_scan(const Scan& scan) {
   }
   append_little<std::uint64_t>(body, scan.pixels.size());
   body.insert(body.end(), scan.pixels.begin(), scan.pixels.end());
-  detail::append_metadata_block(body, scan.metadata);
+  detail::append_metadata_block(body, {scan.metadata, scan.bottom_range_m});
 
   std::vector<std::uint8_t> frame;
   for (std::uint8_t b : kFrameMagic) append_little<std::uint8_t>(frame, b);
@@ -286,11 +287,12 @@ std::optional<DecodeEvent> FrameDecoder::decode_frame(std::size_t body_bytes,
   scan.pixels.assign(here, here + payload);
   if (with_metadata) {
     const std::size_t block_at = in.offset() + payload;
-    Result<ScanMetadata> metadata = detail::read_metadata_block(body.subspan(block_at));
-    if (!metadata) {
-      return malformed(fmt::format("body byte {}: {}", block_at, metadata.error().message));
+    Result<detail::MetadataBlock> block = detail::read_metadata_block(body.subspan(block_at));
+    if (!block) {
+      return malformed(fmt::format("body byte {}: {}", block_at, block.error().message));
     }
-    scan.metadata = metadata.value();
+    scan.metadata = std::move(block->metadata);
+    scan.bottom_range_m = std::move(block->bottom_range_m);
   }
   const std::vector<ScanProblem> problems = validate_scan(scan, limits_.scan);
   if (!problems.empty()) {

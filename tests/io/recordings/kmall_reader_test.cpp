@@ -2,8 +2,11 @@
 // counts, angles, the vessel track against the #SPO fixes), cut-off and edited copies, and the
 // dB-to-intensity mapping.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -217,6 +220,108 @@ std::vector<std::size_t> datagram_offsets(const std::string& bytes, const std::s
     o += size;
   }
   return out;
+}
+
+// One #MWC's beams as EMdgmFormat.h (Rev I) lays them out, read here apart from the reader:
+// the rx info's sample rate and sound speed, and per beam its angle, detected range (samples
+// from the transducer; 0: none) and amplitudes (int8, 0.5 dB) from its start sample.
+struct MwcBeams {
+  double sample_rate_hz = 0.0, sound_speed_m_s = 0.0;
+  std::vector<float> angles_deg;
+  std::vector<std::uint16_t> start, detected;
+  std::vector<std::vector<std::int8_t>> amplitudes;
+};
+
+MwcBeams mwc_beams(const std::string& bytes, std::size_t datagram) {
+  const auto u8 = [&](std::size_t o) { return static_cast<std::uint8_t>(bytes[o]); };
+  const auto u16 = [&](std::size_t o) {
+    std::uint16_t v;
+    std::memcpy(&v, bytes.data() + o, 2);
+    return v;
+  };
+  const auto f32 = [&](std::size_t o) {
+    float v;
+    std::memcpy(&v, bytes.data() + o, 4);
+    return v;
+  };
+  MwcBeams out;
+  std::size_t o = datagram + 20 + 4;  // the header, the partition
+  o += u16(o);                        // numBytesCmnPart
+  const std::size_t tx = o;           // numBytesTxInfo, numTxSectors, numBytesPerTxSector
+  o += u16(tx) + std::size_t{u16(tx + 2)} * u16(tx + 4);
+  const std::size_t rx = o;
+  const std::uint16_t beams = u16(rx + 2);
+  const std::uint8_t entry_bytes = u8(rx + 4);
+  const std::uint8_t phase_flag = u8(rx + 5);
+  out.sample_rate_hz = f32(rx + 8);
+  out.sound_speed_m_s = f32(rx + 12);
+  o += u16(rx);  // numBytesRxInfo
+  for (std::uint16_t b = 0; b < beams; ++b) {
+    out.angles_deg.push_back(f32(o));
+    out.start.push_back(u16(o + 4));
+    out.detected.push_back(u16(o + 6));
+    const std::uint16_t samples = u16(o + 10);
+    o += entry_bytes;
+    std::vector<std::int8_t> amplitudes(samples);
+    std::memcpy(amplitudes.data(), bytes.data() + o, samples);
+    out.amplitudes.push_back(std::move(amplitudes));
+    o += std::size_t{samples} * (1 + (phase_flag == 1 ? 1 : phase_flag == 2 ? 2 : 0));
+  }
+  return out;
+}
+
+// The sounder's bottom per beam reaches each scan's columns (by increasing angle toward
+// starboard) as a range c / (2 fs) per sample, NaN where it detected none; most beams have
+// one, and it is where the water column's echo is: the strongest sample within 5 samples of it
+// stands 20 dB above the beam's median (the seabed is the strongest echo of these pings).
+TEST(Kmall, TheSoundersBottomDetectionReachesEachColumnWhereTheEchoIs) {
+  for (const std::string& recording : {kEm2040, kEm2042}) {
+    SCOPED_TRACE(recording);
+    ECHOSLICE_REQUIRE_SHARED_DATA(recording + ".kmall");
+    const auto reader = open_or_die(shared_data_dir() / (recording + ".kmall"));
+    const std::vector<Scan> scans = all_scans(reader);
+    const std::string kmwcd = read_file(shared_data_dir() / (recording + ".kmwcd"));
+    const std::vector<std::size_t> datagrams = datagram_offsets(kmwcd, "#MWC");
+    ASSERT_EQ(datagrams.size(), scans.size());
+    std::size_t detected = 0, beams = 0, at_the_echo = 0;
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+      const MwcBeams mwc = mwc_beams(kmwcd, datagrams[i]);
+      const Scan& scan = scans[i];
+      ASSERT_EQ(scan.bottom_range_m.size(), mwc.angles_deg.size());
+      std::vector<std::size_t> by_angle(mwc.angles_deg.size());
+      std::iota(by_angle.begin(), by_angle.end(), 0);
+      std::stable_sort(by_angle.begin(), by_angle.end(), [&](std::size_t a, std::size_t b) {
+        return mwc.angles_deg[a] > mwc.angles_deg[b];  // +: port; columns from port, φ = −angle
+      });
+      const double sample_m = mwc.sound_speed_m_s / (2.0 * mwc.sample_rate_hz);
+      for (std::size_t c = 0; c < by_angle.size(); ++c) {
+        const std::size_t beam = by_angle[c];
+        ++beams;
+        if (mwc.detected[beam] == 0) {
+          EXPECT_TRUE(std::isnan(scan.bottom_range_m[c])) << "ping " << i << " column " << c;
+          continue;
+        }
+        ++detected;
+        EXPECT_NEAR(scan.bottom_range_m[c], mwc.detected[beam] * sample_m, 1e-4)
+            << "ping " << i << " column " << c;
+        const std::vector<std::int8_t>& a = mwc.amplitudes[beam];
+        if (a.empty()) continue;
+        std::vector<std::int8_t> sorted = a;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        const int median = sorted[sorted.size() / 2];
+        const long at = static_cast<long>(mwc.detected[beam]) - mwc.start[beam];
+        int strongest = -128;
+        for (long s = std::max(0L, at - 5); s <= std::min<long>(at + 5, a.size() - 1); ++s) {
+          strongest = std::max<int>(strongest, a[s]);
+        }
+        at_the_echo += (strongest - median) * 0.5 >= 20.0;
+      }
+    }
+    std::fprintf(stderr, "%s: %zu of %zu beams detected, %zu of them at an echo 20 dB up\n",
+                 recording.c_str(), detected, beams, at_the_echo);
+    EXPECT_GE(detected, beams * 90 / 100);  // EM2040: 1423 of 1536, EM2042: 1279 of 1280
+    EXPECT_GE(at_the_echo, detected * 95 / 100);
+  }
 }
 
 TEST(Kmall, TruncatedWaterColumnFileNamesByteAndDatagramAndKeepsThePingsBefore) {

@@ -1,7 +1,11 @@
 // The [metadata] table of survey.toml and scan headers (docs/formats.md, "Metadata"): written
 // and read back exactly, survey.toml's inherited by headers without their own and replaced as a
 // whole by a header's; hand-written tables read as the document says; bad values are errors
-// naming file, line and key, unknown keys warnings.
+// naming file, line and key, unknown keys warnings. And the per-scan bottom beside them.
+
+#include <array>
+#include <bit>
+#include <limits>
 
 #include <fmt/format.h>
 #include <gmock/gmock.h>
@@ -168,6 +172,63 @@ TEST(SurveyMetadata, BadValuesInAHeaderSkipThatScanNamingFileLineAndKey) {
   EXPECT_THAT(loaded->warnings,
               Contains(AllOf(HasSubstr(header(9) + ":5: unknown key 'colour' in [metadata]"),
                              HasSubstr("known keys: modality, db_quantity, db_range"))));
+}
+
+// The sounder's bottom per column: written as the shortest text of each float, read back bit
+// for bit, NaN (no detection) included; a count other than the width, or a negative range,
+// skips that scan naming its header and the key.
+TEST(SurveyBottom, WrittenAndReadBackBitForBitWithNanForNone) {
+  TempDir dir;
+  SurveyManifest manifest;
+  manifest.default_geometry = FanGeometry{-60.0, 60.0, {}, 0.0, 40.0};
+  auto writer = SurveyWriter::create(dir / "survey", manifest);
+  ASSERT_TRUE(writer.ok()) << writer.error().message;
+  Scan scan = make_scan(4, 3);
+  scan.geometry = *manifest.default_geometry;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  scan.bottom_range_m = {12.345678f, nan, 0.0f, 1.0f / 3.0f};
+  ASSERT_TRUE(writer->write(scan).ok());
+  scan.sequence = 1;
+  scan.timestamp_s += 1.0;
+  scan.bottom_range_m.clear();  // none given
+  ASSERT_TRUE(writer->write(scan).ok());
+  EXPECT_THAT(read_file(dir / "survey/scans/000000.toml"),
+              HasSubstr("bottom_range_m = [12.345678, nan, 0.0, 0.33333334]"));
+  EXPECT_THAT(read_file(dir / "survey/scans/000001.toml"), Not(HasSubstr("bottom_range_m")));
+  auto loaded = load_survey(dir / "survey");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_THAT(loaded->problems, ::testing::IsEmpty());
+  ASSERT_EQ(loaded->scans.size(), 2u);
+  const std::vector<float>& read = loaded->scans[0].bottom_range_m;
+  ASSERT_EQ(read.size(), 4u);
+  for (std::size_t c = 0; c < 4; ++c) {
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(read[c]),
+              std::bit_cast<std::uint32_t>(std::array{12.345678f, nan, 0.0f, 1.0f / 3.0f}[c]))
+        << "column " << c;
+  }
+  EXPECT_TRUE(loaded->scans[1].bottom_range_m.empty());
+}
+
+TEST(SurveyBottom, ABottomNotOfOneRangePerColumnSkipsItsScanNamingTheKey) {
+  TempDir dir;
+  write_survey(dir, "",
+               {"bottom_range_m = [1, 2, 3, 4, 5, 6, 7, nan]\n",  // 8 columns: kept
+                "bottom_range_m = [1.5, 2]\n",                    // 1
+                "bottom_range_m = [1, 2, 3, 4, 5, 6, 7, -8]\n",   // 2
+                "bottom_range_m = \"deep\"\n"});                  // 3
+  auto loaded = load_survey(dir.path());
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ASSERT_EQ(loaded->scans.size(), 1u);
+  EXPECT_EQ(loaded->scans[0].bottom_range_m.size(), 8u);
+  const auto header = [&](int n) { return (dir / fmt::format("scans/{:06}.toml", n)).string(); };
+  EXPECT_THAT(loaded->problems,
+              ::testing::ElementsAre(
+                  AllOf(HasSubstr(header(1)),
+                        HasSubstr("bottom_range_m has 2 ranges for 8 columns (must be one per "
+                                  "column)")),
+                  AllOf(HasSubstr(header(2)), HasSubstr("bottom_range_m[7] is -8 m")),
+                  HasSubstr(header(3) + ":3: bottom_range_m is a string (must be metres per "
+                                        "column, nan for none)")));
 }
 
 TEST(SurveyMetadata, ABadTableInSurveyTomlMakesTheSurveyUnusableNamingTheLine) {

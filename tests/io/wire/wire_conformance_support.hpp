@@ -213,6 +213,23 @@ inline void expect_scan(const Scan& scan, const ReferenceScanFields& f,
     EXPECT_EQ(bits(scan.metadata.db->at_zero_db), bits(metadata.db->at_zero_db));
     EXPECT_EQ(bits(scan.metadata.db->at_one_db), bits(metadata.db->at_one_db));
   }
+  // The bottom, read from the block's tag-3 entry as the document lays it out: little-endian
+  // f32 per column, bit for bit (NaN: no detection).
+  std::vector<std::uint32_t> bottom;
+  if (f.metadata) {
+    for (const testing::ReferenceMetadataEntry& entry : f.metadata->entries) {
+      if (entry.tag != 3) continue;
+      for (std::size_t at = 0; at + 4 <= entry.value.size(); at += 4) {
+        bottom.push_back(std::uint32_t{entry.value[at]} | std::uint32_t{entry.value[at + 1]} << 8 |
+                         std::uint32_t{entry.value[at + 2]} << 16 |
+                         std::uint32_t{entry.value[at + 3]} << 24);
+      }
+    }
+  }
+  ASSERT_EQ(scan.bottom_range_m.size(), bottom.size());
+  for (std::size_t c = 0; c < bottom.size(); ++c) {
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(scan.bottom_range_m[c]), bottom[c]) << "column " << c;
+  }
 }
 
 inline std::string describe(const DecodeEvent& event) {

@@ -23,6 +23,7 @@ namespace echoslice::io {
 namespace {
 
 using namespace conformance;
+using testing::reference_bottom_entry;
 using testing::reference_db_scale_entry;
 using testing::reference_fragments;
 using testing::reference_modality_entry;
@@ -123,7 +124,7 @@ TEST(WireMetadataConformance, UnknownTagsAreSteppedOverByTheirLength) {
   Stream stream;
   stream.scan(
       with_block(cartesian_scan(kCodeU8, 1),
-                 {ReferenceMetadataEntry{3, decoy, std::nullopt},
+                 {ReferenceMetadataEntry{5, decoy, std::nullopt},
                   reference_modality_entry(kModalityUltrasound),
                   ReferenceMetadataEntry{0xffff, {}, std::nullopt},
                   reference_db_scale_entry(kQuantityTs, -70, -10),
@@ -227,6 +228,74 @@ TEST(WireMetadataConformance, ADbScaleWithoutTwoFiniteDifferentEndsIsAnInvalidSc
         with_block(cartesian_scan(kCodeU8, 2), {reference_db_scale_entry(kQuantitySv, zero, one)}),
         FrameRejection::InvalidScan);
   }
+}
+
+TEST(WireMetadataConformance, TheBottomDecodesOneRangePerColumnWithNanForNone) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Stream stream;
+  stream.scan(with_block(fan_scan(kCodeU8, 1, false, 4, 3),
+                         {reference_modality_entry(kModalitySonar),
+                          reference_bottom_entry({12.5f, nan, 0.0f, 99.25f})}),
+              ScanMetadata{Modality::Sonar, std::nullopt});
+  // Alone, before the modality, on a cartesian image.
+  stream.scan(with_block(cartesian_scan(kCodeU16, 2, 2, 1),
+                         {reference_bottom_entry({0.03125f, 1e-6f}),
+                          reference_modality_entry(kModalityUltrasound)}),
+              ScanMetadata{Modality::Ultrasound, std::nullopt});
+  expect_stream_decodes(stream);
+}
+
+TEST(WireMetadataConformance, ABottomThatBreaksTheRulesIsRejected) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const auto fan_with = [](std::vector<ReferenceMetadataEntry> entries) {
+    return with_block(fan_scan(kCodeU8, 2, false, 4, 3), std::move(entries));
+  };
+  const std::pair<const char*, ReferenceScanFields> malformed[] = {
+      {"a length of 6 (not 4 a column)",
+       fan_with({ReferenceMetadataEntry{3, std::vector<std::uint8_t>(6, 0), std::nullopt}})},
+      {"a length of 0", fan_with({ReferenceMetadataEntry{3, {}, std::nullopt}})},
+      {"given twice",
+       fan_with({reference_bottom_entry({1, 2, 3, 4}), reference_bottom_entry({1, 2, 3, 4})})},
+  };
+  for (const auto& [what, bad] : malformed) {
+    SCOPED_TRACE(what);
+    expect_rejected_between_valid(bad, FrameRejection::Malformed);
+  }
+  // Well formed, but not one range per column of the 4, or a range no beam can have.
+  const std::pair<const char*, ReferenceScanFields> invalid[] = {
+      {"3 ranges for 4 columns", fan_with({reference_bottom_entry({1, 2, 3})})},
+      {"5 ranges for 4 columns", fan_with({reference_bottom_entry({1, 2, 3, 4, 5})})},
+      {"a negative range", fan_with({reference_bottom_entry({1, -0.5f, 3, 4})})},
+      {"an infinite range", fan_with({reference_bottom_entry({1, 2, inf, 4})})},
+  };
+  for (const auto& [what, bad] : invalid) {
+    SCOPED_TRACE(what);
+    expect_rejected_between_valid(bad, FrameRejection::InvalidScan);
+  }
+}
+
+TEST(WireMetadataConformance, TheEncoderWritesTheBottomAsTheDocumentSays) {
+  Scan scan;
+  scan.sequence = 9;
+  scan.timestamp_s = 1.5;
+  scan.width = 3;
+  scan.height = 2;
+  scan.geometry = FanGeometry{-30.0, 30.0, {}, 0.0, 10.0};
+  scan.pixels = {1, 2, 3, 4, 5, 6};
+  scan.metadata = {Modality::Sonar, std::nullopt};
+  scan.bottom_range_m = {7.25f, std::numeric_limits<float>::quiet_NaN(), 0.5f};
+  const std::vector<std::uint8_t> frame = encode_scan(scan);
+  // The block ends the frame: 4 + (6 + 1) + (6 + 12) bytes.
+  ASSERT_GE(frame.size(), 16u + 29u);
+  const std::uint8_t* block = frame.data() + frame.size() - 29;
+  EXPECT_EQ(std::vector<std::uint8_t>(block, block + 4),
+            (std::vector<std::uint8_t>{2, 0, 2, 0}));  // block version 2, 2 entries
+  EXPECT_EQ(std::vector<std::uint8_t>(block + 11, block + 17),
+            (std::vector<std::uint8_t>{3, 0, 12, 0, 0, 0}));    // tag 3, length 12
+  EXPECT_EQ(std::vector<std::uint8_t>(block + 17, block + 21),  // 7.25 as f32
+            (std::vector<std::uint8_t>{0, 0, 0xE8, 0x40}));
+  EXPECT_EQ(std::vector<std::uint8_t>(block + 21, block + 25),  // the quiet NaN
+            (std::vector<std::uint8_t>{0, 0, 0xC0, 0x7F}));
 }
 
 TEST(WireMetadataConformance, TcpUdpAndUsbCarryVersionTwoFramesUnchanged) {

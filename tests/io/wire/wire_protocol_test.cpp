@@ -126,9 +126,9 @@ TEST(WireProtocol, FrameLayoutIsTheDocumentedOne) {
   double translation_x;
   std::memcpy(&translation_x, frame.data() + 16 + 16 + 3 * 8, 8);  // row 0, column 3
   EXPECT_EQ(translation_x, 13.5);
-  // … the payload: width·height bytes of u8, then the metadata block: version 1, one entry,
+  // … the payload: width·height bytes of u8, then the metadata block: version 2, one entry,
   // tag 1 (modality) of length 1, 0 = unknown.
-  const std::vector<std::uint8_t> block = {1, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0};
+  const std::vector<std::uint8_t> block = {2, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0};
   EXPECT_TRUE(std::equal(block.begin(), block.end(), frame.end() - 11));
   EXPECT_TRUE(std::equal(scan.pixels.begin(), scan.pixels.end(), frame.end() - 11 - 35));
 }
@@ -140,7 +140,7 @@ TEST(WireProtocol, TheMetadataBlockHoldsModalityThenTheDbScale) {
   const std::size_t block = frame.size() - (4 + 7 + 30);
   EXPECT_EQ(std::vector<std::uint8_t>(frame.begin() + static_cast<std::ptrdiff_t>(block),
                                       frame.begin() + static_cast<std::ptrdiff_t>(block) + 19),
-            (std::vector<std::uint8_t>{1, 0, 2, 0, 1, 0, 1, 0, 0, 0, 2,  // ultrasound
+            (std::vector<std::uint8_t>{2, 0, 2, 0, 1, 0, 1, 0, 0, 0, 2,  // ultrasound
                                        2, 0, 24, 0, 0, 0, 2, 0}));       // tag 2, TS
   double at_one;
   std::memcpy(&at_one, frame.data() + frame.size() - 8, 8);

@@ -98,6 +98,13 @@ inline ReferenceMetadataEntry reference_db_scale_entry(std::uint8_t quantity, do
   return {2, std::move(w).data(), std::nullopt};
 }
 
+// Tag 3, the bottom: one f32 per column, the range in metres, NaN for none.
+inline ReferenceMetadataEntry reference_bottom_entry(const std::vector<float>& ranges) {
+  LittleEndianWriter w;
+  for (const float range : ranges) w.f32(range);
+  return {3, std::move(w).data(), std::nullopt};
+}
+
 // Every field of a scan body, as it goes on the wire.
 struct ReferenceScanFields {
   std::uint64_t sequence = 0;

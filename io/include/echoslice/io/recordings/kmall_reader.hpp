@@ -75,6 +75,9 @@ struct KmallPing {
   std::vector<float> beam_angles_deg;  // re vertical, + toward port, as recorded
   std::vector<std::uint16_t> start_samples;
   std::vector<std::uint16_t> sample_counts;
+  // The sounder's bottom detection per beam, in samples from the transducer (the numbering
+  // of start_samples); 0: none in that beam.
+  std::vector<std::uint16_t> detected_samples;
 };
 
 // Where the vessel and the transducer were at a ping, in the local east-north-up frame.

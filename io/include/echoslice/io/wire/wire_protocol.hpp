@@ -38,11 +38,13 @@ std::optional<PixelFormat> pixel_format_from_wire(
 
 // The metadata block's version, tags and codes (docs/protocol.md, "Metadata block"). A later
 // block version only adds tags; the entry layout stays.
-inline constexpr std::uint16_t kMetadataBlockVersion = 1;
+// 2: tag 3 (the bottom) added; a block of any version from 1 is read alike.
+inline constexpr std::uint16_t kMetadataBlockVersion = 2;
 inline constexpr std::uint16_t kMetadataTagModality = 1;
 inline constexpr std::uint16_t kMetadataTagDbScale = 2;
 inline constexpr std::uint32_t kMetadataModalityBytes = 1;
 inline constexpr std::uint32_t kMetadataDbScaleBytes = 24;  // u8, 7 reserved, f64, f64
+inline constexpr std::uint16_t kMetadataTagBottomRange = 3;  // f32 per column, NaN: none
 inline constexpr std::uint8_t kWireModalityUnknown = 0;
 inline constexpr std::uint8_t kWireModalitySonar = 1;
 inline constexpr std::uint8_t kWireModalityUltrasound = 2;

@@ -39,6 +39,10 @@ struct Scan {
   std::optional<PixelRect> valid_extent;
   // What the stream is and what its intensities mean (modality, dB scale).
   ScanMetadata metadata = {};
+  // The sea bottom per column (beam), where the sounder detected it: its range in metres as
+  // the geometry measures rows (ρ from a fan's apex; y in a cartesian image's plane), NaN for
+  // a beam without a detection. Empty: none given; else one value per column.
+  std::vector<float> bottom_range_m;
 
   PixelRect valid_rect() const;
   // Intensity of pixel (u, v) normalised to [0, 1] (u8 / 255, u16 / 65535, f32 as stored).

@@ -37,6 +37,7 @@ enum class ScanProblemCode {
   FanRangeInvalid,  // range stop ≤ start, negative or non-finite range
   ValidExtentOutsideImage,
   InvalidDbScale,  // metadata: a dB end that is not finite, or both ends equal
+  InvalidBottomRange,  // not one bottom range per column, or one negative or infinite
 };
 
 const char* to_string(ScanProblemCode code);
