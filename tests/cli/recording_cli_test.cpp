@@ -133,12 +133,17 @@ TEST(RecordingCli, InfoReportsKmallAndPlusRecordings) {
   // What the intensities are: KMALL water column is amplitude in dB over --db-range.
   EXPECT_THAT(kmall.output,
               HasSubstr("data:         sonar, amplitude in dB: intensity 0 to 1 is -40 to 20 dB"));
+  // The sounder's own bottom: 1423 of 1536 beams by a walk of the #MWC datagrams apart from
+  // the reader (kmall_reader_test.cpp); none in a PLUS sweep.
+  EXPECT_THAT(kmall.output,
+              HasSubstr("bottom:       the sounder's, on 1423 of 1536 beams (6 scans)"));
   const auto plus =
       run_command(echoslice_cli("info " + data(kSpine) + " --calibration " + data(kSpineXml)));
   ASSERT_EQ(plus.exit_status, 0) << plus.output;
   EXPECT_THAT(plus.output, HasSubstr("21 scans loaded, 0 skipped"));
   EXPECT_THAT(plus.output, HasSubstr("image size:   820 × 616 pixels (21 scans)"));
   EXPECT_THAT(plus.output, HasSubstr("data:         ultrasound, intensity without a unit (21"));
+  EXPECT_THAT(plus.output, ::testing::Not(HasSubstr("bottom:")));
   const auto bad_range = run_command(echoslice_cli("info " + data(kEm2040) + " --db-range 5,1"));
   EXPECT_EQ(bad_range.exit_status, 2);
   EXPECT_THAT(bad_range.output, HasSubstr("--db-range"));

@@ -57,6 +57,10 @@ void print_text(const InfoReport& r) {
     for (const auto& [description, count] : s.metadata()) {
       fmt::print("data:         {} ({} scans)\n", description, count);
     }
+    if (s.scans_with_bottom() > 0) {
+      fmt::print("bottom:       the sounder's, on {} of {} beams ({} scans)\n",
+                 s.bottom_detections(), s.bottom_beams(), s.scans_with_bottom());
+    }
     const io::Aabb& b = s.world_bounds();
     fmt::print(
         "world bounds: x {:.3f} to {:.3f}, y {:.3f} to {:.3f}, z {:.3f} to {:.3f} m "
@@ -104,6 +108,9 @@ void print_json(const InfoReport& r) {
   for (const auto& [description, count] : s.geometries()) j["geometries"][description] = count;
   j["data"] = nlohmann::json::object();
   for (const auto& [description, count] : s.metadata()) j["data"][description] = count;
+  j["bottom"] = {{"scans", s.scans_with_bottom()},
+                 {"beams", s.bottom_beams()},
+                 {"detections", s.bottom_detections()}};
   if (s.scan_count() > 0) {
     const io::Aabb& b = s.world_bounds();
     j["world_bounds_m"] = {{"min", {b.min.x, b.min.y, b.min.z}},

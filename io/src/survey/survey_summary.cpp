@@ -1,5 +1,7 @@
 #include "echoslice/io/survey/survey_summary.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
 
@@ -20,6 +22,11 @@ void SurveySummary::add(const Scan& scan) {
   ++pixel_formats_[scan.pixel_format];
   ++geometries_[describe_geometry(scan.geometry, scan.width, scan.height)];
   ++metadata_[describe_metadata(scan.metadata)];
+  if (!scan.bottom_range_m.empty()) {
+    ++scans_with_bottom_;
+    bottom_beams_ += scan.bottom_range_m.size();
+    for (const float range : scan.bottom_range_m) bottom_detections_ += !std::isnan(range);
+  }
   bounds_.extend(io::world_bounds(scan));
 }
 

@@ -39,6 +39,11 @@ class SurveySummary {
   const std::map<std::string, std::size_t>& geometries() const { return geometries_; }
   // What the scans say they are (describe_metadata) and counts.
   const std::map<std::string, std::size_t>& metadata() const { return metadata_; }
+  // The sounder's bottom (Scan::bottom_range_m): scans that carry one, and of their beams
+  // those with a detection.
+  std::size_t scans_with_bottom() const { return scans_with_bottom_; }
+  std::size_t bottom_beams() const { return bottom_beams_; }
+  std::size_t bottom_detections() const { return bottom_detections_; }
   const Aabb& world_bounds() const { return bounds_; }
 
  private:
@@ -53,6 +58,9 @@ class SurveySummary {
   std::map<PixelFormat, std::size_t> pixel_formats_;
   std::map<std::string, std::size_t> geometries_;
   std::map<std::string, std::size_t> metadata_;
+  std::size_t scans_with_bottom_ = 0;
+  std::size_t bottom_beams_ = 0;
+  std::size_t bottom_detections_ = 0;
   Aabb bounds_;
 };
 
