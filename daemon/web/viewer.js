@@ -101,11 +101,16 @@ function formatStatus(s) {
   if (store.newest_scan_time_s) {
     // Scan times are seconds, as the source stamped them: Unix time for live sources and
     // the synthetic survey, the recorded times for a replay, so an age is shown only where
-    // it is plausibly live.
-    const time = new Date(store.newest_scan_time_s * 1000);
-    const age = Date.now() / 1000 - store.newest_scan_time_s;
-    parts.push(`newest scan ${time.toISOString().slice(11, 21)} UTC` +
-               (age >= 0 && age < 3600 ? ` (${age.toFixed(1)} s ago)` : ''));
+    // it is plausibly live. A clock before 2001 is not a date (a tracker's seconds since it
+    // started, as PLUS records them): those are shown as seconds.
+    const t = store.newest_scan_time_s;
+    if (t < 978307200) {
+      parts.push(`newest scan at ${t.toFixed(1)} s (the source's clock)`);
+    } else {
+      const age = Date.now() / 1000 - t;
+      parts.push(`newest scan ${new Date(t * 1000).toISOString().slice(11, 21)} UTC` +
+                 (age >= 0 && age < 3600 ? ` (${age.toFixed(1)} s ago)` : ''));
+    }
   }
   if (Array.isArray(s.sources)) {
     const rate = s.sources.reduce((sum, source) => sum + (source.accepted_per_s || 0), 0);

@@ -13,7 +13,8 @@ under Debian's chromedriver, driven through the W3C WebDriver HTTP API by the cl
   light-drag  on a finished survey (a static scene), dragging the light-tilt slider is
               answered ok by POST /control and the image afterwards differs from before
   ultrasound  the spine sweep replayed: the status line names ultrasound and the depth of
-              its saturated near field left out; the colour scale is in intensity
+              its saturated near field left out, and gives the tracker's clock as seconds,
+              not as a date; the colour scale is in intensity
 
 Exit status 0: passed; 1: failed (the screenshots and logs stay in the folder printed);
 77: skipped, only because chromium or chromedriver is not installed (ctest SKIP_RETURN_CODE),
@@ -544,6 +545,10 @@ def case_ultrasound(echosliced, chromium, chromedriver, out, shared_data):
                 browser.text("status")), 20)
         print(f"ultrasound: #status: {status}")
         depth_mm = float(re.search(r"the first (\d+\.\d) mm of each scan left out", status).group(1))
+        # The tracker's clock (seconds since it started: the sweep's last frame at 216.947 s)
+        # is not a date.
+        if "newest scan at 216.9 s (the source's clock)" not in status:
+            raise Failure(f"#status: {status!r} (want the newest scan at 216.9 s, not a UTC time)")
         if not 11.0 <= depth_mm <= 14.2:
             raise Failure(f"#status says {depth_mm} mm left out (want 11–14.2 mm)")
         units = eventually("#colour-scale-units filled in from /status view", lambda: (
