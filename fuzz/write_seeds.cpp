@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -54,6 +55,9 @@ int write_survey_header_seeds(const std::filesystem::path& dir) {
       if (own_geometry) {
         scan.geometry = io::FanGeometry{-45.0, 45.0, {}, 1.0, 30.0};
         scan.metadata = {io::Modality::Other, io::DbScale{io::DbQuantity::Ts, -70.0, -10.0}};
+        // The sounder's bottom per column, one beam without a detection.
+        scan.bottom_range_m = {12.5f, 13.0f, std::numeric_limits<float>::quiet_NaN(), 13.5f,
+                               14.0f, 14.25f};
       }
       if (!io::write_survey_manifest(work, manifest) ||
           !io::write_scan_files(work, 0, scan, manifest, io::BitmapFormat::Png)) {
@@ -93,10 +97,11 @@ int write_wire_seeds(const std::filesystem::path& dir) {
       write_file(dir / ("scans-" + std::to_string(n++) + ".bin"), two);
     }
   }
-  // Version 2's metadata block with both documented entries: a sonar scan with a dB scale,
-  // then an ultrasound one without.
+  // The metadata block with every documented entry: a sonar scan with a dB scale and the
+  // sounder's bottom, then an ultrasound one with neither.
   io::Scan sonar = testing::make_scan(6, 4, io::PixelFormat::U8);
   sonar.metadata = {io::Modality::Sonar, io::DbScale{io::DbQuantity::Sv, -90.0, -30.0}};
+  sonar.bottom_range_m = {0.5f, 1.0f, std::numeric_limits<float>::quiet_NaN(), 2.0f, 2.5f, 3.0f};
   io::Scan ultrasound = testing::make_scan(6, 4, io::PixelFormat::U16);
   ultrasound.timestamp_s = sonar.timestamp_s + 1.0;
   ultrasound.metadata.modality = io::Modality::Ultrasound;
