@@ -260,13 +260,10 @@ Status write_scan_files(const std::filesystem::path& survey_dir, std::uint64_t n
                        r.width, r.height);
   }
   if (!scan.bottom_range_m.empty()) {
-    // Floats as the shortest text that reads back as the same float.
     out += "# the sounder's bottom per column, metres along the beam; nan: none in that beam\n";
     out += "bottom_range_m = [";
     for (std::size_t c = 0; c < scan.bottom_range_m.size(); ++c) {
-      std::string text = fmt::format("{}", scan.bottom_range_m[c]);
-      if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
-      out += (c == 0 ? "" : ", ") + text;
+      out += (c == 0 ? "" : ", ") + detail::toml_float(scan.bottom_range_m[c]);
     }
     out += "]\n";
   }

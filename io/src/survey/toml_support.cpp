@@ -169,11 +169,20 @@ Result<ScanGeometry> parse_geometry(const toml::table& table, const std::filesys
                            location(file, line_of(*table.get("type"))), *type)};
 }
 
-std::string toml_float(double value) {
+namespace {
+
+// fmt's shortest round-trip text, with ".0" where it would read as an integer.
+template <class Real>
+std::string shortest_toml_float(Real value) {
   std::string text = fmt::format("{}", value);
   if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
   return text;
 }
+
+}  // namespace
+
+std::string toml_float(double value) { return shortest_toml_float(value); }
+std::string toml_float(float value) { return shortest_toml_float(value); }
 
 std::string toml_string(std::string_view value) {
   std::string out = "\"";

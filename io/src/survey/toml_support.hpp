@@ -48,6 +48,8 @@ Result<ScanGeometry> parse_geometry(const toml::table& table, const std::filesys
 
 // Shortest text that reads back as the same double, always in TOML float syntax.
 std::string toml_float(double value);
+// A float32 as the shortest text that reads back as the same float32.
+std::string toml_float(float value);
 std::string toml_string(std::string_view value);
 // "[geometry]\n..." ready to append to a file.
 std::string format_geometry(const ScanGeometry& geometry);
