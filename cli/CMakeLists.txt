@@ -1,4 +1,4 @@
-# cli: `echoslice`, the command-line toolkit — synth, info, send, render, convert, filter and
+# cli: `echoslice`, the command-line toolkit — synth, info, send, render, convert, filter, schools and
 # the benchmarks. A client of the libraries (and of the daemon's pipeline, which the ingest and
 # stream benchmarks run in process, the stream benchmark reading it through echoslice::client);
 # nothing links it.
@@ -12,6 +12,7 @@ add_executable(echoslice
   src/commands/render_command.cpp
   src/commands/convert_command.cpp
   src/commands/filter_command.cpp
+  src/commands/schools_command.cpp
   src/bench/bench_command.cpp
   src/bench/render_bench.cpp
   src/bench/ingest_bench.cpp

@@ -19,6 +19,7 @@ add_library(echoslice_daemon_core
   src/control/controls.cpp
   src/pipeline/latest_frame.cpp
   src/pipeline/daemon_status.cpp
+  src/pipeline/school_json.cpp
   # JPEG through TurboJPEG (libjpeg-turbo), PNG through OpenImageIO; HTTP and WebSocket through
   # Boost.Beast, the raw frame stream through Boost.Asio (both header-only).
   src/serve/frame_encoder.cpp

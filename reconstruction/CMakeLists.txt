@@ -8,6 +8,9 @@ add_library(echoslice_reconstruction
   src/store_admission.cpp
   src/intensity_summary.cpp
   src/near_field.cpp
+  src/bottom_detection.cpp
+  src/seabed.cpp
+  src/school_detection.cpp
 )
 add_library(echoslice::reconstruction ALIAS echoslice_reconstruction)
 target_include_directories(echoslice_reconstruction PUBLIC include PRIVATE src)

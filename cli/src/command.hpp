@@ -24,6 +24,7 @@ void add_send_command(CLI::App& app, Commands& commands);
 void add_render_command(CLI::App& app, Commands& commands);
 void add_convert_command(CLI::App& app, Commands& commands);
 void add_filter_command(CLI::App& app, Commands& commands);
+void add_schools_command(CLI::App& app, Commands& commands);
 // `bench` and its benchmarks: render, ingest, stream, filter.
 void add_bench_commands(CLI::App& app, Commands& commands);
 

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   cli::add_convert_command(app, commands);
   cli::add_bench_commands(app, commands);
   cli::add_filter_command(app, commands);
+  cli::add_schools_command(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -122,7 +122,9 @@ function formatStatus(s) {
   if (s.http) parts.push(`${s.http.clients} HTTP clients`);
   if (s.view) {
     const cut = s.view.near_field_m > 0
-      ? `, the first ${(s.view.near_field_m * 1000).toFixed(1)} mm of each scan left out` : '';
+      ? `, the first ${s.view.near_field_m < 1 ? (s.view.near_field_m * 1000).toFixed(1) + ' mm'
+                                               : s.view.near_field_m.toFixed(1) + ' m'} of each scan left out`
+      : '';
     parts.push(`${s.view.modality}${s.view.following ? ', following the track' : ''}${cut}`);
   }
   return parts.join(' · ');
@@ -163,7 +165,7 @@ async function pollStatus() {
     const s = await reply.json();
     $('status').textContent = formatStatus(s);
     if (s.frames && s.frames.rendered !== undefined) $('frame-count').textContent = s.frames.rendered;
-    if (s.controls) applyControls(s.controls);
+    if (s.controls) applyControls(s.controls, s.view || {});
     showColourScale(s.view);
   } catch (error) {
     $('status').textContent = `no status from the daemon (${error.message}); retrying`;
@@ -294,14 +296,16 @@ for (const input of settings) {
 
 // The daemon's current settings, from /status "controls" (another viewer, or the
 // configuration at start-up). A control the user is working, or whose command has not been
-// answered yet, keeps its value: the daemon's would be older.
+// answered yet, keeps its value: the daemon's would be older. A slider whose key is "auto"
+// shows the value the data decided (data-auto names it in /status "view").
 let seenVersion = -1;
-function applyControls(controls) {
+function applyControls(controls, view) {
   if (controls.version !== undefined && controls.version <= seenVersion) return;
   if (sending || queue.length) return;
   seenVersion = controls.version !== undefined ? controls.version : seenVersion;
   for (const input of settings) {
-    const value = controls[input.dataset.key];
+    let value = controls[input.dataset.key];
+    if (value === 'auto' && input.dataset.auto) value = view[input.dataset.auto];
     if (value === undefined || (input === document.activeElement && input.type === 'range')) continue;
     if (input.type === 'checkbox') {
       input.checked = Boolean(value);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -94,6 +95,36 @@ std::uint32_t saturated_band_rows(const io::Scan& scan, const io::PixelRect& val
   return 0;
 }
 
+std::uint32_t ringing_band_rows(const io::Scan& scan, const io::PixelRect& valid) {
+  if (valid.width == 0 || valid.height == 0) return 0;
+  const std::optional<io::DbScale>& db = scan.metadata.db;
+  const auto level = [&](std::uint32_t u, std::uint32_t v) {
+    const double intensity = scan.intensity(u, v);
+    return db ? db->db(intensity) : 10.0 * std::log10(std::max(intensity, 1e-9));
+  };
+  // The scan's median level, from every fourth sample of every fourth row (the ringing is a
+  // few rows of many).
+  std::vector<double> sampled;
+  for (std::uint32_t v = valid.y; v < valid.y + valid.height; v += 4) {
+    for (std::uint32_t u = valid.x; u < valid.x + valid.width; u += 4)
+      sampled.push_back(level(u, v));
+  }
+  std::nth_element(sampled.begin(), sampled.begin() + sampled.size() / 2, sampled.end());
+  const double ringing = sampled[sampled.size() / 2] + kRingingAboveMedianDb;
+  std::vector<double> row(valid.width);
+  const auto ringing_row = [&](std::uint32_t v) {
+    for (std::uint32_t i = 0; i < valid.width; ++i) row[i] = level(valid.x + i, v);
+    std::nth_element(row.begin(), row.begin() + row.size() / 2, row.end());
+    return row[row.size() / 2] >= ringing;
+  };
+  const std::uint32_t largest_end =
+      valid.y + static_cast<std::uint32_t>(kLargestBandFraction * valid.height);
+  std::uint32_t v = valid.y;
+  while (v < largest_end && ringing_row(v)) ++v;
+  if (v >= largest_end) return 0;
+  return v - valid.y;
+}
+
 std::uint32_t depth_rows(const io::Scan& scan, const io::PixelRect& valid, double depth_m) {
   const double spacing = row_spacing_m(scan);
   if (!(spacing > 0.0) || !(depth_m > 0.0)) return 0;
@@ -118,8 +149,13 @@ io::PixelRect NearFieldCut::apply(const io::Scan& scan, const io::PixelRect& val
     case NearField::Mode::Depth:
       return cut(scan, valid, depth_rows(scan, valid, rule_.depth_m));
     case NearField::Mode::Saturated: {
-      if (scan.metadata.modality != io::Modality::Ultrasound) return valid;
-      const std::uint32_t own = saturated_band_rows(scan, valid);
+      const io::Modality modality = scan.metadata.modality;
+      const bool fan = std::holds_alternative<io::FanGeometry>(scan.geometry);
+      const bool sonar =
+          fan && (modality == io::Modality::Sonar || modality == io::Modality::Unknown);
+      if (modality != io::Modality::Ultrasound && !sonar) return valid;
+      const std::uint32_t own =
+          sonar ? ringing_band_rows(scan, valid) : saturated_band_rows(scan, valid);
       const double tolerance = kBandHysteresis * valid.height;
       const bool near =
           rows_in_force_ &&

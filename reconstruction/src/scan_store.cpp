@@ -102,10 +102,11 @@ io::PixelRect StoredScan::tile(std::uint32_t i, std::uint32_t j) const {
 }
 
 ScanStore::ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s,
-                     std::uint32_t tile_grid, NearField near_field)
+                     std::uint32_t tile_grid, NearField near_field, Seabed seabed)
     : capacity_(capacity),
       tile_grid_(tile_grid),
       near_field_(near_field),
+      seabed_(seabed),
       time_to_live_s_(time_to_live_s),
       layers_(capacity) {
   ECHOSLICE_ASSERT(capacity >= 1, "the store holds at least one scan");
@@ -123,7 +124,11 @@ LayerUpload ScanStore::insert(const io::Scan& scan) {
     target = entry_;  // the oldest scan's layer
     entry_ = (entry_ + 1) % capacity_;
   }
-  layers_[target] = describe(scan, near_field_.apply(scan, scan.valid_rect()), tile_grid_);
+  const io::PixelRect valid = near_field_.apply(scan, scan.valid_rect());
+  layers_[target] = describe(scan, valid, tile_grid_);
+  SeabedRows rows = seabed_rows(scan, valid, seabed_);
+  layers_[target].seabed_rows = std::move(rows.seabed_rows);
+  layers_[target].bottom_rows = std::move(rows.bottom_rows);
   ++generation_;
   return {target, target == 0};
 }

@@ -10,3 +10,4 @@
 #define ECHOSLICE_TRANSFER_UNIT 1         // the transfer function's table
 #define ECHOSLICE_OCCLUSION_UNIT 2        // B, the blurred occlusion grid
 #define ECHOSLICE_SHADOW_TRANSFER_UNIT 3  // the shadow colour table
+#define ECHOSLICE_SEABED_UNIT 4           // where each scan column's seabed begins

@@ -51,5 +51,6 @@ layout(std140, binding = ECHOSLICE_SLICE_FRAME_BINDING) uniform SliceFrame {
   float u_traversal_sign;  // shading: +1 front to back, −1 back to front
   float u_reference_s;     // shading: traversal coordinate where the grid is unsheared
   float u_grid_texel;      // shading: metres per grid texel
+  int u_seabed_style;      // seabed: 0 the seabed preset, 1 as the echo, 2 hidden (SeabedStyle)
 };
 #endif

@@ -32,6 +32,35 @@ flat in vec2 g_ages;
 layout(location = 2) out vec2 o_member;  // 1, T for members; 0, −1 else
 #endif
 
+#ifdef SEABED
+// Per (column, layer), the row coordinate where the scan's seabed begins (ScanStoreGL).
+layout(binding = ECHOSLICE_SEABED_UNIT) uniform sampler2D u_seabed;
+// The seabed preset: sand from dark to light as the echo strengthens.
+const vec3 kSeabedDark = vec3(0.30, 0.24, 0.17);
+const vec3 kSeabedLight = vec3(0.86, 0.78, 0.62);
+
+// Where the seabed begins under a pixel: the shallowest start of the two columns and two
+// layers around it (one textureGather at the edge between layer r and r + 1, when the
+// layers are neighbours as unskipped pairs are), so that no sample that filtering mixes from
+// a seabed texel counts as water.
+float seabed_begins(float column, int older_r, int newer_r) {
+  float x = column / u_texture_size.x;
+  vec4 around = textureGather(u_seabed, vec2(x, (float(older_r) + 1.0) / u_texture_size.z));
+  float begins = min(min(around.x, around.y), min(around.z, around.w));
+  if (newer_r != older_r + 1) {
+    around = textureGather(u_seabed, vec2(x, (float(newer_r) + 1.0) / u_texture_size.z));
+    begins = min(begins, min(min(around.x, around.y), min(around.z, around.w)));
+  }
+  return begins;
+}
+
+// 1 where the (unclamped) pixels of a point on the pair's faces lie in the seabed, else 0.
+float seabed_of(vec2 older_pixel, vec2 newer_pixel, int older_r, int newer_r) {
+  float begins = seabed_begins(older_pixel.x, older_r, newer_r);
+  return max(older_pixel.y, newer_pixel.y) >= begins ? 1.0 : 0.0;
+}
+#endif
+
 #ifdef SHADOWS
 // Multidirectional occlusion shading (docs/rendering.md, "Shading"): B = G_ε * O of the
 // previous step on the light-aligned occlusion grid; λ = 1 / (1 + B), S = 1 − λ.
@@ -87,18 +116,22 @@ void main() {
   int older_r = info.x;
   int newer_r = info.y;
   float value;
+  float seabed = 0.0;  // 1 in the seabed
 #ifdef MIXED_FACES
   if (info.z == 0) {
     // Faces of different geometry or size: each sampled in its own coordinates, then mixed.
-    vec2 older_pixel, newer_pixel, unclamped, unused;
+    vec2 older_pixel, newer_pixel, unclamped, newer_unclamped;
     if (!pixel_of(g_older_geometry, g_older_valid, g_older_kind, g_planes.xy, older_pixel,
                   unclamped) ||
         !owned(tile, unclamped) ||
         !pixel_of(g_newer_geometry, g_newer_valid, g_newer_kind, g_planes.zw, newer_pixel,
-                  unused)) {
+                  newer_unclamped)) {
       discard;
     }
     value = mix(tap(older_pixel, float(older_r)), tap(newer_pixel, float(newer_r)), g_w);
+#ifdef SEABED
+    seabed = seabed_of(unclamped, newer_unclamped, older_r, newer_r);
+#endif
   } else
 #endif
   {
@@ -110,17 +143,30 @@ void main() {
         !owned(tile, unclamped)) {
       discard;
     }
-    value = tap(pixel, mix(float(older_r), float(newer_r), g_w));
+    float r = mix(float(older_r), float(newer_r), g_w);
+    value = tap(pixel, r);
+#ifdef SEABED
+    seabed = seabed_of(unclamped, unclamped, older_r, newer_r);
+#endif
   }
   vec4 classified =
       texture(u_transfer, (clamp(value, 0.0, 1.0) * (kTransferSize - 1.0) + 0.5) / kTransferSize);
+#ifdef SEABED
+  if (seabed > 0.5) {
+    if (u_seabed_style == 0) {
+      classified.rgb = mix(kSeabedDark, kSeabedLight, clamp(classified.a * 4.0, 0.0, 1.0));
+    } else if (u_seabed_style == 2) {
+      classified.a = 0.0;
+    }
+  }
+#endif
   // The ray crosses the slab between planes over spacing / cos θ = spacing · |p| / |p_z|,
   // which follows from the pixel's direction (docs/rendering.md, Camera).
   vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
   float slant = u_perspective ? length(vec3(ndc * u_tan_half_fov, 1.0)) : 1.0;
   float alpha = 1.0 - pow(max(1.0 - classified.a, 0.0), u_spacing_ratio * slant);
 #ifdef OUTLINES
-  bool member = value >= u_threshold;
+  bool member = value >= u_threshold && seabed < 0.5;
   float age = mix(g_ages.x, g_ages.y, g_w);
   o_member = member ? vec2(1.0, clamp(1.0 - age / u_outline_window, 0.0, 1.0)) : vec2(0.0, -1.0);
   if (alpha <= 0.0 && !u_overwrite && !member) discard;

@@ -6,6 +6,7 @@ add_executable(echoslice_cli_tests
   send_cli_test.cpp
   filter_cli_test.cpp
   default_view_cli_test.cpp
+  schools_cli_test.cpp
 )
 target_include_directories(echoslice_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_cli_tests PRIVATE echoslice::io nlohmann_json::nlohmann_json fmt::fmt GTest::gmock

@@ -54,7 +54,7 @@ std::vector<Case> cases(const std::filesystem::path& synthetic_dir) {
        {.sparse = true}},
       {"em2040", data("sonar/kmall/em2040-tampa-bay.kmall"), kKongsberg},
       {"em2042", data("sonar/kmall/em2042-ostend.kmall"), kKongsberg},
-      {"synthetic-sonar", quoted((synthetic_dir / "sonar").string()), {}},
+      {"synthetic-sonar", quoted((synthetic_dir / "sonar").string()), {.fill = 0.55}},
       {"synthetic-ultrasound", quoted((synthetic_dir / "ultrasound").string()), {}},
   };
 }

@@ -14,6 +14,7 @@
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -111,6 +112,58 @@ TEST(Echosliced, RendersAStreamFromEchosliceSendCountsEveryScanAndStopsOnSigterm
   for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
     EXPECT_THAT(entry.path().filename().string(), ::testing::Not(HasSubstr(".partial")));
   }
+}
+
+// Live and batch agree: a synthetic survey sent into echosliced gives the schools that
+// `echoslice schools` finds in it — the same ids, pings and volumes (one detector, the same
+// store rule) — in /status, with the log naming each closed school.
+TEST(Echosliced, FindsTheSchoolsOfAStreamAsEchosliceSchoolsFindsThemInTheFile) {
+  testing::TempDir dir;
+  const std::string survey = (dir / "survey").string();
+  ASSERT_EQ(run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " synth " + testing::quoted(survey) +
+                        " --pings 64 --seed 2")
+                .exit_status,
+            0);
+  const auto batch =
+      run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " schools " + testing::quoted(survey) +
+                  " --json " + testing::quoted((dir / "schools.json").string()));
+  ASSERT_EQ(batch.exit_status, 0) << batch.output;
+  std::ifstream file(dir / "schools.json");
+  const json expected = json::parse(file);
+  ASSERT_GE(expected["schools"].size(), 1u) << batch.output;
+  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})"}),
+                      dir / "log.txt");
+  const auto listening = status_when(dir, daemon, [](const json&) { return true; });
+  ASSERT_TRUE(listening) << daemon.output();
+  const auto sent =
+      run_command(testing::quoted(ECHOSLICE_CLI_PATH) + " send " + testing::quoted(survey) +
+                  " --to 127.0.0.1:" + std::to_string(listening_port(*listening)) + " --speed 0");
+  ASSERT_EQ(sent.exit_status, 0) << sent.output;
+  const std::size_t closed = expected["schools"].size();
+  const auto all_in = status_when(dir, daemon, [&](const json& s) {
+    return s["store"]["stored"] == 64 && s["schools"]["closed"].get<std::size_t>() >= closed;
+  });
+  ASSERT_TRUE(all_in) << daemon.output();
+  const json& schools = (*all_in)["schools"];
+  EXPECT_NEAR(schools["threshold"].get<double>(), 40.0 / 90.0, 1e-9) << "−50 dB Sv";
+  std::size_t matched = 0;
+  for (const json& want : expected["schools"]) {
+    for (const json& got : schools["list"]) {
+      if (got["id"] != want["id"]) continue;
+      ++matched;
+      EXPECT_FALSE(got["open"].get<bool>());
+      EXPECT_EQ(got["first_ping"], want["first_ping"]);
+      EXPECT_EQ(got["last_ping"], want["last_ping"]);
+      EXPECT_NEAR(got["volume_m3"].get<double>(), want["volume_m3"].get<double>(), 1e-6);
+      EXPECT_NEAR(got["mean_sv_db"].get<double>(), want["mean_sv_db"].get<double>(), 1e-9);
+      EXPECT_THAT(daemon.output(),
+                  HasSubstr(fmt::format("school {}: {:.0f} m³", want["id"].get<int>(),
+                                        want["volume_m3"].get<double>())));
+    }
+  }
+  EXPECT_EQ(matched, closed) << schools.dump(2);
+  daemon.signal(SIGTERM);
+  ASSERT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
 
 io::Scan scan_number(std::uint64_t n) {

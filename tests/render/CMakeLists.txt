@@ -23,6 +23,7 @@ add_executable(echoslice_render_gl_tests
   volume_renderer_gl_test.cpp
   shading_gl_test.cpp
   outline_gl_test.cpp
+  outline_schools_gl_test.cpp
   default_colours_gl_test.cpp
   cpu_reference.cpp
 )

@@ -95,7 +95,8 @@ void draw_panel(viewer::Interaction& interaction, const std::string& status,
   const float text_width = max_width - 2.0f * ImGui::GetStyle().WindowPadding.x;
   ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + text_width);
   // Room for the longest label ("transfer function") right of each control.
-  ImGui::PushItemWidth(-ImGui::CalcTextSize("transfer function").x - ImGui::GetStyle().ItemInnerSpacing.x);
+  ImGui::PushItemWidth(-ImGui::CalcTextSize("transfer function").x -
+                       ImGui::GetStyle().ItemInnerSpacing.x);
   ImGui::TextUnformatted(elided(description, text_width).c_str());
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", description.c_str());
   ImGui::TextWrapped("%s", status.c_str());
@@ -111,6 +112,9 @@ void draw_panel(viewer::Interaction& interaction, const std::string& status,
   float threshold = static_cast<float>(state.threshold);
   if (ImGui::SliderFloat("threshold", &threshold, 0.0f, 1.0f, "%.2f"))
     interaction.set_threshold(threshold);
+  float outline_threshold = static_cast<float>(state.outline_threshold);
+  if (ImGui::SliderFloat("outline threshold", &outline_threshold, 0.0f, 1.0f, "%.2f"))
+    interaction.set_outline_threshold(outline_threshold);
   const std::vector<std::string> transfers(daemon::kTransferPresets.begin(),
                                            daemon::kTransferPresets.end());
   const std::vector<std::string> shadows(daemon::kShadowPresets.begin(),
@@ -234,6 +238,7 @@ int main(int argc, char** argv) {
     viewer::ViewerBackend& backend = *backend_owner;
     viewer::Interaction interaction;
     bool adopted = false;
+    bool view_adopted = false;  // the "auto" outline threshold in force
     const std::string description = backend.description();
     spdlog::info("echoslice-view: {}", description);
 
@@ -373,11 +378,19 @@ int main(int argc, char** argv) {
       if (Clock::now() > message_until) message.clear();
 
       // The panel starts from the settings in force (remote: once the first status came).
-      if (!adopted) {
+      if (!adopted || !view_adopted) {
         const json s = json::parse(backend.status_json(), nullptr, false);
-        if (s.is_object() && s.contains("controls")) {
+        if (!adopted && s.is_object() && s.contains("controls")) {
           interaction.adopt(s["controls"].dump());
           adopted = true;
+          // "auto": the outline threshold the data decide, once a frame has shown it.
+          const json& controls = s["controls"];
+          view_adopted = !(controls.contains(daemon::keys::outline_threshold) &&
+                           controls[daemon::keys::outline_threshold].is_string());
+        }
+        if (adopted && !view_adopted && s.is_object() && s.contains("view")) {
+          interaction.adopt_view(s["view"].dump());
+          view_adopted = true;
         }
       }
       if (auto frame = backend.newer_frame(shown)) {

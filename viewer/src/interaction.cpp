@@ -42,6 +42,10 @@ void Interaction::adopt(const std::string& controls_json) {
   state_.light_azimuth_deg = c.value(keys::light_azimuth, state_.light_azimuth_deg);
   state_.light_aperture_deg = c.value(keys::light_aperture, state_.light_aperture_deg);
   state_.threshold = c.value(kThresholdKey, state_.threshold);
+  // "auto": the value the data decided, from /status "view" (adopt_view).
+  if (c.contains(keys::outline_threshold) && c[keys::outline_threshold].is_number()) {
+    state_.outline_threshold = c[keys::outline_threshold].get<double>();
+  }
   state_.transfer_preset = c.value(keys::render_transfer_function, state_.transfer_preset);
   state_.shadow_preset = c.value(keys::shadow_transfer_function, state_.shadow_preset);
   if (!fast_) {  // while fast, the state shows the fast settings, not the full ones
@@ -54,6 +58,13 @@ void Interaction::adopt(const std::string& controls_json) {
     }
     quality_.shadow_buffer_divisor =
         c.value(keys::shadow_buffer_divisor, quality_.shadow_buffer_divisor);
+  }
+}
+
+void Interaction::adopt_view(const std::string& view_json) {
+  const json v = json::parse(view_json, nullptr, false);
+  if (v.is_object() && v.contains("outline_threshold") && v["outline_threshold"].is_number()) {
+    state_.outline_threshold = v["outline_threshold"].get<double>();
   }
 }
 
@@ -172,6 +183,11 @@ void Interaction::set_threshold(double threshold) {
   queue_set(kThresholdKey, json(state_.threshold).dump());
 }
 
+void Interaction::set_outline_threshold(double threshold) {
+  state_.outline_threshold = std::clamp(threshold, 0.0, 1.0);
+  queue_set(keys::outline_threshold, json(state_.outline_threshold).dump());
+}
+
 void Interaction::set_transfer_preset(const std::string& name) {
   state_.transfer_preset = name;
   queue_set(keys::render_transfer_function, json(name).dump());
@@ -225,6 +241,12 @@ void Interaction::key(char32_t codepoint) {
     case U'-':
       set_threshold(state_.threshold - options_.threshold_step);
       break;
+    case U']':
+      set_outline_threshold(state_.outline_threshold + options_.threshold_step);
+      break;
+    case U'[':
+      set_outline_threshold(state_.outline_threshold - options_.threshold_step);
+      break;
     case U't':
       set_transfer_preset(next_of(kTransferPresets, state_.transfer_preset));
       break;
@@ -245,7 +267,8 @@ std::string Interaction::shortcuts() {
          "  o                  outlines on/off\n"
          "  l                  legend on/off\n"
          "  g                  depth grid on/off\n"
-         "  + / -              threshold up/down\n"
+         "  + / -              threshold up/down (what the transfer function hides)\n"
+         "  ] / [              outline threshold up/down (what the outlines ring)\n"
          "  t                  next transfer-function preset\n"
          "  p                  next shadow preset\n"
          "  r                  reset the view\n"

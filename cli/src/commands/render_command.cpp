@@ -61,7 +61,8 @@ int run_render_command(const RenderCommandOptions& options) {
                  capacity, entries);
     }
     render::VolumeRenderer renderer(capacity, options.render.time_to_live_s,
-                                    options.render.tile_grid, options.render.near_field);
+                                    options.render.tile_grid, options.render.near_field,
+                                    options.render.seabed);
     std::uint32_t refused = 0;
     Progress progress(fmt::format("render {}", options.input.string()), entries);
     std::uint32_t accepted = 0;
@@ -128,8 +129,10 @@ int run_render_command(const RenderCommandOptions& options) {
         "{}, window {:.2f}–{:.2f}{}{}{}", io::to_string(metadata.modality), last_settings.window.lo,
         last_settings.window.hi, options.render.choices.window ? "" : " (auto)",
         near_field.rows_in_force() > 0
-            ? fmt::format(", the first {:.1f} mm of each scan left out (near field)",
-                          1e3 * near_field.depth_in_force_m())
+            ? fmt::format(", the first {} of each scan left out (near field)",
+                          near_field.depth_in_force_m() < 1.0
+                              ? fmt::format("{:.1f} mm", 1e3 * near_field.depth_in_force_m())
+                              : fmt::format("{:.1f} m", near_field.depth_in_force_m()))
             : std::string(),
         last_settings.colour_scale
             ? fmt::format(", colour scale in {}", render::colour_scale_units(metadata.db))

@@ -153,6 +153,54 @@ json get_render_near_field(const RenderOptions& o) {
   return nullptr;
 }
 
+void set_render_bottom(const ConfigValue& n, const Where& w, RenderOptions& o,
+                       const std::filesystem::path& /*base*/) {
+  const std::string mode = text(n, w, "\"auto\" or \"off\"");
+  if (mode == "auto") {
+    o.seabed.mode = reconstruction::Seabed::Mode::Auto;
+  } else if (mode == "off") {
+    o.seabed.mode = reconstruction::Seabed::Mode::Off;
+  } else {
+    fail(w, fmt::format("is \"{}\" (must be \"auto\" or \"off\")", mode));
+  }
+}
+json get_render_bottom(const RenderOptions& o) {
+  return o.seabed.mode == reconstruction::Seabed::Mode::Auto ? "auto" : "off";
+}
+
+void set_render_bottom_back_step_m(const ConfigValue& n, const Where& w, RenderOptions& o,
+                                   const std::filesystem::path& /*base*/) {
+  const double metres = finite_number(n, w);
+  if (!(metres >= 0.0)) fail(w, fmt::format("{} m must be ≥ 0", metres));
+  o.seabed.back_step_m = metres;
+}
+json get_render_bottom_back_step_m(const RenderOptions& o) { return o.seabed.back_step_m; }
+
+void set_render_seabed_style(const ConfigValue& n, const Where& w, RenderOptions& o,
+                             const std::filesystem::path& /*base*/) {
+  const std::string style = text(n, w, "\"seabed\", \"echo\" or \"hidden\"");
+  if (style == "seabed") {
+    o.settings.seabed_style = render::SeabedStyle::Seabed;
+  } else if (style == "echo") {
+    o.settings.seabed_style = render::SeabedStyle::Echo;
+  } else if (style == "hidden") {
+    o.settings.seabed_style = render::SeabedStyle::Hidden;
+  } else {
+    fail(w, fmt::format("is \"{}\" (must be \"seabed\", \"echo\" or \"hidden\")", style));
+  }
+}
+json get_render_seabed_style(const RenderOptions& o) {
+  switch (o.settings.seabed_style) {
+    case render::SeabedStyle::Seabed:
+      return "seabed";
+    case render::SeabedStyle::Echo:
+      return "echo";
+    case render::SeabedStyle::Hidden:
+      return "hidden";
+  }
+  return nullptr;
+}
+
 void set_render_compositing(const ConfigValue& n, const Where& w, RenderOptions& o,
                             const std::filesystem::path& /*base*/) {
   const std::string mode = text(n, w, "\"alpha\" or \"overwrite\"");
@@ -317,11 +365,21 @@ json get_outline_enabled(const RenderOptions& o) { return o.settings.outlines.en
 
 void set_outline_threshold(const ConfigValue& n, const Where& w, RenderOptions& o,
                            const std::filesystem::path& /*base*/) {
+  if (n.is_string() && n.text() == "auto") {
+    o.choices.outline_threshold.reset();
+    return;
+  }
+  if (n.is_string())
+    fail(w, fmt::format("is \"{}\" (must be \"auto\" or an intensity in [0, 1])", n.text()));
   const double t = finite_number(n, w);
-  if (!(t >= 0.0 && t <= 1.0)) fail(w, "must be an intensity in [0, 1]");
+  if (!(t >= 0.0 && t <= 1.0)) fail(w, "must be \"auto\" or an intensity in [0, 1]");
+  o.choices.outline_threshold = t;
   o.settings.outlines.threshold = t;
 }
-json get_outline_threshold(const RenderOptions& o) { return o.settings.outlines.threshold; }
+json get_outline_threshold(const RenderOptions& o) {
+  if (!o.choices.outline_threshold) return "auto";
+  return *o.choices.outline_threshold;
+}
 
 void set_outline_bands(const ConfigValue& n, const Where& w, RenderOptions& o,
                        const std::filesystem::path& /*base*/) {

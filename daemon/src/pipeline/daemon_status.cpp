@@ -5,6 +5,8 @@
 
 #include "echoslice/daemon/pipeline/daemon_status.hpp"
 
+#include "echoslice/daemon/pipeline/school_json.hpp"
+
 namespace echoslice::daemon {
 
 std::string status_json(const DaemonStatus& status) {
@@ -65,6 +67,15 @@ std::string status_json(const DaemonStatus& status) {
         {"failed", status.reloads_failed},
         {"last_error", status.last_reload_error}}},
   };
+  {
+    const SchoolsStatus& sc = status.schools;
+    nlohmann::json list = nlohmann::json::array();
+    for (const reconstruction::School& school : sc.listed)
+      list.push_back(school_json(school, sc.db));
+    json["schools"] = {{"opened", sc.opened}, {"closed", sc.closed}, {"dropped", sc.dropped},
+                       {"merged", sc.merged}, {"open", sc.open},     {"threshold", sc.threshold},
+                       {"list", list}};
+  }
   if (status.view) {
     const ViewStatus& v = *status.view;
     nlohmann::json strip = nlohmann::json::array();
@@ -73,6 +84,7 @@ std::string status_json(const DaemonStatus& status) {
         {"modality", v.modality},
         {"following", v.following},
         {"near_field_m", v.near_field_m},
+        {"outline_threshold", v.outline_threshold},
         {"colour_scale",
          {{"window", {v.window[0], v.window[1]}},
           {"units", v.units},
@@ -223,6 +235,15 @@ std::string metrics_text(const DaemonStatus& status) {
   out.sample(status.scans_without_own_frame);
   out.family("echoslice_last_render_ms", "gauge", "Milliseconds the last frame took to render.");
   out.sample(status.last_render_ms);
+  out.family("echoslice_schools_total", "counter",
+             "Fish schools by what became of them: opened, closed (reported), dropped (closed "
+             "below the minimum size), merged (absorbed into an older school).");
+  out.sample(status.schools.opened, "event=\"opened\"");
+  out.sample(status.schools.closed, "event=\"closed\"");
+  out.sample(status.schools.dropped, "event=\"dropped\"");
+  out.sample(status.schools.merged, "event=\"merged\"");
+  out.family("echoslice_schools_open", "gauge", "Fish schools open now (still growing).");
+  out.sample(status.schools.open);
   out.family("echoslice_control_commands_total", "counter",
              "Control commands, by outcome (refused: invalid, unauthorised or over the rate).");
   out.sample(status.control_accepted, "outcome=\"accepted\"");

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
 #include "echoslice/daemon/serve/frame_stream_server.hpp"
@@ -24,6 +25,7 @@
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/core/scan_queue.hpp"
 #include "echoslice/io/sources/scan_source.hpp"
+#include "echoslice/reconstruction/school_detection.hpp"
 #include "echoslice/render/core/camera_follow.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/volume_renderer.hpp"
@@ -103,6 +105,7 @@ struct LiveDaemon::Impl {
   std::uint64_t rendered_settings_version = 0;
   std::optional<Clock::time_point> last_stored_at;
   std::optional<ViewStatus> view;  // of the newest frame rendered
+  SchoolsStatus schools;           // of the school detector, after the newest batch
   std::uint64_t reloads_applied = 0;
   std::uint64_t reloads_failed = 0;
   std::string last_reload_error;
@@ -133,9 +136,19 @@ struct LiveDaemon::Impl {
   void take_controls(ControlledSettings& current, render::VolumeRenderer& renderer);
   // Returns whether the frame follows.
   bool follow_newest_scans(const render::ViewChoices& choices,
-                           const render::VolumeRenderer& renderer,
-                           render::CameraFollower& follower, render::RenderSettings& settings);
+                           const render::VolumeRenderer& renderer, render::CameraFollower& follower,
+                           render::RenderSettings& settings);
   void render_loop(std::promise<void>& ready);
+  // School detection (render thread): one stored scan; the status and the open schools.
+  void detect_schools(const io::Scan& scan, const reconstruction::StoredScan& kept,
+                      const render::ViewChoices& choices);
+  SchoolsStatus school_status() const;
+  std::string open_schools_json() const;
+  reconstruction::SchoolDetector school_detector;  // render thread
+  SchoolsStatus school_counts;                     // render thread: the totals
+  std::optional<io::DbScale> school_db;
+  nlohmann::json pending_school_events = nlohmann::json::array();  // since the last frame
+  static constexpr std::size_t kMaxPendingSchoolEvents = 256;
   // The frame-file thread (frame_file_writer.cpp).
   void frame_file_loop();
   // Counters and rates (status_counters.cpp): everything but the rates and the HTTP side;

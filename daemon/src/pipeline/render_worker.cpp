@@ -6,7 +6,9 @@
 #include <exception>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
+#include "echoslice/daemon/pipeline/school_json.hpp"
 #include "echoslice/reconstruction/store_admission.hpp"
 #include "echoslice/render/core/measures.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
@@ -60,6 +62,7 @@ ViewStatus view_status(const render::RenderSettings& settings,
   view.on_frame = settings.colour_scale;
   view.following = following;
   view.near_field_m = store.near_field().depth_in_force_m();
+  view.outline_threshold = settings.outlines.threshold;
   return view;
 }
 
@@ -87,15 +90,95 @@ bool LiveDaemon::Impl::follow_newest_scans(const render::ViewChoices& choices,
   return true;
 }
 
+void LiveDaemon::Impl::detect_schools(const io::Scan& scan, const reconstruction::StoredScan& kept,
+                                      const render::ViewChoices& choices) {
+  // Sonar only (a probe's sweep has no schools); with render.bottom off, over the whole
+  // water column.
+  const io::Modality modality = scan.metadata.modality;
+  if (modality != io::Modality::Sonar && kept.seabed_rows.empty()) return;
+  school_detector.set_threshold(
+      choices.outline_threshold.value_or(render::auto_outline_threshold(scan.metadata)));
+  school_db = scan.metadata.db;
+  const reconstruction::SchoolEvents events =
+      school_detector.add(scan, kept.valid, kept.seabed_rows);
+  school_counts.opened += events.opened.size();
+  school_counts.closed += events.closed.size();
+  school_counts.dropped += events.dropped.size();
+  school_counts.merged += events.merged.size();
+  if (events.opened.empty() && events.grown.empty() && events.closed.empty() &&
+      events.merged.empty() && events.dropped.empty()) {
+    return;
+  }
+  const std::vector<reconstruction::School> all = school_detector.schools();
+  const auto school_of = [&](std::uint64_t id) -> nlohmann::json {
+    for (const reconstruction::School& s : all) {
+      if (s.id == id) return school_json(s, school_db);
+    }
+    return {{"id", id}};
+  };
+  const auto add = [&](const char* event, const std::vector<std::uint64_t>& ids) {
+    for (const std::uint64_t id : ids) {
+      if (pending_school_events.size() >= kMaxPendingSchoolEvents) return;
+      pending_school_events.push_back({{"event", event}, {"school", school_of(id)}});
+    }
+  };
+  add("opened", events.opened);
+  add("grown", events.grown);
+  add("merged", events.merged);
+  add("closed", events.closed);
+  add("dropped", events.dropped);
+  for (const std::uint64_t id : events.closed) {
+    for (const reconstruction::School& s : all) {
+      if (s.id != id) continue;
+      spdlog::info("school {}: {:.0f} m³ at {:.1f} m depth, pings {}–{}", s.id, s.volume_m3,
+                   s.depth_m(), s.first_ping, s.last_ping);
+    }
+  }
+}
+
+SchoolsStatus LiveDaemon::Impl::school_status() const {
+  SchoolsStatus s = school_counts;
+  s.threshold = school_detector.rule().threshold;
+  s.db = school_db;
+  std::vector<reconstruction::School> all = school_detector.schools();
+  s.open = static_cast<std::uint32_t>(std::count_if(
+      all.begin(), all.end(), [](const reconstruction::School& x) { return x.open; }));
+  // The open ones, then the newest closed, up to kListedSchools; by id.
+  std::stable_partition(all.begin(), all.end(),
+                        [](const reconstruction::School& x) { return x.open; });
+  const std::size_t closed_from = s.open;
+  if (all.size() > kListedSchools) {
+    const std::size_t keep_closed = kListedSchools > closed_from ? kListedSchools - closed_from : 0;
+    const std::size_t closed = all.size() - closed_from;
+    all.erase(all.begin() + static_cast<std::ptrdiff_t>(closed_from),
+              all.begin() + static_cast<std::ptrdiff_t>(closed_from + closed -
+                                                        std::min(closed, keep_closed)));
+    if (all.size() > kListedSchools) all.resize(kListedSchools);
+  }
+  std::sort(
+      all.begin(), all.end(),
+      [](const reconstruction::School& a, const reconstruction::School& b) { return a.id < b.id; });
+  s.listed = std::move(all);
+  return s;
+}
+
+std::string LiveDaemon::Impl::open_schools_json() const {
+  nlohmann::json out = nlohmann::json::array();
+  for (const reconstruction::School& s : school_detector.schools()) {
+    if (s.open) out.push_back(school_json(s, school_db));
+  }
+  return out.dump();
+}
+
 void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
   std::unique_ptr<render::HeadlessContext> context;
   std::unique_ptr<render::VolumeRenderer> renderer;
   const std::uint32_t capacity = config.render.capacity.value_or(256);
   try {
     context = render::HeadlessContext::create();
-    renderer = std::make_unique<render::VolumeRenderer>(capacity, config.render.time_to_live_s,
-                                                        config.render.tile_grid,
-                                                        config.render.near_field);
+    renderer = std::make_unique<render::VolumeRenderer>(
+        capacity, config.render.time_to_live_s, config.render.tile_grid, config.render.near_field,
+        config.render.seabed);
     std::lock_guard lock(stats_mutex);
     renderer_name = context->renderer();
   } catch (...) {
@@ -153,7 +236,10 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       superseded += let_go;
     }
     if (batch.empty()) return let_go;
-    const std::vector<io::Status> inserted = renderer->insert_batch(batch);
+    const std::vector<io::Status> inserted = renderer->insert_batch(
+        batch, [&](const io::Scan& scan, const reconstruction::StoredScan& s) {
+          detect_schools(scan, s, current.choices);
+        });
     std::uint64_t ok = 0;
     for (const io::Status& status : inserted) {
       if (status) {
@@ -166,6 +252,7 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
     std::lock_guard lock(stats_mutex);
     stored += ok;
     refused += inserted.size() - ok;
+    schools = school_status();
     live_scans = static_cast<std::uint32_t>(renderer->store().live_layers().size());
     if (ok > 0) {
       newest_scan_time_s = renderer->store().newest().timestamp_s;  // a refused one is not
@@ -205,6 +292,9 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       // frame whose camera is set or follows.
       frame->camera = settings.camera ? *settings.camera : renderer->default_camera(settings);
       frame->settings_version = current.version;
+      frame->schools_json = open_schools_json();
+      frame->school_events_json = pending_school_events.dump();
+      pending_school_events = nlohmann::json::array();
       const reconstruction::ScanStore& store = renderer->store();
       const std::vector<std::uint32_t> live = store.live_layers();
       frame->scans = static_cast<std::uint32_t>(live.size());

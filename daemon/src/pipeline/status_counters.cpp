@@ -25,6 +25,7 @@ DaemonStatus LiveDaemon::Impl::counts() {
     s.newest_scan_time_s = newest_scan_time_s;
     s.rendered_settings_version = rendered_settings_version;
     s.view = view;
+    s.schools = schools;
     if (last_stored_at) s.newest_scan_age_s = seconds_between(*last_stored_at, Clock::now());
     s.reloads_applied = reloads_applied;
     s.reloads_failed = reloads_failed;

@@ -81,6 +81,8 @@ void EncodedFrames::work() {
       encoded->newest_scan_time_s = frame->newest_scan_time_s;
       encoded->settings_version = frame->settings_version;
       encoded->scans = frame->scans;
+      encoded->schools_json = frame->schools_json;
+      encoded->school_events_json = frame->school_events_json;
       encoded->bytes = std::move(bytes).value();
       encoded->encode_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin)

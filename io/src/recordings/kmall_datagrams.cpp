@@ -3,6 +3,7 @@
 
 #include "kmall_datagrams.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -70,7 +71,14 @@ Result<MwcContents> parse_mwc(const KmallDatagram& b, bool with_amplitudes,
     }
     ping.beam_angles_deg.push_back(b.f32(o));
     ping.start_samples.push_back(b.u16(o + 4));
-    ping.detected_samples.push_back(b.u16(o + 6));
+    // detectedRangeInSamples, or detectedRangeInSamplesHighResolution (offset 12) where the
+    // entry is long enough to hold it.
+    const std::uint16_t detected = b.u16(o + 6);
+    const float detected_fine = beam_entry_bytes >= 16 ? b.f32(o + 12) : 0.0f;
+    ping.detected_samples.push_back(detected > 0 && std::isfinite(detected_fine) &&
+                                            std::floor(detected_fine) == detected
+                                        ? detected_fine
+                                        : static_cast<float>(detected));
     const std::uint16_t samples = b.u16(o + 10);
     ping.sample_counts.push_back(samples);
     o += beam_entry_bytes;

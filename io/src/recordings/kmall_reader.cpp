@@ -356,11 +356,13 @@ Result<Scan> KmallReader::scan(std::size_t ping_index, const KmallOptions& optio
       }
     }
   }
-  // The sounder's own bottom, per column: a range like the rows' (sample s at s · c / (2·fs)).
+  // The sounder's own bottom, per column, as a range like the rows': the sample numbered s
+  // is row s, drawn at its centre (s + ½) · c / (2·fs), so detection n lies at (n + ½) ·
+  // c / (2·fs).
   scan.bottom_range_m.resize(beams);
   for (std::size_t c = 0; c < beams; ++c) {
-    const std::uint16_t detected = ping.detected_samples[order[c]];
-    scan.bottom_range_m[c] = detected > 0 ? static_cast<float>(detected * sample_m)
+    const float detected = ping.detected_samples[order[c]];
+    scan.bottom_range_m[c] = detected > 0 ? static_cast<float>((detected + 0.5) * sample_m)
                                           : std::numeric_limits<float>::quiet_NaN();
   }
   return scan;

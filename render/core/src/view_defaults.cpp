@@ -90,6 +90,15 @@ double sheet_thickness(const reconstruction::ScanStore& store) {
   return std::abs(glm::dot(glm::dvec3(last[3]) - glm::dvec3(first[3]), normal));
 }
 
+double auto_outline_threshold(const io::ScanMetadata& metadata) {
+  if (metadata.db && metadata.db->quantity == io::DbQuantity::Sv) {
+    const io::DbScale& db = *metadata.db;
+    return std::clamp((kSchoolThresholdSvDb - db.at_zero_db) / (db.at_one_db - db.at_zero_db), 0.0,
+                      1.0);
+  }
+  return kOutlineThresholdIntensity;
+}
+
 void apply_data_defaults(const ViewChoices& choices, double threshold,
                          const reconstruction::ScanStore& store,
                          std::optional<IntensityWindow>& window_in_force,
@@ -117,6 +126,9 @@ void apply_data_defaults(const ViewChoices& choices, double threshold,
     settings.window = *window_in_force;
   }
   if (!choices.outlines && !defaults.outlines) settings.outlines.enabled = false;
+  settings.outlines.threshold = choices.outline_threshold
+                                    ? *choices.outline_threshold
+                                    : auto_outline_threshold(live_metadata(store));
   if (!choices.colour_scale) settings.colour_scale = true;
 }
 

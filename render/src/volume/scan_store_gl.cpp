@@ -101,6 +101,51 @@ void ScanStoreGL::allocate(std::uint32_t width, std::uint32_t height, std::uint3
   width_ = width;
   height_ = height;
   layer_count_ = layer_count;
+  seabed_ = create_texture(GL_TEXTURE_2D);
+  glTextureStorage2D(seabed_.get(), 1, GL_R32F, static_cast<GLsizei>(width),
+                     static_cast<GLsizei>(layer_count));
+  glTextureParameteri(seabed_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(seabed_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(seabed_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(seabed_.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
+
+namespace {
+
+// Finite, so that filtering between a column with a seabed and one without never meets
+// 0 · ∞; far beyond any row.
+constexpr float kNoSeabedTexel = 1.0e6f;
+
+}  // namespace
+
+void ScanStoreGL::write_seabed_row(const reconstruction::ScanStore& store, std::uint32_t layer) {
+  const std::vector<float>& rows = store.layer(layer).seabed_rows;
+  std::vector<float> texels(width_, kNoSeabedTexel);
+  for (std::size_t c = 0; c < rows.size() && c < texels.size(); ++c) {
+    texels[c] = std::min(rows[c], kNoSeabedTexel);
+  }
+  auto write = [&](std::uint32_t y) {
+    glTextureSubImage2D(seabed_.get(), 0, 0, static_cast<GLint>(y), static_cast<GLsizei>(width_), 1,
+                        GL_RED, GL_FLOAT, texels.data());
+  };
+  write(layer);
+  if (layer == 0 && layer_count_ > 1) write(layer_count_ - 1);
+  layer_has_seabed_.resize(store.capacity(), 0);
+  const std::uint8_t has = rows.empty() ? 0 : 1;
+  seabed_layers_ += has;
+  seabed_layers_ -= layer_has_seabed_[layer];
+  layer_has_seabed_[layer] = has;
+}
+
+void ScanStoreGL::write_seabed_rows(const reconstruction::ScanStore& store) {
+  layer_has_seabed_.assign(store.capacity(), 0);
+  seabed_layers_ = 0;
+  for (std::uint32_t layer = 0; layer < store.capacity(); ++layer) write_seabed_row(store, layer);
+}
+
+void ScanStoreGL::bind_seabed(GLuint texture_unit) const {
+  ECHOSLICE_ASSERT(seabed_, "bind_seabed() before the first upload");
+  glBindTextureUnit(texture_unit, seabed_.get());
 }
 
 void ScanStoreGL::upload(const io::Scan& scan, const reconstruction::LayerUpload& upload,
@@ -121,6 +166,7 @@ void ScanStoreGL::upload(const io::Scan& scan, const reconstruction::LayerUpload
     }
     allocate(std::max(width_, scan.width), std::max(height_, scan.height), store.layer_count(),
              keep);
+    write_seabed_rows(store);
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   const auto w = static_cast<GLsizei>(scan.width);
@@ -139,6 +185,7 @@ void ScanStoreGL::upload(const io::Scan& scan, const reconstruction::LayerUpload
                         GL_RED, upload_type(scan.pixel_format), scan.pixels.data());
   }
   write_layer_descriptor(store, upload.layer);
+  write_seabed_row(store, upload.layer);
 }
 
 void ScanStoreGL::relayout(const std::vector<reconstruction::LayerMove>& moves,
@@ -146,6 +193,7 @@ void ScanStoreGL::relayout(const std::vector<reconstruction::LayerMove>& moves,
   if (!texture_) return;
   allocate(width_, height_, store.layer_count(), moves);
   write_layer_descriptors(store);
+  write_seabed_rows(store);
 }
 
 void ScanStoreGL::write_layer_descriptor(const reconstruction::ScanStore& store,

@@ -39,7 +39,8 @@ struct SliceFrame {
   float traversal_sign = 1.0f;
   float reference_s = 0.0f;
   float grid_texel = 0.0f;
-  float padding[3] = {};  // a std140 block's size is a multiple of 16
+  std::int32_t seabed_style = 0;
+  float padding[2] = {};  // a std140 block's size is a multiple of 16
 };
 
 // std140: mat4 columns and vec3 at 16-byte boundaries, vec2 at 8, scalars at 4.
@@ -54,6 +55,7 @@ static_assert(offsetof(SliceFrame, threshold) == 188);
 static_assert(offsetof(SliceFrame, frame_centre) == 200);
 static_assert(offsetof(SliceFrame, grid_size) == 224);
 static_assert(offsetof(SliceFrame, grid_texel) == 240);
+static_assert(offsetof(SliceFrame, seabed_style) == 244);
 static_assert(sizeof(SliceFrame) == 256);
 
 // Asserts that `program`'s SliceFrame block has this struct's size and offsets (a shader and

@@ -21,14 +21,19 @@ void enable_under_blending() {
 
 }  // namespace
 
-SliceVariant SliceVariant::for_drawn(const VisibleSet& visible, bool shaded, bool outlined) {
-  return {shaded, outlined, visible.drawn_mixed_faces > 0, visible.drawn_fan_faces,
-          visible.drawn_cartesian_faces};
+SliceVariant SliceVariant::for_drawn(const VisibleSet& visible, const ScanStoreGL& store,
+                                     bool shaded, bool outlined) {
+  return {shaded,
+          outlined,
+          visible.drawn_mixed_faces > 0,
+          visible.drawn_fan_faces,
+          visible.drawn_cartesian_faces,
+          store.has_seabed()};
 }
 
 std::size_t SliceVariant::index() const {
   return (shadows ? 1u : 0u) | (outlines ? 2u : 0u) | (mixed_faces ? 4u : 0u) |
-         (fan_faces ? 8u : 0u) | (cartesian_faces ? 16u : 0u);
+         (fan_faces ? 8u : 0u) | (cartesian_faces ? 16u : 0u) | (seabed ? 32u : 0u);
 }
 
 std::vector<std::string> SliceVariant::defines() const {
@@ -38,6 +43,7 @@ std::vector<std::string> SliceVariant::defines() const {
   if (mixed_faces) defines.push_back("MIXED_FACES");
   if (fan_faces) defines.push_back("FAN_FACES");
   if (cartesian_faces) defines.push_back("CARTESIAN_FACES");
+  if (seabed) defines.push_back("SEABED");
   return defines;
 }
 
@@ -58,6 +64,7 @@ SliceFrame slice_frame_values(const RenderSettings& settings, const FramePlan& p
   frame.layers = static_cast<std::int32_t>(layers);
   frame.spacing_ratio = static_cast<float>(plan.spacing / settings.transfer.reference_spacing_m());
   frame.perspective = plan.perspective ? 1u : 0u;
+  frame.seabed_style = static_cast<std::int32_t>(settings.seabed_style);
   frame.overwrite = settings.compositing == Compositing::Overwrite ? 1u : 0u;
   frame.threshold = static_cast<float>(settings.outlines.threshold);
   frame.outline_window =
@@ -134,6 +141,7 @@ GLuint SlicePass::use_program(const SliceVariant& variant, const SliceFrame& fra
 
 void SlicePass::bind_state(const SliceInputs& inputs) const {
   inputs.store.bind(ECHOSLICE_VOLUME_UNIT, ECHOSLICE_LAYERS_BINDING);
+  if (inputs.store.has_seabed()) inputs.store.bind_seabed(ECHOSLICE_SEABED_UNIT);
   glBindTextureUnit(ECHOSLICE_TRANSFER_UNIT, inputs.visible.transfer.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, ECHOSLICE_HEXAHEDRA_BINDING,
                    inputs.visible.hexahedra.get());

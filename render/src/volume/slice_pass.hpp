@@ -26,15 +26,17 @@ namespace echoslice::render::detail {
 // reach is left out rather than branched around: the two-face sampling alone cost ~40 % of
 // every frame (docs/performance.md).
 struct SliceVariant {
-  static constexpr std::size_t kCount = 32;
+  static constexpr std::size_t kCount = 64;
   bool shadows = false;
   bool outlines = false;
   bool mixed_faces = false;      // a drawn pair joins faces of different geometry or size
   bool fan_faces = false;        // a drawn face is a fan
   bool cartesian_faces = false;  // a drawn face is Cartesian
+  bool seabed = false;           // a stored scan has a seabed (ScanStoreGL::has_seabed)
 
-  // The variant the drawn hexahedra need, with or without shadows and outlines.
-  static SliceVariant for_drawn(const VisibleSet& visible, bool shaded, bool outlined);
+  // The variant the drawn hexahedra of `store` need, with or without shadows and outlines.
+  static SliceVariant for_drawn(const VisibleSet& visible, const ScanStoreGL& store, bool shaded,
+                                bool outlined);
   std::size_t index() const;
   std::vector<std::string> defines() const;
 };

@@ -76,8 +76,8 @@ struct VolumeRenderer::Impl {
   std::deque<std::optional<MeasureFrame>> pending_measures;
 
   Impl(std::uint32_t capacity, std::optional<double> ttl, std::uint32_t tile_grid,
-       reconstruction::NearField near_field)
-      : store(capacity, ttl, tile_grid, near_field) {}
+       reconstruction::NearField near_field, reconstruction::Seabed seabed)
+      : store(capacity, ttl, tile_grid, near_field, seabed) {}
 
   void ensure_targets(const RenderSettings& settings) {
     slices.ensure(settings.width, settings.height);
@@ -127,9 +127,10 @@ std::uint32_t VolumeRenderer::largest_scan_side() {
 std::uint32_t VolumeRenderer::largest_capacity() { return largest_scan_side() - 1; }
 
 VolumeRenderer::VolumeRenderer(std::uint32_t capacity, std::optional<double> time_to_live_s,
-                               std::uint32_t tile_grid, reconstruction::NearField near_field)
+                               std::uint32_t tile_grid, reconstruction::NearField near_field,
+                               reconstruction::Seabed seabed)
     : impl_((check_capacity(capacity),
-             std::make_unique<Impl>(capacity, time_to_live_s, tile_grid, near_field))) {}
+             std::make_unique<Impl>(capacity, time_to_live_s, tile_grid, near_field, seabed))) {}
 
 VolumeRenderer::~VolumeRenderer() = default;
 
@@ -151,7 +152,8 @@ io::Status VolumeRenderer::insert(const io::Scan& scan) {
   return io::Success{};
 }
 
-std::vector<io::Status> VolumeRenderer::insert_batch(const std::vector<io::Scan>& scans) {
+std::vector<io::Status> VolumeRenderer::insert_batch(const std::vector<io::Scan>& scans,
+                                                     const OnStored& on_stored) {
   const std::uint32_t side = largest_scan_side();
   std::vector<io::Status> statuses;
   statuses.reserve(scans.size());
@@ -163,6 +165,7 @@ std::vector<io::Status> VolumeRenderer::insert_batch(const std::vector<io::Scan>
     statuses.push_back(storable(impl_->store, scans[i], side));
     if (!statuses.back()) continue;
     const reconstruction::LayerUpload upload = impl_->store.insert(scans[i]);
+    if (on_stored) on_stored(scans[i], impl_->store.layer(upload.layer));
     if (final_of_layer.size() <= upload.layer) final_of_layer.resize(upload.layer + 1, SIZE_MAX);
     if (final_of_layer[upload.layer] != SIZE_MAX) {
       finals[final_of_layer[upload.layer]].first = SIZE_MAX;  // superseded
@@ -275,7 +278,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
                            .outlined = outlined,
                            .empty_vao = m.empty_vao.get()};
   if (!plan.shaded) {
-    m.slices.draw(inputs, SliceVariant::for_drawn(m.visible, false, outlined), frame,
+    m.slices.draw(inputs, SliceVariant::for_drawn(m.visible, m.store_gl, false, outlined), frame,
                   plan.work.size());
     if (outlined) m.outlines.run(settings, plan.frame_rect, m.empty_vao.get());
     return m.finish(settings);
@@ -299,7 +302,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
                           outlined ? m.outlines.membership.texture.get() : 0);
   shading.add_to_slice_frame(settings, plan, frame);
   const GLuint slice =
-      m.slices.use_program(SliceVariant::for_drawn(m.visible, true, outlined), frame);
+      m.slices.use_program(SliceVariant::for_drawn(m.visible, m.store_gl, true, outlined), frame);
   shading.run(settings, plan, plan.frame_rect, slice, m.empty_vao.get(),
               [&] { m.slices.bind_state(inputs); });
   glDisable(GL_SCISSOR_TEST);

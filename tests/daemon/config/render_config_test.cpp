@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "config_error.hpp"
 #include "echoslice/daemon/config/render_config.hpp"
@@ -116,7 +117,8 @@ TEST(RenderConfig, ErrorsNameTheKeyTheLineAndWhatIsAccepted) {
   RenderOptions options;
   EXPECT_THAT(error_of([&] { apply_render_config_file(dir / "typo.toml", options); }),
               HasSubstr("typo.toml:3: render.compositng: unknown key (known: render.background, "
-                        "render.colour_scale, render.compositing"));
+                        "render.bottom, render.bottom_back_step_m, render.colour_scale, "
+                        "render.compositing"));
   write_file(dir / "type.toml", "[render]\nskip = \"two\"\n");
   EXPECT_THAT(error_of([&] { apply_render_config_file(dir / "type.toml", options); }),
               HasSubstr("type.toml:2: render.skip: must be an integer from 1 to"));
@@ -189,7 +191,15 @@ TEST(RenderConfig, OutlineKeys) {
   EXPECT_THAT(error_of([&] { apply_render_override("outline.bands=5", options); }),
               HasSubstr("outline.bands: is 5, but outline.colours lists 3 colours"));
   EXPECT_THAT(error_of([&] { apply_render_override("outline.threshold=1.5", options); }),
-              HasSubstr("outline.threshold: must be an intensity in [0, 1]"));
+              HasSubstr("outline.threshold: must be \"auto\" or an intensity in [0, 1]"));
+  EXPECT_THAT(error_of([&] { apply_render_override("outline.threshold=\"high\"", options); }),
+              HasSubstr("outline.threshold: is \"high\" (must be \"auto\" or an intensity"));
+  // "auto" (the default): the data decide (render::auto_outline_threshold); a number is kept.
+  EXPECT_EQ(render_key_value("outline.threshold", RenderOptions{}), "auto");
+  apply_render_override("outline.threshold=0.4", options);
+  EXPECT_EQ(options.choices.outline_threshold, 0.4);
+  apply_render_override("outline.threshold=\"auto\"", options);
+  EXPECT_FALSE(options.choices.outline_threshold);
   EXPECT_THAT(
       error_of([&] { apply_render_override("outline.colours=[[1, 1, 1], [2, 0, 0]]", options); }),
       HasSubstr("outline.colours[1]: colour components must lie in [0, 1]"));

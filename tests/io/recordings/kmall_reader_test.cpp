@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -229,6 +230,7 @@ struct MwcBeams {
   double sample_rate_hz = 0.0, sound_speed_m_s = 0.0;
   std::vector<float> angles_deg;
   std::vector<std::uint16_t> start, detected;
+  std::vector<float> detected_fine;  // detectedRangeInSamplesHighResolution; NaN: none
   std::vector<std::vector<std::int8_t>> amplitudes;
 };
 
@@ -260,6 +262,8 @@ MwcBeams mwc_beams(const std::string& bytes, std::size_t datagram) {
     out.angles_deg.push_back(f32(o));
     out.start.push_back(u16(o + 4));
     out.detected.push_back(u16(o + 6));
+    out.detected_fine.push_back(entry_bytes >= 16 ? f32(o + 12)
+                                                  : std::numeric_limits<float>::quiet_NaN());
     const std::uint16_t samples = u16(o + 10);
     o += entry_bytes;
     std::vector<std::int8_t> amplitudes(samples);
@@ -271,7 +275,9 @@ MwcBeams mwc_beams(const std::string& bytes, std::size_t datagram) {
 }
 
 // The sounder's bottom per beam reaches each scan's columns (by increasing angle toward
-// starboard) as a range c / (2 fs) per sample, NaN where it detected none; most beams have
+// starboard) as a range c / (2 fs) per sample, at the centre of the detected sample as rows
+// are drawn (n + ½, n to a fraction of a sample where the entry holds the high-resolution
+// detection, whose floor is the whole one), NaN where it detected none; most beams have
 // one, and it is where the water column's echo is: the strongest sample within 5 samples of it
 // stands 20 dB above the beam's median (the seabed is the strongest echo of these pings).
 TEST(Kmall, TheSoundersBottomDetectionReachesEachColumnWhereTheEchoIs) {
@@ -302,7 +308,10 @@ TEST(Kmall, TheSoundersBottomDetectionReachesEachColumnWhereTheEchoIs) {
           continue;
         }
         ++detected;
-        EXPECT_NEAR(scan.bottom_range_m[c], mwc.detected[beam] * sample_m, 1e-4)
+        const float fine = mwc.detected_fine[beam];
+        ASSERT_FALSE(std::isnan(fine)) << "these files' #MWC entries are 16 bytes";
+        ASSERT_EQ(std::floor(fine), mwc.detected[beam]) << "ping " << i << " beam " << beam;
+        EXPECT_NEAR(scan.bottom_range_m[c], (fine + 0.5) * sample_m, 1e-4)
             << "ping " << i << " column " << c;
         const std::vector<std::int8_t>& a = mwc.amplitudes[beam];
         if (a.empty()) continue;

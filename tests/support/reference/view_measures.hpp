@@ -3,8 +3,8 @@
 // background: a pixel is lit when some channel exceeds 8/255.
 
 #include <algorithm>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <vector>
 
@@ -57,6 +57,12 @@ struct ViewKind {
   // lighting the gel around them to fill the box would hide them — the 40 % does not apply
   // (docs/rendering.md, "Defaults").
   bool sparse = false;
+  // The synthetic sonar seen from the side: the lit box runs from the school to the seabed,
+  // while the framing keeps the swath's water column above it in view (its plankton layer is
+  // visible where the school is not). Until issue 23 the transducer's ringing band, drawn
+  // along the track at the top, stretched the lit box to 0.72 of the height; with it cut as
+  // sonar's near field the box fills 0.60 (measured), and 0.55 is asked.
+  double fill = 0.7;
 };
 
 // Issue 22's thresholds: the lit box fills ≥ 70 % of the limiting axis; a volume lights
@@ -66,7 +72,7 @@ inline void expect_default_view(const ViewMeasures& m, const ViewKind& kind,
                                 const std::string& where) {
   std::fprintf(stderr, "%s: fill %.2f, box width %.2f, lit in box %.2f, brightest 1 %% %d\n",
                where.c_str(), m.fill, m.box_width, m.lit_in_box, m.brightest_percent);
-  EXPECT_GE(m.fill, 0.7) << where;
+  EXPECT_GE(m.fill, kind.fill) << where;
   if (kind.volumetric) {
     if (!kind.sparse) {
       EXPECT_GE(m.lit_in_box, 0.4) << where;

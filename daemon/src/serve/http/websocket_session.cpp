@@ -124,14 +124,17 @@ void WebSocketSession::pump() {
   if (!next_frame_) return;
   frame_ = std::move(next_frame_);
   frame_header_ =
-      nlohmann::json{{"type", "frame"},
-                     {"number", frame_->number},
-                     {"width", frame_->width},
-                     {"height", frame_->height},
-                     {"format", "jpeg"},
-                     {"bytes", frame_->bytes.size()},
-                     {"scan_time_range", {frame_->oldest_scan_time_s, frame_->newest_scan_time_s}},
-                     {"settings_version", frame_->settings_version}}
+      nlohmann::json{
+          {"type", "frame"},
+          {"number", frame_->number},
+          {"width", frame_->width},
+          {"height", frame_->height},
+          {"format", "jpeg"},
+          {"bytes", frame_->bytes.size()},
+          {"scan_time_range", {frame_->oldest_scan_time_s, frame_->newest_scan_time_s}},
+          {"settings_version", frame_->settings_version},
+          {"schools", nlohmann::json::parse(frame_->schools_json, nullptr, false)},
+          {"school_events", nlohmann::json::parse(frame_->school_events_json, nullptr, false)}}
           .dump();
   writing_ = true;
   ws_.text(true);

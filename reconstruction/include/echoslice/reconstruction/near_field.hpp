@@ -16,7 +16,7 @@ namespace echoslice::reconstruction {
 struct NearField {
   enum class Mode {
     Off,
-    Saturated,  // ultrasound scans: the saturated band next to the transducer ("auto")
+    Saturated,  // "auto": ultrasound's saturated band; a sonar fan's ringing band
     Depth,      // every scan: the rows within depth_m of the image's first row
   };
   Mode mode = Mode::Off;
@@ -37,6 +37,13 @@ inline constexpr double kLargestBandFraction = 0.5;
 
 // The rows of `valid`, from its first, up to the end of the saturated band; 0 without one.
 std::uint32_t saturated_band_rows(const io::Scan& scan, const io::PixelRect& valid);
+
+// Sonar's near field is the transducer's ringing: the rows from the first whose median level
+// across the beams (dB by the scan's metadata.db, else 10·log10 of the intensity) stands
+// kRingingAboveMedianDb above the scan's median level — a band of every beam at once, which
+// no school or seabed is; rows past half the height are no ringing.
+inline constexpr double kRingingAboveMedianDb = 20.0;
+std::uint32_t ringing_band_rows(const io::Scan& scan, const io::PixelRect& valid);
 
 // The rows within `depth_m` of the image's first row, of those in `valid`.
 std::uint32_t depth_rows(const io::Scan& scan, const io::PixelRect& valid, double depth_m);

@@ -15,6 +15,7 @@
 #include "echoslice/io/core/scan.hpp"
 #include "echoslice/reconstruction/intensity_summary.hpp"
 #include "echoslice/reconstruction/near_field.hpp"
+#include "echoslice/reconstruction/seabed.hpp"
 
 namespace echoslice::reconstruction {
 
@@ -40,6 +41,10 @@ struct StoredScan {
   // What the stream said it is, and its histogram and coverage, for the defaults.
   io::ScanMetadata metadata = {};
   IntensitySummary intensities = {};
+  // Per column, the row coordinate where the seabed begins and that of the bottom (seabed.hpp);
+  // empty for scans without a seabed (ultrasound, or with the rule off).
+  std::vector<float> seabed_rows;
+  std::vector<float> bottom_rows;
 };
 
 // A layer whose texture contents must be replaced: `layer` receives the new scan (and so
@@ -62,8 +67,9 @@ class ScanStore {
   // `tile_grid` g: each scan's valid extent is cut into g × g tiles whose hexahedra are
   // culled one by one where the transfer function makes them transparent. `near_field`: the
   // rows next to the transducer left out of each scan's valid extent (near_field.hpp).
+  // `seabed`: which scans' rows at and below the sea bottom are marked (seabed.hpp).
   explicit ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s = std::nullopt,
-                     std::uint32_t tile_grid = 1, NearField near_field = {});
+                     std::uint32_t tile_grid = 1, NearField near_field = {}, Seabed seabed = {});
 
   // Stores a validated scan whose timestamp is later than the newest stored one.
   LayerUpload insert(const io::Scan& scan);
@@ -72,6 +78,7 @@ class ScanStore {
   std::uint32_t layer_count() const { return capacity_ + 1; }  // with the parity layer
   std::uint32_t tile_grid() const { return tile_grid_; }
   const NearFieldCut& near_field() const { return near_field_; }
+  const Seabed& seabed() const { return seabed_; }
   std::uint32_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
   // E: the layer of the oldest stored scan.
@@ -98,6 +105,7 @@ class ScanStore {
   std::uint32_t capacity_;
   std::uint32_t tile_grid_;
   NearFieldCut near_field_;
+  Seabed seabed_;
   std::uint32_t size_ = 0;
   std::uint32_t entry_ = 0;
   std::optional<double> time_to_live_s_;

@@ -5,6 +5,7 @@
 // Render-thread only: construct, insert and render with the GL context current.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -21,13 +22,15 @@ class VolumeRenderer {
  public:
   // A store of `capacity` scans, each cut into tile_grid × tile_grid tiles whose hexahedra
   // are left out where the transfer function makes them transparent (docs/performance.md),
-  // and the rows of `near_field` left out of each (reconstruction/near_field.hpp).
+  // and the rows of `near_field` left out of each (reconstruction/near_field.hpp); `seabed`
+  // says which scans' sea bottom is found and the rows below it marked (seabed.hpp).
   // Throws std::runtime_error if the shaders do not build or the capacity exceeds
   // largest_capacity().
   explicit VolumeRenderer(std::uint32_t capacity,
                           std::optional<double> time_to_live_s = std::nullopt,
                           std::uint32_t tile_grid = kDefaultTileGrid,
-                          reconstruction::NearField near_field = {});
+                          reconstruction::NearField near_field = {},
+                          reconstruction::Seabed seabed = {});
   static constexpr std::uint32_t kDefaultTileGrid = 1;
   ~VolumeRenderer();
   VolumeRenderer(const VolumeRenderer&) = delete;
@@ -40,8 +43,11 @@ class VolumeRenderer {
   // Stores scans in order, as insert() would one by one, but writes each texture layer once,
   // with the last of them that lands there: the ones before it would be evicted before any
   // frame could show them (a render thread that lags takes a whole batch from its queue).
-  // One status per scan.
-  std::vector<io::Status> insert_batch(const std::vector<io::Scan>& scans);
+  // One status per scan. `on_stored` (if given) sees each stored scan with what the store
+  // keeps of it, right after it is stored (school detection follows the pings so).
+  using OnStored = std::function<void(const io::Scan&, const reconstruction::StoredScan&)>;
+  std::vector<io::Status> insert_batch(const std::vector<io::Scan>& scans,
+                                       const OnStored& on_stored = {});
   // Throws std::runtime_error beyond largest_capacity().
   void set_capacity(std::uint32_t capacity);
 

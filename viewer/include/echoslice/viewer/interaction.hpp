@@ -25,6 +25,7 @@ struct ViewState {
   double light_azimuth_deg = 12.0;
   double light_aperture_deg = 10.0;
   double threshold = 0.0;
+  double outline_threshold = 0.75;  // outline.threshold: Paper D's threshold browsing
   std::string transfer_preset = "default";
   std::string shadow_preset = "default";
 };
@@ -60,6 +61,8 @@ class Interaction {
   // The settings in force (from the controls' state: the daemon's or the local pipeline's
   // "controls" object, JSON text); unknown or missing keys keep their defaults.
   void adopt(const std::string& controls_json);
+  // /status "view": the outline threshold in force where the controls say "auto".
+  void adopt_view(const std::string& view_json);
 
   // One input event; `frame` is where the frame lies in the window (drags scale by it).
   void handle(const render::InputEvent& event, const render::PresentedRect& frame);
@@ -70,6 +73,7 @@ class Interaction {
   // The panel's changes, as commands (queued for flush).
   void set_light(double tilt_deg, double azimuth_deg, double aperture_deg);
   void set_threshold(double threshold);
+  void set_outline_threshold(double threshold);
   void set_transfer_preset(const std::string& name);
   void set_shadow_preset(const std::string& name);
   void set_toggle(std::string_view key, bool on);  // light.enabled, outline.enabled, …

@@ -35,6 +35,10 @@ ECHOSLICE_RENDER_KEY(render_colour_scale, "render.colour_scale", Live, Set)
 ECHOSLICE_RENDER_KEY(render_tiles, "render.tiles", Restart, No)
 // The near field is cut from scans as they are stored.
 ECHOSLICE_RENDER_KEY(render_near_field, "render.near_field", Restart, No)
+// So is each sonar scan's sea bottom found and its seabed marked.
+ECHOSLICE_RENDER_KEY(render_bottom, "render.bottom", Restart, No)
+ECHOSLICE_RENDER_KEY(render_bottom_back_step_m, "render.bottom_back_step_m", Restart, No)
+ECHOSLICE_RENDER_KEY(render_seabed_style, "render.seabed_style", Live, Set)
 ECHOSLICE_RENDER_KEY(camera_eye, "camera.eye", Live, Set)
 ECHOSLICE_RENDER_KEY(camera_target, "camera.target", Live, Set)
 ECHOSLICE_RENDER_KEY(camera_up, "camera.up", Live, Set)

@@ -8,6 +8,7 @@
 
 #include "echoslice/io/core/scan_validator.hpp"
 #include "echoslice/reconstruction/near_field.hpp"
+#include "echoslice/reconstruction/seabed.hpp"
 #include "echoslice/render/core/render_settings.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
 
@@ -19,6 +20,9 @@ struct RenderOptions {
   std::uint32_t tile_grid = 1;
   // Ultrasound's saturated near field is left out unless the configuration says otherwise.
   reconstruction::NearField near_field = {reconstruction::NearField::Mode::Saturated};
+  // Sonar's sea bottom is found (or the sounder's taken) and the seabed marked unless it says
+  // otherwise.
+  reconstruction::Seabed seabed = {reconstruction::Seabed::Mode::Auto, 0.5, {}};
   render::RenderSettings settings;
   bool camera_from_config = false;  // the camera was set key by key, not by --eye/--target
   // What was given; the rest is decided from the data as frames are rendered

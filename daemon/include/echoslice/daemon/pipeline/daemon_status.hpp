@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "echoslice/io/core/scan_metadata.hpp"
 #include "echoslice/io/wire/wire_protocol.hpp"
+#include "echoslice/reconstruction/school_detection.hpp"
 
 namespace echoslice::daemon {
 
@@ -72,7 +74,7 @@ struct FrameStreamStatus {
 // What the newest frame shows of the data (render/core/view_defaults.hpp decides it unless
 // the user chose): for a page that draws its own colour scale and says what it looks at.
 struct ViewStatus {
-  std::string modality = "unknown";  // io::Modality
+  std::string modality = "unknown";        // io::Modality
   std::array<double, 2> window{0.0, 1.0};  // the intensities the colour scale spans
   std::string units;                       // "Sv dB", "amplitude dB", "intensity"
   std::string lo_label, hi_label;          // the window's ends in those units
@@ -82,7 +84,22 @@ struct ViewStatus {
   bool on_frame = false;               // render.colour_scale: the frames carry it too
   bool following = false;              // camera.follow in effect
   double near_field_m = 0.0;           // the depth left out of each scan (render.near_field)
+  double outline_threshold = 0.0;      // in force (outline.threshold "auto": the data's)
 };
+
+// Fish schools found as the pings arrive (reconstruction/school_detection.hpp).
+struct SchoolsStatus {
+  std::uint64_t opened = 0;
+  std::uint64_t closed = 0;   // reported: long and high enough
+  std::uint64_t dropped = 0;  // closed below the minimum size
+  std::uint64_t merged = 0;   // absorbed into an older school
+  std::uint32_t open = 0;
+  double threshold = 0.0;  // in force: outline.threshold
+  std::optional<io::DbScale> db;
+  // The open schools and the newest closed ones, at most kListedSchools, by id.
+  std::vector<reconstruction::School> listed;
+};
+inline constexpr std::size_t kListedSchools = 32;
 
 struct DaemonStatus {
   double uptime_s = 0.0;
@@ -113,7 +130,8 @@ struct DaemonStatus {
   std::uint64_t reloads_applied = 0;
   std::uint64_t reloads_failed = 0;
   std::string last_reload_error;
-  std::optional<ViewStatus> view;                 // none before the first frame
+  std::optional<ViewStatus> view;  // none before the first frame
+  SchoolsStatus schools;
   std::optional<HttpStatus> http;                 // none: no HTTP server
   std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
 };

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <string>
 
 #include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/render/core/camera.hpp"
@@ -25,6 +26,10 @@ struct Frame {
   double render_ms = 0.0;
   render::Camera camera;  // the one it was rendered with (the default framing, or the set one)
   std::uint64_t settings_version = 0;  // the control commands applied (controls.hpp)
+  // Fish schools (school_json.hpp), JSON arrays: the open ones as the frame was rendered, and
+  // what happened to schools since the previous frame ({"event", "school"} objects).
+  std::string schools_json = "[]";
+  std::string school_events_json = "[]";
 };
 
 class LatestFrame {

@@ -29,6 +29,8 @@ struct EncodedFrame {
   double newest_scan_time_s = 0.0;
   std::uint64_t settings_version = 0;
   std::uint32_t scans = 0;
+  std::string schools_json = "[]";  // Frame's
+  std::string school_events_json = "[]";
   std::string bytes;
   double encode_ms = 0.0;
 };

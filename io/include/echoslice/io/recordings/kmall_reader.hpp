@@ -76,8 +76,10 @@ struct KmallPing {
   std::vector<std::uint16_t> start_samples;
   std::vector<std::uint16_t> sample_counts;
   // The sounder's bottom detection per beam, in samples from the transducer (the numbering
-  // of start_samples); 0: none in that beam.
-  std::vector<std::uint16_t> detected_samples;
+  // of start_samples); 0: none in that beam. detectedRangeInSamples is the whole sample;
+  // from #MWC version 1 on (beam entries of 16 bytes) the entry also carries the detection
+  // to a fraction of a sample, which this holds then (the whole one is its floor).
+  std::vector<float> detected_samples;
 };
 
 // Where the vessel and the transducer were at a ping, in the local east-north-up frame.

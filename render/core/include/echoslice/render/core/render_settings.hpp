@@ -48,6 +48,14 @@ struct OutlineSettings {
 // recent band has the highest contrast to a dark background.
 std::vector<glm::dvec3> default_band_colours(std::uint32_t bands);
 
+// How the samples at and below the sea bottom are drawn (docs/rendering.md, "Sea bottom";
+// reconstruction/seabed.hpp). Whichever, they are never outline members.
+enum class SeabedStyle : std::int32_t {
+  Seabed = 0,  // the "seabed" preset: sand tones, lighter where the echo is stronger
+  Echo = 1,    // as the transfer function colours the echo, like the water column
+  Hidden = 2,  // left out: the water column alone
+};
+
 struct RenderSettings {
   std::uint32_t width = 768;
   std::uint32_t height = 407;
@@ -73,6 +81,7 @@ struct RenderSettings {
   // The transfer function's colour scale at the bottom right (measures.hpp); its units are
   // the newest live scan's (io::ScanMetadata::db).
   bool colour_scale = false;
+  SeabedStyle seabed_style = SeabedStyle::Seabed;
 };
 
 struct FrameStats {

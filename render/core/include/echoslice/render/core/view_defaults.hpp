@@ -54,15 +54,23 @@ io::ScanMetadata live_metadata(const reconstruction::ScanStore& store);
 // scan's plane to the last's along the latter's normal; 0 for one scan or a volume.
 double sheet_thickness(const reconstruction::ScanStore& store);
 
+// The outline (and school) threshold the data decide: Sv data −50 dB (between plankton
+// layers, about −60 dB, and fish schools, −55 to −30 dB: the usual school-detection
+// threshold); other data 0.75 of the intensity scale.
+inline constexpr double kSchoolThresholdSvDb = -50.0;
+inline constexpr double kOutlineThresholdIntensity = 0.75;
+double auto_outline_threshold(const io::ScanMetadata& metadata);
+
 // What the user chose; everything else is decided from the data.
 struct ViewChoices {
   bool transfer = false;          // a transfer function was given (a preset or a file)
   bool transfer_is_file = false;  // … a file: its own intensities, no window unless `window`
-  std::optional<IntensityWindow> window;  // render.window = [lo, hi]; none: "auto", fitted
-  bool outlines = false;                  // outline.enabled was given
-  bool colour_scale = false;              // render.colour_scale was given (default: on)
-  std::optional<bool> follow;             // camera.follow; none: "auto" (follows())
-  double follow_s = kFollowSeconds;       // camera.follow_s: the newest seconds in view
+  std::optional<IntensityWindow> window;    // render.window = [lo, hi]; none: "auto", fitted
+  bool outlines = false;                    // outline.enabled was given
+  std::optional<double> outline_threshold;  // outline.threshold; none: "auto" (below)
+  bool colour_scale = false;                // render.colour_scale was given (default: on)
+  std::optional<bool> follow;               // camera.follow; none: "auto" (follows())
+  double follow_s = kFollowSeconds;         // camera.follow_s: the newest seconds in view
 };
 
 // The settings a frame of the live store is rendered with: `settings` as configured, with
