@@ -9,6 +9,7 @@
 #include "bench/filter_bench.hpp"
 #include "bench/ingest_bench.hpp"
 #include "bench/render_bench.hpp"
+#include "bench/schools_bench.hpp"
 #include "bench/stream_bench.hpp"
 #include "command.hpp"
 #include "shared_flags.hpp"
@@ -138,6 +139,20 @@ void add_filter_bench(CLI::App& bench, Commands& commands) {
   commands.push_back({command, [state] { return state->run(run_bench_filter); }});
 }
 
+void add_schools_bench(CLI::App& bench, Commands& commands) {
+  auto state = std::make_shared<WithJson<BenchSchoolsOptions>>();
+  BenchSchoolsOptions& options = state->options;
+  auto* command = bench.add_subcommand(
+      "schools",
+      "What the sea bottom and school detection cost a ping of 434×343 synthetic sonar, beside "
+      "storing it alone (interleaved, the same pings), against 20 pings/s");
+  command->add_option("--pings", options.pings, "Pings")
+      ->check(CLI::Range(8u, 100000u))
+      ->capture_default_str();
+  command->add_option("--json", state->json, "Write the JSON report to this file");
+  commands.push_back({command, [state] { return state->run(run_bench_schools); }});
+}
+
 }  // namespace
 
 void add_bench_commands(CLI::App& app, Commands& commands) {
@@ -148,6 +163,7 @@ void add_bench_commands(CLI::App& app, Commands& commands) {
   add_ingest_bench(*bench, commands);
   add_stream_bench(*bench, commands);
   add_filter_bench(*bench, commands);
+  add_schools_bench(*bench, commands);
 }
 
 }  // namespace echoslice::cli

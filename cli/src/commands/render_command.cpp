@@ -70,15 +70,33 @@ int run_render_command(const RenderCommandOptions& options) {
     bool failed = false;
     // What the options leave open is decided from the scans stored so far.
     std::optional<render::IntensityWindow> window_in_force;
-    const auto frame_settings = [&] {
+    const auto frame_defaults = [&] {
       render::RenderSettings settings = options.render.settings;
       render::apply_data_defaults(options.render.choices, 0.0, renderer.store(), window_in_force,
                                   settings);
       return settings;
     };
+    // Fish schools, labelled on frames with outlines (docs/rendering.md, "Schools").
+    std::optional<reconstruction::SchoolDetector> schools;
+    const auto detect = [&](const io::Scan& scan, const reconstruction::StoredScan& stored) {
+      if (scan.metadata.modality != io::Modality::Sonar && stored.seabed_rows.empty()) return;
+      if (!schools) schools.emplace();
+      schools->set_threshold(options.render.choices.outline_threshold.value_or(
+          render::auto_outline_threshold(scan.metadata)));
+      schools->add(scan, stored.valid, stored.seabed_rows);
+    };
+    const auto frame_settings = [&] {
+      render::RenderSettings settings = frame_defaults();
+      if (schools && settings.outlines.enabled) {
+        for (const reconstruction::School& school : schools->schools()) {
+          if (school.volume_m3 > 0.0) settings.measures.school_labels.push_back(render::school_label(school));
+        }
+      }
+      return settings;
+    };
     const io::SurveyReadReport report = recording->read(
         [&](io::Scan&& scan) {
-          if (io::Status inserted = renderer.insert(scan); !inserted) {
+          if (io::Status inserted = renderer.insert_batch({scan}, detect).front(); !inserted) {
             fmt::print(stderr, "echoslice render: skipped {}\n", inserted.error().message);
             ++refused;
             return;

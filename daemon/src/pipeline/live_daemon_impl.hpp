@@ -144,6 +144,7 @@ struct LiveDaemon::Impl {
                       const render::ViewChoices& choices);
   SchoolsStatus school_status() const;
   std::string open_schools_json() const;
+  std::vector<render::SchoolLabel> labels_in_view(const reconstruction::ScanStore& store) const;
   reconstruction::SchoolDetector school_detector;  // render thread
   SchoolsStatus school_counts;                     // render thread: the totals
   std::optional<io::DbScale> school_db;

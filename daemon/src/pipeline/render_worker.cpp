@@ -162,6 +162,20 @@ SchoolsStatus LiveDaemon::Impl::school_status() const {
   return s;
 }
 
+std::vector<render::SchoolLabel> LiveDaemon::Impl::labels_in_view(
+    const reconstruction::ScanStore& store) const {
+  std::vector<render::SchoolLabel> labels;
+  const std::vector<std::uint32_t> live = store.live_layers();
+  if (live.empty()) return labels;
+  // Schools seen by a live scan, newest first, as many as the status lists.
+  const double oldest = store.layer(live.front()).timestamp_s;
+  std::vector<reconstruction::School> all = school_detector.schools();
+  for (auto it = all.rbegin(); it != all.rend() && labels.size() < kListedSchools; ++it) {
+    if (it->last_time_s >= oldest && it->volume_m3 > 0.0) labels.push_back(render::school_label(*it));
+  }
+  return labels;
+}
+
 std::string LiveDaemon::Impl::open_schools_json() const {
   nlohmann::json out = nlohmann::json::array();
   for (const reconstruction::School& s : school_detector.schools()) {
@@ -286,6 +300,7 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       render::RenderSettings settings = current.settings;
       render::apply_data_defaults(current.choices, current.threshold, renderer->store(),
                                   window_in_force, settings);
+      if (settings.outlines.enabled) settings.measures.school_labels = labels_in_view(renderer->store());
       const bool following = follow_newest_scans(current.choices, *renderer, follower, settings);
       renderer->render_async(settings);
       // Not value_or: that would work out the default framing (ms for a full store) for a

@@ -219,6 +219,11 @@ std::vector<Segment> grid_lines(const io::Aabb& bounds, double depth_m) {
   return lines;
 }
 
+SchoolLabel school_label(const reconstruction::School& school) {
+  return {{school.centroid_m.x, school.centroid_m.y, school.bounds_max_m.z},
+          fmt::format("#{}  {:.0f} m  {:.0f} m³", school.id, school.depth_m(), school.volume_m3)};
+}
+
 bool draw_measures(io::RgbaImage& image, const MeasureFrame& frame) {
   OIIO::ImageBuf buffer(OIIO::ImageSpec(static_cast<int>(image.width),
                                         static_cast<int>(image.height), 4, OIIO::TypeDesc::UINT8),
@@ -286,6 +291,13 @@ bool draw_measures(io::RgbaImage& image, const MeasureFrame& frame) {
           last_label = at;
         }
       }
+    }
+  }
+  for (const SchoolLabel& label : frame.school_labels) {
+    if (const auto at = pixel(label.position)) {
+      line(buffer, *at, *at - glm::dvec2(0.0, 8.0), label_colour, 1);
+      font_ok &= text(buffer, *at - glm::dvec2(0.0, 15.0), label.text, label_colour,
+                      OIIO::ImageBufAlgo::TextAlignX::Center);
     }
   }
   if (frame.colour_scale && !frame.colour_scale->strip.empty()) {

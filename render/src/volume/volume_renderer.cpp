@@ -357,7 +357,10 @@ io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
 std::optional<MeasureFrame> VolumeRenderer::Impl::frame_measures(const RenderSettings& settings) {
   const MeasureSettings& ms = settings.measures;
   const bool legend = ms.legend && settings.outlines.enabled;
-  if (!legend && !ms.depth_axis && !ms.grid && !settings.colour_scale) return std::nullopt;
+  const bool labels = settings.outlines.enabled && !ms.school_labels.empty();
+  if (!legend && !labels && !ms.depth_axis && !ms.grid && !settings.colour_scale) {
+    return std::nullopt;
+  }
   MeasureFrame frame;
   if (settings.colour_scale) {
     frame.colour_scale =
@@ -379,6 +382,7 @@ std::optional<MeasureFrame> VolumeRenderer::Impl::frame_measures(const RenderSet
                            ? default_band_colours(settings.outlines.bands)
                            : settings.outlines.band_colours;
   frame.legend = legend;
+  if (labels) frame.school_labels = ms.school_labels;
   frame.depth_axis = ms.depth_axis;
   if (ms.grid && !visible.bounds.empty()) {
     frame.grid_depth_m =

@@ -17,12 +17,23 @@
 #include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/io/core/scan_bounds.hpp"
 #include "echoslice/io/core/scan_metadata.hpp"
+#include "echoslice/reconstruction/school_detection.hpp"
 #include "echoslice/render/core/transfer_function.hpp"
 
 namespace echoslice::render {
 
+// A fish school's label on the frame (reconstruction/school_detection.hpp): at the top of
+// its bounds above its centroid, "#id  depth m  volume m³".
+struct SchoolLabel {
+  glm::dvec3 position{0.0};
+  std::string text;
+};
+SchoolLabel school_label(const reconstruction::School& school);
+
 struct MeasureSettings {
   bool legend = true;  // drawn with the outlines it explains (outline.enabled)
+  // Drawn with the outlines too; filled by whoever detects schools (echosliced, `render`).
+  std::vector<SchoolLabel> school_labels;
   bool depth_axis = false;
   bool grid = false;
   std::optional<double> grid_depth_m;  // metres below z = 0; none: the bounds' middle depth
@@ -97,6 +108,7 @@ struct MeasureFrame {
   bool depth_axis = false;
   std::optional<double> grid_depth_m;  // none: no grid
   std::optional<ColourScale> colour_scale;
+  std::vector<SchoolLabel> school_labels;
 };
 // Draws into the image (row 0 at the top); returns false if the font cannot be loaded (the
 // lines are drawn anyway).
