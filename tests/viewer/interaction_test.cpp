@@ -108,6 +108,27 @@ TEST(Interaction, AShiftDragMovesTheLightWithinWhatTheApertureAllows) {
   EXPECT_DOUBLE_EQ(interaction.state().light_tilt_deg, 79.0);
 }
 
+// Threshold browsing (Paper D): ] and [ move the outline threshold, not the transfer
+// function's; from the value the data decided where the controls say "auto" (/status "view"),
+// clamped to [0, 1].
+TEST(Interaction, BracketsBrowseTheOutlineThresholdFromTheOneInForce) {
+  Interaction interaction;
+  interaction.adopt(R"({"outline.threshold": "auto", "render.threshold": 0.2})");
+  EXPECT_DOUBLE_EQ(interaction.state().outline_threshold, 0.75) << "unknown until a frame says";
+  interaction.adopt_view(R"({"outline_threshold": 0.4444, "near_field_m": 6.6})");
+  for (char32_t c : {U']', U']', U'['}) interaction.handle(character(c), kFrame);
+  const auto commands = parsed(interaction.flush());
+  ASSERT_EQ(commands.size(), 3u);
+  EXPECT_NEAR(commands[0]["set"]["outline.threshold"].get<double>(), 0.4944, 1e-12);
+  EXPECT_NEAR(commands[1]["set"]["outline.threshold"].get<double>(), 0.5444, 1e-12);
+  EXPECT_NEAR(commands[2]["set"]["outline.threshold"].get<double>(), 0.4944, 1e-12);
+  EXPECT_DOUBLE_EQ(interaction.state().threshold, 0.2) << "the transfer function's is untouched";
+  interaction.adopt(R"({"outline.threshold": 0.98})");
+  interaction.handle(character(U']'), kFrame);
+  EXPECT_DOUBLE_EQ(parsed(interaction.flush())[0]["set"]["outline.threshold"].get<double>(), 1.0);
+  EXPECT_THAT(Interaction::shortcuts(), ::testing::HasSubstr("outline threshold up/down"));
+}
+
 TEST(Interaction, ShortcutsToggleWhatTheStateSaysAndAskForScreenshotsAndQuitting) {
   Interaction interaction;
   interaction.adopt(R"({"outline.enabled": false, "light.enabled": true, "render.threshold": 0.5,
