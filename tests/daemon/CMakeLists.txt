@@ -79,7 +79,7 @@ echoslice_test_labels(echoslice_http_tests network)
 # only where Debian's chromium or chromium-driver is not installed (scripts/install-deps.sh
 # installs both).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(viewer_case frames light-drag ultrasound)
+foreach(viewer_case frames light-drag ultrasound schools)
   add_test(NAME echosliced_viewer.${viewer_case}
     COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/echosliced_viewer_test.py
             --echosliced $<TARGET_FILE:echosliced> --case ${viewer_case}

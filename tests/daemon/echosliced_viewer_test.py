@@ -15,6 +15,9 @@ under Debian's chromedriver, driven through the W3C WebDriver HTTP API by the cl
   ultrasound  the spine sweep replayed: the status line names ultrasound and the depth of
               its saturated near field left out, and gives the tracker's clock as seconds,
               not as a date; the colour scale is in intensity
+  schools     synthetic sonar: the outline-threshold slider shows the threshold the data
+              decided ("auto": -50 dB Sv), moving it sends outline.threshold and /status has
+              it in force; the seabed style select offers its three styles
 
 Exit status 0: passed; 1: failed (the screenshots and logs stay in the folder printed);
 77: skipped, only because chromium or chromedriver is not installed (ctest SKIP_RETURN_CODE),
@@ -562,7 +565,52 @@ def case_ultrasound(echosliced, chromium, chromedriver, out, shared_data):
             raise Failure(f"echosliced did not exit cleanly on SIGTERM:\n{daemon.output()}")
 
 
-CASES = {"frames": case_frames, "light-drag": case_light_drag, "ultrasound": case_ultrasound}
+def case_schools(echosliced, chromium, chromedriver, out):
+    # Threshold browsing from the browser: on synthetic sonar (Sv) the outline-threshold
+    # slider shows the threshold the data decided where the controls say "auto" — -50 dB on
+    # the -90…0 dB scale, 0.44 — and moving it sends outline.threshold, which /status then
+    # reports in force (the controls and view.outline_threshold); the seabed select is there.
+    daemon = Daemon(echosliced, out, ["--source",
+                                      '{type = "synthetic", count = 40, rate_hz = 40}'])
+    browser = None
+    try:
+        eventually("the survey's 40 scans stored and a frame", lambda: (
+            lambda s: s["store"]["stored"] == 40 and s["frames"]["rendered"] >= 1
+            and "view" in s)(daemon.status()), 30)
+        browser = Browser(chromium, chromedriver, out)
+        open_viewer(browser, daemon, out)
+        shown = eventually("#outline-threshold showing the threshold in force", lambda: (
+            lambda v: v if v and abs(float(v) - 0.44) < 0.006 else None)(browser.script(
+                "return document.getElementById('outline-threshold').value;")), 20)
+        print(f"schools: #outline-threshold shows {shown} (auto)")
+        styles = browser.script("return Array.from(document.getElementById('seabed-style')"
+                                ".options).map((o) => o.value);")
+        if styles != ["seabed", "echo", "hidden"]:
+            raise Failure(f"#seabed-style offers {styles}")
+        browser.script(RECORD_COMMANDS)
+        browser.script("""
+            const s = document.getElementById('outline-threshold');
+            s.value = '0.6';
+            s.dispatchEvent(new Event('input'));""")
+        bodies = eventually("the slider's command sent", lambda: (
+            lambda b: b if b else None)(sent_commands(browser)), 20)
+        if any(b["body"] != {"set": {"outline.threshold": 0.6}} for b in bodies):
+            raise Failure(f"the slider sent {bodies}, not outline.threshold 0.6")
+        status = eventually("/status with the new threshold in force", lambda: (
+            lambda s: s if s["controls"].get("outline.threshold") == 0.6
+            and abs(s.get("view", {}).get("outline_threshold", 0) - 0.6) < 1e-9 else None)(
+                daemon.status()), 20)
+        print(f"schools: /status outline.threshold {status['controls']['outline.threshold']}, "
+              f"view.outline_threshold {status['view']['outline_threshold']}")
+    finally:
+        if browser:
+            browser.close()
+        if daemon.stop() != 0:
+            raise Failure(f"echosliced did not exit cleanly on SIGTERM:\n{daemon.output()}")
+
+
+CASES = {"frames": case_frames, "light-drag": case_light_drag, "ultrasound": case_ultrasound,
+         "schools": case_schools}
 
 
 def main():
