@@ -314,7 +314,8 @@ void SchoolDetector::close(Track& track, SchoolEvents& events) {
   track.school.open = false;
   const glm::dvec3 size = track.sums.hi - track.sums.lo;
   const double length = std::max(size.x, size.y);
-  if (length >= rule_.min_length_m && size.z >= rule_.min_height_m && track.sums.volume > 0.0) {
+  if (length >= rule_.min_length_m && size.z >= rule_.min_height_m &&
+      track.sums.volume >= rule_.min_volume_m3 && track.sums.volume > 0.0) {
     closed_.push_back(track.school);
     events.closed.push_back(track.school.id);
   } else {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <OpenImageIO/imagebuf.h>
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -388,6 +389,57 @@ std::optional<Decoded> ws_frame(testing::WebSocketClient& ws, const testing::Tem
   }
   ADD_FAILURE() << "no frame of settings version " << version << " in 200 messages";
   return std::nullopt;
+}
+
+// Fish schools over the WebSocket: each frame header lists the open schools and what happened
+// to schools since the frame before (docs/protocol.md, "WebSocket"). The synthetic sonar's
+// circle of 64 pings (seed 1) passes schools: a client reading every frame sees one open and
+// grow in the headers, and /status and /metrics report the closed ones alike.
+TEST(EchoslicedSchools, FrameHeadersOverTheWebSocketCarryTheSchoolsAndTheirEvents) {
+  testing::TempDir dir;
+  ChildProcess daemon(
+      daemon_args(dir,
+                  {"--source", R"({type = "synthetic", kind = "sonar", rate_hz = 10, count = 64,)"
+                               R"( scans_per_lap = 64})"}),
+      dir / "log.txt");
+  const std::uint16_t port = http_port(dir, daemon);
+  ASSERT_NE(port, 0) << daemon.output();
+  testing::WebSocketClient ws(port, "/ws");
+  ASSERT_FALSE(ws.error()) << ws.error().message();
+  std::set<std::string> events;
+  std::size_t headers_with_open_school = 0;
+  for (auto deadline = std::chrono::steady_clock::now() + 60s;
+       std::chrono::steady_clock::now() < deadline;) {
+    const auto message = ws.read();
+    ASSERT_TRUE(message.error.empty()) << message.error;
+    if (!message.text) continue;
+    const json header = json::parse(message.data, nullptr, false);
+    if (!header.is_object() || header.value("type", "") != "frame") continue;
+    ASSERT_TRUE(header["schools"].is_array()) << header.dump();
+    ASSERT_TRUE(header["school_events"].is_array()) << header.dump();
+    for (const json& school : header["schools"]) {
+      EXPECT_EQ(school["open"], true);
+      EXPECT_GE(school["volume_m3"].get<double>(), 0.0);
+      ++headers_with_open_school;
+    }
+    for (const json& event : header["school_events"]) {
+      events.insert(event["event"].get<std::string>());
+      EXPECT_TRUE(event["school"].contains("id")) << event.dump();
+    }
+    const json status = json::parse(HttpClient(port).get("/status").body);
+    if (status["schools"]["closed"].get<int>() >= 1) break;
+  }
+  EXPECT_TRUE(events.contains("opened")) << "events seen: " << events.size();
+  EXPECT_TRUE(events.contains("grown"));
+  EXPECT_GT(headers_with_open_school, 0u);
+  const json status = json::parse(HttpClient(port).get("/status").body);
+  const int closed = status["schools"]["closed"].get<int>();
+  EXPECT_GE(closed, 1) << status["schools"].dump(2);
+  ASSERT_FALSE(status["schools"]["list"].empty());
+  const std::string metrics = HttpClient(port).get("/metrics").body;
+  EXPECT_THAT(metrics,
+              HasSubstr(fmt::format("echoslice_schools_total{{event=\"closed\"}} {}", closed)));
+  EXPECT_THAT(metrics, HasSubstr("# TYPE echoslice_schools_open gauge"));
 }
 
 // A survey that stops growing (40 pings, then none), so that a frame changes only because a

@@ -74,12 +74,12 @@ int run_bench_schools(const BenchSchoolsOptions& options) {
              options.width, options.height);
   fmt::print("  store alone            {:7.2f}  ({:.2f})\n", store, percentile(store_ms, 0.99));
   fmt::print("  + sea bottom, seabed   {:7.2f}  ({:.2f})\n", seabed, percentile(seabed_ms, 0.99));
-  fmt::print("  + school detection     {:7.2f}  ({:.2f})\n", schools,
-             percentile(schools_ms, 0.99));
-  fmt::print("bottom and schools add {:.2f} ms a ping ({:.1f}× the store alone): {:.1f} % of the "
-             "{:.0f} ms between pings at 20 pings/s; {} schools found\n",
-             schools - store, schools / store, 100.0 * (schools - store) / ping_period_ms,
-             ping_period_ms, detector.schools().size());
+  fmt::print("  + school detection     {:7.2f}  ({:.2f})\n", schools, percentile(schools_ms, 0.99));
+  fmt::print(
+      "bottom and schools add {:.2f} ms a ping ({:.1f}× the store alone): {:.1f} % of the "
+      "{:.0f} ms between pings at 20 pings/s; {} schools found\n",
+      schools - store, schools / store, 100.0 * (schools - store) / ping_period_ms, ping_period_ms,
+      detector.schools().size());
   if (options.json) {
     const nlohmann::json report = {
         {"pings", options.pings},

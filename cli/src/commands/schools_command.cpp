@@ -134,6 +134,8 @@ void add_schools_command(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   command->add_option("--min-height", o.rule.min_height_m, "Lowest school reported, metres")
       ->capture_default_str();
+  command->add_option("--min-volume", o.rule.min_volume_m3, "Smallest school reported, m³")
+      ->capture_default_str();
   command
       ->add_option("--back-step", o.seabed.back_step_m,
                    "The seabed begins this far above the bottom echo's top, metres")

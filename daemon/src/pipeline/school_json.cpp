@@ -34,7 +34,8 @@ nlohmann::json school_rule_json(const reconstruction::SchoolDetection& rule) {
           {"link_distance_m", rule.link_distance_m},
           {"close_after_pings", rule.close_after_pings},
           {"min_length_m", rule.min_length_m},
-          {"min_height_m", rule.min_height_m}};
+          {"min_height_m", rule.min_height_m},
+          {"min_volume_m3", rule.min_volume_m3}};
 }
 
 }  // namespace echoslice::daemon

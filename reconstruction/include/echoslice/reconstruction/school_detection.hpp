@@ -8,8 +8,8 @@
 //   the distance the transducer moved since, of one of that school's samples of its latest
 //   ping; a region that joins several merges them; one that joins none opens a school;
 // - a school not joined for `close_after_pings` pings closes; it is reported if it is at
-//   least `min_length_m` long (its bounds' largest horizontal side) and `min_height_m` high,
-//   else dropped.
+//   least `min_length_m` long (its bounds' largest horizontal side), `min_height_m` high and
+//   `min_volume_m3` in volume, else dropped.
 // Each sample counts with its physical volume: its cell's area in the scan plane (ρ·Δφ·Δρ in a
 // fan, spacing² in a cartesian image) times its distance ahead of the previous ping's plane
 // (the slab swept since that ping; 0 for the first, and where a turning fan swings back
@@ -32,6 +32,7 @@ struct SchoolDetection {
   std::uint32_t close_after_pings = 2;
   double min_length_m = 2.0;
   double min_height_m = 1.0;
+  double min_volume_m3 = 10.0;
 };
 
 struct School {
