@@ -129,6 +129,7 @@ LayerUpload ScanStore::insert(const io::Scan& scan) {
   SeabedRows rows = seabed_rows(scan, valid, seabed_);
   layers_[target].seabed_rows = std::move(rows.seabed_rows);
   layers_[target].bottom_rows = std::move(rows.bottom_rows);
+  layers_[target].bottom_from_sounder = rows.from_sounder;
   ++generation_;
   return {target, target == 0};
 }

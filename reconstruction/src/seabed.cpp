@@ -62,6 +62,7 @@ SeabedRows seabed_rows(const io::Scan& scan, const io::PixelRect& valid, const S
   SeabedRows out;
   if (!has_seabed(scan, rule)) return out;
   const std::vector<BottomEcho> echoes = bottom_echoes(scan, valid, rule.detection);
+  out.from_sounder = scan.bottom_range_m.size() == scan.width;
   out.seabed_rows.assign(scan.width, kNoSeabedRow);
   out.bottom_rows.assign(scan.width, std::numeric_limits<float>::quiet_NaN());
   for (std::uint32_t c = 0; c < scan.width; ++c) {

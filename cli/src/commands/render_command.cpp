@@ -24,6 +24,29 @@
 
 namespace echoslice::cli {
 
+namespace {
+
+// ", the sea bottom on 97 % of beams (found)" / "(the sounder's)"; nothing without a seabed.
+std::string bottom_summary(const reconstruction::ScanStore& store) {
+  std::size_t beams = 0, with_bottom = 0, sounders = 0, scans = 0;
+  for (const std::uint32_t layer : store.live_layers()) {
+    const reconstruction::StoredScan& scan = store.layer(layer);
+    if (scan.bottom_rows.empty()) continue;
+    ++scans;
+    sounders += scan.bottom_from_sounder;
+    beams += scan.bottom_rows.size();
+    for (const float row : scan.bottom_rows) with_bottom += !std::isnan(row);
+  }
+  if (scans == 0) return {};
+  return fmt::format(", the sea bottom on {:.0f} % of beams ({})",
+                     100.0 * static_cast<double>(with_bottom) / static_cast<double>(beams),
+                     sounders == scans ? "the sounder's"
+                     : sounders == 0   ? "found"
+                                       : "the sounder's and found");
+}
+
+}  // namespace
+
 int run_render_command(const RenderCommandOptions& options) {
   if (options.render.settings.camera && (std::isnan(options.render.settings.camera->eye.x) ||
                                          std::isnan(options.render.settings.camera->target.x))) {
@@ -89,7 +112,8 @@ int run_render_command(const RenderCommandOptions& options) {
       render::RenderSettings settings = frame_defaults();
       if (schools && settings.outlines.enabled) {
         for (const reconstruction::School& school : schools->schools()) {
-          if (school.volume_m3 > 0.0) settings.measures.school_labels.push_back(render::school_label(school));
+          if (school.volume_m3 > 0.0)
+            settings.measures.school_labels.push_back(render::school_label(school));
         }
       }
       return settings;
@@ -144,14 +168,16 @@ int run_render_command(const RenderCommandOptions& options) {
     const io::ScanMetadata metadata = render::live_metadata(renderer.store());
     const reconstruction::NearFieldCut& near_field = renderer.store().near_field();
     const std::string defaults = fmt::format(
-        "{}, window {:.2f}–{:.2f}{}{}{}", io::to_string(metadata.modality), last_settings.window.lo,
-        last_settings.window.hi, options.render.choices.window ? "" : " (auto)",
+        "{}, window {:.2f}–{:.2f}{}{}{}{}", io::to_string(metadata.modality),
+        last_settings.window.lo, last_settings.window.hi,
+        options.render.choices.window ? "" : " (auto)",
         near_field.rows_in_force() > 0
             ? fmt::format(", the first {} of each scan left out (near field)",
                           near_field.depth_in_force_m() < 1.0
                               ? fmt::format("{:.1f} mm", 1e3 * near_field.depth_in_force_m())
                               : fmt::format("{:.1f} m", near_field.depth_in_force_m()))
             : std::string(),
+        bottom_summary(renderer.store()),
         last_settings.colour_scale
             ? fmt::format(", colour scale in {}", render::colour_scale_units(metadata.db))
             : std::string());

@@ -45,6 +45,7 @@ struct StoredScan {
   // empty for scans without a seabed (ultrasound, or with the rule off).
   std::vector<float> seabed_rows;
   std::vector<float> bottom_rows;
+  bool bottom_from_sounder = false;
 };
 
 // A layer whose texture contents must be replaced: `layer` receives the new scan (and so

@@ -43,6 +43,7 @@ bool has_seabed(const io::Scan& scan, const Seabed& rule);
 struct SeabedRows {
   std::vector<float> seabed_rows;
   std::vector<float> bottom_rows;  // the bottom itself (the echo's centroid); NaN for none
+  bool from_sounder = false;       // the scan's own bottom_range_m, not echoslice's detection
 };
 SeabedRows seabed_rows(const io::Scan& scan, const io::PixelRect& valid, const Seabed& rule);
 
