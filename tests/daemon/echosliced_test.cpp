@@ -81,9 +81,13 @@ TEST(Echosliced, RendersAStreamFromEchosliceSendCountsEveryScanAndStopsOnSigterm
                         " --pings 40 --width 24 --height 48")
                 .exit_status,
             0);
-  ChildProcess daemon(daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})",
-                                        "--set", "ingest.queue_capacity=4"}),
-                      dir / "log.txt");
+  // A fixed camera: follow mode's camera still settling after the last ping renders frames
+  // that show no new scan, which the count below would take for scans (seen under the
+  // sanitizers, whose slower render thread ends the stream with the camera still moving).
+  ChildProcess daemon(
+      daemon_args(dir, {"--source", R"({type = "tcp", listen = "127.0.0.1:0"})", "--set",
+                        "ingest.queue_capacity=4", "--set", "camera.follow=false"}),
+      dir / "log.txt");
   const auto listening = status_when(dir, daemon, [](const json&) { return true; });
   ASSERT_TRUE(listening) << daemon.output();
   const std::uint16_t port = listening_port(*listening);

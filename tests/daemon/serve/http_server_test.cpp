@@ -143,7 +143,9 @@ TEST(HttpServer, EncodesEachFrameOnceForEveryStreamClientAndSendsEachTheNewest) 
   }
   EXPECT_EQ(server.status().stream_clients, 4u);
   clients.clear();
-  for (int i = 0; i < 200 && server.status().stream_clients > 0; ++i)
+  // Both counts fall as the server notices the closed connections (later under TSan).
+  for (int i = 0; i < 500 && (server.status().stream_clients > 0 || server.status().clients > 0);
+       ++i)
     std::this_thread::sleep_for(10ms);
   EXPECT_EQ(server.status().stream_clients, 0u);
   EXPECT_EQ(server.status().clients, 0u);
