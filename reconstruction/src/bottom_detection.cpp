@@ -32,11 +32,7 @@ class BeamLevels {
  public:
   BeamLevels(const io::Scan& scan, std::uint32_t column, std::uint32_t first, std::uint32_t size)
       : first_(first), levels_(size), smoothed_(size) {
-    const std::optional<io::DbScale>& db = scan.metadata.db;
-    for (std::uint32_t i = 0; i < size; ++i) {
-      const double intensity = scan.intensity(column, first + i);
-      levels_[i] = db ? db->db(intensity) : 10.0 * std::log10(std::max(intensity, 1e-9));
-    }
+    for (std::uint32_t i = 0; i < size; ++i) levels_[i] = level_db(scan, column, first + i);
   }
 
   // The running mean over `rows` (centred; fewer at the ends).
@@ -177,6 +173,12 @@ std::vector<BottomEcho> find(const io::Scan& scan, const io::PixelRect& valid,
 }
 
 }  // namespace
+
+double level_db(const io::Scan& scan, std::uint32_t u, std::uint32_t v) {
+  const double intensity = scan.intensity(u, v);
+  const std::optional<io::DbScale>& db = scan.metadata.db;
+  return db ? db->db(intensity) : 10.0 * std::log10(std::max(intensity, 1e-9));
+}
 
 double row_of_range(const io::Scan& scan, double range_m) {
   const RowScale s = row_scale(scan);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "echoslice/io/core/assert.hpp"
+#include "echoslice/reconstruction/bottom_detection.hpp"
 
 namespace echoslice::reconstruction {
 
@@ -97,11 +98,7 @@ std::uint32_t saturated_band_rows(const io::Scan& scan, const io::PixelRect& val
 
 std::uint32_t ringing_band_rows(const io::Scan& scan, const io::PixelRect& valid) {
   if (valid.width == 0 || valid.height == 0) return 0;
-  const std::optional<io::DbScale>& db = scan.metadata.db;
-  const auto level = [&](std::uint32_t u, std::uint32_t v) {
-    const double intensity = scan.intensity(u, v);
-    return db ? db->db(intensity) : 10.0 * std::log10(std::max(intensity, 1e-9));
-  };
+  const auto level = [&](std::uint32_t u, std::uint32_t v) { return level_db(scan, u, v); };
   // The scan's median level, from every fourth sample of every fourth row (the ringing is a
   // few rows of many).
   std::vector<double> sampled;

@@ -120,7 +120,7 @@ int run_render_command(const RenderCommandOptions& options) {
     };
     const io::SurveyReadReport report = recording->read(
         [&](io::Scan&& scan) {
-          if (io::Status inserted = renderer.insert_batch({scan}, detect).front(); !inserted) {
+          if (io::Status inserted = renderer.insert(scan, detect); !inserted) {
             fmt::print(stderr, "echoslice render: skipped {}\n", inserted.error().message);
             ++refused;
             return;

@@ -145,9 +145,10 @@ io::Status storable(const reconstruction::ScanStore& store, const io::Scan& scan
 
 }  // namespace
 
-io::Status VolumeRenderer::insert(const io::Scan& scan) {
+io::Status VolumeRenderer::insert(const io::Scan& scan, const OnStored& on_stored) {
   if (io::Status ok = storable(impl_->store, scan, largest_scan_side()); !ok) return ok;
   const reconstruction::LayerUpload upload = impl_->store.insert(scan);
+  if (on_stored) on_stored(scan, impl_->store.layer(upload.layer));
   impl_->store_gl.upload(scan, upload, impl_->store);
   return io::Success{};
 }

@@ -54,6 +54,10 @@ std::vector<BottomEcho> detect_bottom(const io::Scan& scan, const io::PixelRect&
 std::vector<BottomEcho> bottom_echoes(const io::Scan& scan, const io::PixelRect& valid,
                                       const BottomDetection& rule = {});
 
+// A pixel's level in dB: by the scan's metadata.db, or 10·log10 of the intensity (taken as a
+// power) without one. What the bottom and sonar's near field (near_field.hpp) are found on.
+double level_db(const io::Scan& scan, std::uint32_t u, std::uint32_t v);
+
 // Pixel row coordinate (row v's centre at v + 0.5) of a range, and back.
 double row_of_range(const io::Scan& scan, double range_m);
 double range_of_row(const io::Scan& scan, double row);

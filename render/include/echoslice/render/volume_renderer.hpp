@@ -39,7 +39,10 @@ class VolumeRenderer {
   // Stores a validated scan: one layer upload, two into layer 0. Refused, with the reason:
   // a scan larger than the GL's largest 3D texture side, or one whose timestamp is not later
   // than the newest stored scan's (the store is in time order).
-  io::Status insert(const io::Scan& scan);
+  // `on_stored` as for insert_batch.
+  io::Status insert(const io::Scan& scan,
+                    const std::function<void(const io::Scan&, const reconstruction::StoredScan&)>&
+                        on_stored = {});
   // Stores scans in order, as insert() would one by one, but writes each texture layer once,
   // with the last of them that lands there: the ones before it would be evicted before any
   // frame could show them (a render thread that lags takes a whole batch from its queue).
