@@ -20,6 +20,10 @@ namespace echoslice::io {
 
 namespace {
 
+// Byte counts in the header are read as numbers; one beyond what a double holds exactly is
+// refused, not converted (found by fuzz_plus_sequence: a CompressedDataSize of 3.8e133).
+constexpr double kLargestByteCount = 9007199254740992.0;  // 2^53
+
 // Pixel data of consecutive frames, raw or through zlib (zlib or gzip headers).
 class FrameStream {
  public:
@@ -187,9 +191,12 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
     const std::string* compressed = field("CompressedData");
     reader.compressed_ = compressed && detail::lower(*compressed) == "true";
     if (const std::string* csize = field("CompressedDataSize"); reader.compressed_ && csize) {
-      if (auto n = detail::parse_double(*csize); n && *n > 0) {
-        reader.compressed_size_ = static_cast<std::uint64_t>(*n);
+      auto n = detail::parse_double(*csize);
+      if (n && *n > kLargestByteCount) {
+        return Error{fmt::format("{}: CompressedDataSize {} is beyond {} bytes", file.string(), *n,
+                                 kLargestByteCount)};
       }
+      if (n && *n > 0) reader.compressed_size_ = static_cast<std::uint64_t>(*n);
     }
     const std::string* msb = field("BinaryDataByteOrderMSB");
     if (!msb) msb = field("ElementByteOrderMSB");
@@ -232,9 +239,12 @@ Result<PlusSequenceReader> PlusSequenceReader::open(const std::filesystem::path&
     reader.data_file_ = file.parent_path() / data_file_name;
     reader.data_offset_ = 0;
     if (const std::string* skip = field("HeaderSize"); skip && !h.nrrd) {
-      if (auto n = detail::parse_double(*skip); n && *n > 0) {
-        reader.data_offset_ = static_cast<std::uint64_t>(*n);
+      auto n = detail::parse_double(*skip);
+      if (n && *n > kLargestByteCount) {
+        return Error{fmt::format("{}: HeaderSize {} is beyond {} bytes", file.string(), *n,
+                                 kLargestByteCount)};
       }
+      if (n && *n > 0) reader.data_offset_ = static_cast<std::uint64_t>(*n);
     }
     std::error_code ec;
     if (!std::filesystem::is_regular_file(reader.data_file_, ec)) {

@@ -394,6 +394,26 @@ TEST(PlusSequence, ADimSizeBeyondWhatASideHoldsIsAnError) {
   EXPECT_THAT(huge.error().message, HasSubstr("huge.mha: DimSize 1e+66 3 3 is beyond"));
 }
 
+// Found by fuzz_plus_sequence: a CompressedDataSize of 3.8e133 was converted to a byte count
+// (undefined behaviour); it, and a HeaderSize as large, is an error naming the field.
+TEST(PlusSequence, AByteCountBeyondWhatADoubleHoldsExactlyIsAnError) {
+  TempDir dir;
+  write_file(dir / "zipped.mha",
+             "ObjectType = Image\nNDims = 3\nDimSize = 4 3 3\nElementType = MET_UCHAR\n"
+             "CompressedData = True\nCompressedDataSize = 3.8e133\nElementDataFile = LOCAL\n");
+  const auto zipped = PlusSequenceReader::open(dir / "zipped.mha");
+  ASSERT_FALSE(zipped.ok());
+  EXPECT_THAT(zipped.error().message,
+              HasSubstr("zipped.mha: CompressedDataSize 3.8e+133 is beyond"));
+  write_file(dir / "seq.raw", pixels_of_three_frames());
+  write_file(dir / "skip.mhd",
+             "ObjectType = Image\nNDims = 3\nDimSize = 4 3 3\nElementType = MET_UCHAR\n"
+             "HeaderSize = 1e20\nElementDataFile = seq.raw\n");
+  const auto skip = PlusSequenceReader::open(dir / "skip.mhd");
+  ASSERT_FALSE(skip.ok());
+  EXPECT_THAT(skip.error().message, HasSubstr("skip.mhd: HeaderSize 1e+20 is beyond"));
+}
+
 TEST(Recording, OpensEachKindOfInputByWhatItIs) {
   ECHOSLICE_REQUIRE_SHARED_DATA(kSpine);
   RecordingOptions options;
