@@ -19,6 +19,7 @@ add_executable(echoslice
   src/bench/stream_bench.cpp
   src/bench/filter_bench.cpp
   src/bench/schools_bench.cpp
+  src/bench/live_bench.cpp
 )
 target_include_directories(echoslice PRIVATE src)
 target_link_libraries(echoslice PRIVATE echoslice::daemon echoslice::filter echoslice::io

@@ -20,6 +20,7 @@ add_library(echoslice_daemon_core
   src/pipeline/latest_frame.cpp
   src/pipeline/daemon_status.cpp
   src/pipeline/school_json.cpp
+  src/pipeline/quality_json.cpp
   # JPEG through TurboJPEG (libjpeg-turbo), PNG through OpenImageIO; HTTP and WebSocket through
   # Boost.Beast, the raw frame stream through Boost.Asio (both header-only).
   src/serve/frame_encoder.cpp

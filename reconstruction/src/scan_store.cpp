@@ -116,6 +116,10 @@ ScanStore::ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_
 LayerUpload ScanStore::insert(const io::Scan& scan) {
   ECHOSLICE_ASSERT(empty() || scan.timestamp_s > newest().timestamp_s,
                    "scans enter the store in time order (io::TimestampOrder)");
+  if (scan.starts_survey) {  // a new survey: the store begins afresh, at layer 0
+    size_ = 0;
+    entry_ = 0;
+  }
   std::uint32_t target;
   if (size_ < capacity_) {
     target = (entry_ + size_) % capacity_;

@@ -13,6 +13,7 @@ add_library(echoslice_render_core
   src/framing.cpp
   src/camera_follow.cpp
   src/view_defaults.cpp
+  src/frame_quality.cpp
 )
 add_library(echoslice::render_core ALIAS echoslice_render_core)
 target_include_directories(echoslice_render_core PUBLIC include PRIVATE src)

@@ -15,7 +15,12 @@ uniform ivec4 u_outline_rect;  // x0, y0, x1, y1: where the outline passes ran t
 #endif
 
 void main() {
+#ifdef SCALED
+  // The volume was rendered smaller (a budgeted frame): the outlines' texel under this pixel.
+  ivec2 p = ivec2(v_uv * vec2(textureSize(u_accumulated, 0)));
+#else
   ivec2 p = ivec2(gl_FragCoord.xy);
+#endif
 #ifdef OUTLINES
   bool inside = all(greaterThanEqual(p, u_outline_rect.xy)) && all(lessThan(p, u_outline_rect.zw));
   float stamp = inside ? texelFetch(u_dilated, p, 0).g : -1.0;
@@ -26,6 +31,10 @@ void main() {
     return;
   }
 #endif
+#ifdef SCALED
+  vec4 volume = texture(u_accumulated, v_uv);
+#else
   vec4 volume = texelFetch(u_accumulated, p, 0);
+#endif
   o_colour = vec4(volume.rgb + (1.0 - volume.a) * u_background, 1.0);
 }

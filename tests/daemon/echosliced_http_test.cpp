@@ -533,3 +533,79 @@ TEST(EchoslicedHttpStartUp, AnHttpPortInUseIsAStartUpErrorNamingTheKeyAndAddress
 
 }  // namespace
 }  // namespace echoslice
+
+namespace echoslice {
+namespace {
+
+// The final frame of a finite survey once the daemon has nothing left to render: waits for
+// the status to say the newest frame is exact, then takes /frame.png and its headers.
+struct FinalFrame {
+  json status;
+  std::string png;
+  std::string quality_header;
+};
+
+FinalFrame final_frame(const testing::TempDir& dir, const std::string& budget_ms) {
+  // A fixed camera and window: what a still scene's frame shows does not depend on the
+  // frames before it.
+  ChildProcess daemon(
+      daemon_args(dir, {"--set", "daemon.frame_budget_ms=" + budget_ms, "--set",
+                        "camera.follow=false", "--set", "render.window=[0.3, 1.0]", "--source",
+                        R"({type = "synthetic", kind = "sonar", rate_hz = 40, count = 30})"}),
+      dir / ("log-" + budget_ms + ".txt"));
+  const std::uint16_t port = http_port(dir, daemon);
+  FinalFrame final;
+  if (port == 0) {
+    ADD_FAILURE() << daemon.output();
+    return final;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    HttpClient client(port);
+    auto reply = client.get("/status");
+    if (reply.status == 200) {
+      final.status = json::parse(reply.body);
+      const json& frames = final.status["frames"];
+      if (final.status["store"]["stored"] == 30 && frames["quality"]["exact"] == true &&
+          frames["rendered"].get<std::uint64_t>() > 0) {
+        auto png = HttpClient(port).get("/frame.png");
+        // The frame served is the newest: exact too (else a newer one is on its way).
+        if (png.status == 200 && png.headers["x-frame-quality"].rfind("level=0 exact=1 ", 0) == 0) {
+          final.png = png.body;
+          final.quality_header = png.headers["x-frame-quality"];
+          break;
+        }
+      }
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
+  return final;
+}
+
+// A budget of 1 ms cannot be met: every live frame is degraded, and each says so; once the
+// survey is still, the last frame is exact (level 0: the configured settings as they stand).
+TEST(EchoslicedFrameBudget, DegradedFramesSaySoAndAStillSceneEndsOnTheExactImage) {
+  testing::TempDir dir;
+  const FinalFrame budgeted = final_frame(dir, "1");
+  ASSERT_FALSE(budgeted.png.empty()) << "no exact frame in 60 s: " << budgeted.status.dump(2);
+  EXPECT_THAT(budgeted.quality_header, ::testing::StartsWith("level=0 exact=1 planes="));
+  EXPECT_THAT(budgeted.quality_header, HasSubstr("refining=1 budget_ms=1"));
+  const json& frames = budgeted.status["frames"];
+  std::uint64_t degraded = 0;
+  for (std::size_t level = 1; level < frames["at_level"].size(); ++level) {
+    degraded += frames["at_level"][level].get<std::uint64_t>();
+  }
+  EXPECT_GE(degraded, 1u) << frames.dump(2);
+  EXPECT_EQ(frames["quality"]["budget_ms"], 1.0);
+  EXPECT_EQ(frames["quality"]["refining"], true);
+
+  const auto image = decode(dir, budgeted.png, ".png");
+  ASSERT_TRUE(image);
+  EXPECT_EQ(image->width, kWidth);
+  EXPECT_EQ(image->height, kHeight);
+}
+
+}  // namespace
+}  // namespace echoslice

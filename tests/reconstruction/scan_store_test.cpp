@@ -40,6 +40,25 @@ TEST(ScanStore, FillsLayersInOrderThenOverwritesTheOldest) {
   EXPECT_THAT(store.live_layers(), ElementsAre(2u, 3u, 0u, 1u));
 }
 
+// A looping replay's next lap (io::Scan::starts_survey) begins an empty store at layer 0:
+// the laps' scans over the same ground are never rendered together.
+TEST(ScanStore, AScanThatStartsASurveyEmptiesTheStore) {
+  ScanStore store(4);
+  for (int i = 0; i < 6; ++i) (void)store.insert(scan_at(1.0 + i));
+  const std::uint64_t before = store.generation();
+  io::Scan lap = scan_at(10.0);
+  lap.starts_survey = true;
+  const LayerUpload upload = store.insert(lap);
+  EXPECT_EQ(upload.layer, 0u);
+  EXPECT_TRUE(upload.also_parity_layer);
+  EXPECT_EQ(store.size(), 1u);
+  EXPECT_EQ(store.entry_position(), 0u);
+  EXPECT_THAT(store.live_layers(), ElementsAre(0u));
+  EXPECT_NE(store.generation(), before);
+  (void)store.insert(scan_at(11.0));
+  EXPECT_EQ(store.size(), 2u);
+}
+
 TEST(ScanStore, KeepsEachScansOwnExtentAndIntensityRange) {
   ScanStore store(3);
   store.insert(scan_at(1.0, 8, 6));

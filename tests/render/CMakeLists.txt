@@ -11,6 +11,7 @@ add_executable(echoslice_render_tests
   framing_test.cpp
   camera_follow_test.cpp
   view_defaults_test.cpp
+  frame_quality_test.cpp
 )
 target_include_directories(echoslice_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_render_tests PRIVATE echoslice::render_core echoslice::io GTest::gmock GTest::gtest_main)
@@ -25,6 +26,7 @@ add_executable(echoslice_render_gl_tests
   outline_gl_test.cpp
   outline_schools_gl_test.cpp
   default_colours_gl_test.cpp
+  frame_quality_gl_test.cpp
   cpu_reference.cpp
 )
 target_include_directories(echoslice_render_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)

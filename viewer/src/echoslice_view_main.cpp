@@ -304,7 +304,12 @@ int main(int argc, char** argv) {
                 s["frames"].value("rendered", std::uint64_t{0}) +
                         s["frames"].value("scans_without_own_frame", std::uint64_t{0}) >=
                     s["store"].value("stored", std::uint64_t{0});
-            done = !interaction.dragging() && shown > 0 && scans_in_frames &&
+            // And the newest frame is the configured image, not one the frame-time budget
+            // degraded (a still scene's exact frame follows 0.5 s after the last change).
+            const bool exact = !s.is_object() || !s.contains("frames") ||
+                               !s["frames"].contains("quality") ||
+                               s["frames"]["quality"].value("exact", true);
+            done = !interaction.dragging() && shown > 0 && scans_in_frames && exact &&
                    shown_settings >= backend.accepted_version() &&
                    Clock::now() - last_shown_at > std::chrono::milliseconds(1500);
             break;

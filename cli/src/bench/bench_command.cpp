@@ -8,6 +8,7 @@
 
 #include "bench/filter_bench.hpp"
 #include "bench/ingest_bench.hpp"
+#include "bench/live_bench.hpp"
 #include "bench/render_bench.hpp"
 #include "bench/schools_bench.hpp"
 #include "bench/stream_bench.hpp"
@@ -153,6 +154,36 @@ void add_schools_bench(CLI::App& bench, Commands& commands) {
   commands.push_back({command, [state] { return state->run(run_bench_schools); }});
 }
 
+void add_live_bench(CLI::App& bench, Commands& commands) {
+  auto state = std::make_shared<WithJson<BenchLiveOptions>>();
+  BenchLiveOptions& options = state->options;
+  auto* command = bench.add_subcommand(
+      "live",
+      "echosliced's pipeline with its frame-time budget on the default synthetic survey at 10 "
+      "pings/s and on its replay at 20 pings/s: frames/s, scan-to-frame p50/p99, scans in a "
+      "frame of their own, quality levels, PSNR of budgeted frames against full quality");
+  command->add_option("--seconds", options.seconds, "Seconds per case")
+      ->check(CLI::Range(5.0, 3600.0))
+      ->capture_default_str();
+  command->add_option("--width", options.width, "Frame width")
+      ->check(CLI::Range(16u, 4096u))
+      ->capture_default_str();
+  command->add_option("--height", options.height, "Frame height")
+      ->check(CLI::Range(16u, 4096u))
+      ->capture_default_str();
+  command
+      ->add_option("--psnr-frames", options.psnr_frames,
+                   "Budgeted frames per case rendered again at full quality")
+      ->check(CLI::Range(0u, 100u))
+      ->capture_default_str();
+  command
+      ->add_option("--budget-ms", options.budget_ms,
+                   "daemon.frame_budget_ms (default: auto, one frame period)")
+      ->check(CLI::Range(0.0, 60000.0));
+  command->add_option("--json", state->json, "Write the JSON report to this file");
+  commands.push_back({command, [state] { return state->run(run_bench_live); }});
+}
+
 }  // namespace
 
 void add_bench_commands(CLI::App& app, Commands& commands) {
@@ -164,6 +195,7 @@ void add_bench_commands(CLI::App& app, Commands& commands) {
   add_stream_bench(*bench, commands);
   add_filter_bench(*bench, commands);
   add_schools_bench(*bench, commands);
+  add_live_bench(*bench, commands);
 }
 
 }  // namespace echoslice::cli

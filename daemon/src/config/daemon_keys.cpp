@@ -59,6 +59,24 @@ void set_daemon_max_frame_rate_hz(const ConfigValue& n, const Where& w, DaemonCo
 }
 json get_daemon_max_frame_rate_hz(const DaemonConfig& c) { return c.max_frame_rate_hz; }
 
+void set_daemon_frame_budget_ms(const ConfigValue& n, const Where& w, DaemonConfig& c,
+                                const std::filesystem::path& /*base*/) {
+  constexpr const char* kAccepted =
+      "must be \"auto\" (one frame period), 0 (no budget) or milliseconds up to 60000";
+  if (n.is_string() && n.text() == "auto") {
+    c.frame_budget_ms.reset();
+    return;
+  }
+  if (n.is_string()) fail(w, fmt::format("is \"{}\" ({})", n.text(), kAccepted));
+  if (!n.is_number()) fail(w, kAccepted);
+  const double ms = n.number();
+  if (!(ms >= 0.0 && ms <= 60000.0)) fail(w, kAccepted);
+  c.frame_budget_ms = ms;
+}
+json get_daemon_frame_budget_ms(const DaemonConfig& c) {
+  return c.frame_budget_ms ? json(*c.frame_budget_ms) : json("auto");
+}
+
 void set_daemon_status_interval_s(const ConfigValue& n, const Where& w, DaemonConfig& c,
                                   const std::filesystem::path& /*base*/) {
   c.status_interval_s = non_negative_number(n, w);

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "echoslice/daemon/pipeline/daemon_status.hpp"
+#include "echoslice/daemon/pipeline/quality_json.hpp"
 
 #include "echoslice/daemon/pipeline/school_json.hpp"
 
@@ -55,7 +56,10 @@ std::string status_json(const DaemonStatus& status) {
         {"scans_without_own_frame", status.scans_without_own_frame},
         {"per_s", status.frames_per_s},
         {"last_render_ms", status.last_render_ms},
-        {"settings_version", status.rendered_settings_version}}},
+        {"settings_version", status.rendered_settings_version},
+        {"quality", quality_json(status.quality)},
+        {"at_level", status.frames_at_level},
+        {"full_quality_ms", status.full_quality_ms}}},
       {"control",
        {{"accepted", status.control_accepted},
         {"refused", status.control_refused},
@@ -235,6 +239,18 @@ std::string metrics_text(const DaemonStatus& status) {
   out.sample(status.scans_without_own_frame);
   out.family("echoslice_last_render_ms", "gauge", "Milliseconds the last frame took to render.");
   out.sample(status.last_render_ms);
+  out.family("echoslice_frames_at_quality_total", "counter",
+             "Frames rendered at each level of the frame-time budget's ladder (0: exactly the "
+             "configured image).");
+  for (std::size_t level = 0; level < status.frames_at_level.size(); ++level) {
+    out.sample(status.frames_at_level[level], fmt::format("level=\"{}\"", level));
+  }
+  out.family("echoslice_frame_quality_level", "gauge",
+             "The newest frame's level of the frame-time budget's ladder (0: exact).");
+  out.sample(status.quality.level);
+  out.family("echoslice_frame_budget_ms", "gauge",
+             "The frame-time budget in milliseconds (0: none, every frame exact).");
+  out.sample(status.quality.budget_ms);
   out.family("echoslice_schools_total", "counter",
              "Fish schools by what became of them: opened, closed (reported), dropped (closed "
              "below the minimum size), merged (absorbed into an older school).");

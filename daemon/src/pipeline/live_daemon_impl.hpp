@@ -34,6 +34,10 @@ namespace echoslice::daemon {
 
 using Clock = std::chrono::steady_clock;
 
+// A scene is still (its frame refined to the configured image) after this long without a
+// new scan or a change of the settings, and at least three frame periods.
+inline constexpr std::chrono::milliseconds kStillAfter{500};
+
 inline double seconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -101,6 +105,9 @@ struct LiveDaemon::Impl {
   std::uint64_t frame_count = 0;
   std::uint64_t scans_without_own_frame = 0;
   double last_render_ms = 0.0;
+  render::FrameQuality last_quality;           // the newest frame's
+  std::vector<std::uint64_t> frames_at_level;  // frames rendered at each level
+  double full_quality_ms = 0.0;
   double newest_scan_time_s = 0.0;
   std::uint64_t rendered_settings_version = 0;
   std::optional<Clock::time_point> last_stored_at;

@@ -1,6 +1,8 @@
 // The render thread: the only one that touches GL. It takes every queued scan at once into
 // the store, applies control commands between frames, and renders a frame when scans arrived
-// or the settings changed, at most daemon.max_frame_rate_hz (live_daemon.hpp).
+// or the settings changed, at most daemon.max_frame_rate_hz (live_daemon.hpp), each at the
+// quality the frame-time budget allows; a still scene's frames then refine to the configured
+// image (render/core/frame_quality.hpp).
 
 #include <algorithm>
 #include <exception>
@@ -10,6 +12,7 @@
 
 #include "echoslice/daemon/pipeline/school_json.hpp"
 #include "echoslice/reconstruction/store_admission.hpp"
+#include "echoslice/render/core/frame_quality.hpp"
 #include "echoslice/render/core/measures.hpp"
 #include "echoslice/render/core/view_defaults.hpp"
 #include "echoslice/render/headless_context.hpp"
@@ -171,7 +174,8 @@ std::vector<render::SchoolLabel> LiveDaemon::Impl::labels_in_view(
   const double oldest = store.layer(live.front()).timestamp_s;
   std::vector<reconstruction::School> all = school_detector.schools();
   for (auto it = all.rbegin(); it != all.rend() && labels.size() < kListedSchools; ++it) {
-    if (it->last_time_s >= oldest && it->volume_m3 > 0.0) labels.push_back(render::school_label(*it));
+    if (it->last_time_s >= oldest && it->volume_m3 > 0.0)
+      labels.push_back(render::school_label(*it));
   }
   return labels;
 }
@@ -229,14 +233,31 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
   // as the GPU is done, while the thread waits for scans in short steps meanwhile.
   std::shared_ptr<Frame> in_flight;
   Clock::time_point in_flight_since;
+  // Each frame's quality, from the times of the frames before it; the newest frame's level
+  // (a degraded one is refined while nothing changes).
+  render::QualityController quality(config.frame_budget_in_force_ms());
+  std::optional<std::uint32_t> last_level;
+  std::uint32_t in_flight_configured_planes = 0;
+  Clock::time_point last_change = Clock::now();  // a scan stored or the settings changed
+  const auto still_after =
+      std::max(std::chrono::duration_cast<Clock::duration>(kStillAfter),
+               3 * std::chrono::duration_cast<Clock::duration>(
+                       std::chrono::duration<double>(1.0 / config.max_frame_rate_hz)));
   const auto publish_in_flight = [&] {
     in_flight->image = std::move(*renderer->collect_frame());
     in_flight->rendered_at = Clock::now();
     in_flight->render_ms = 1e3 * seconds_between(in_flight_since, in_flight->rendered_at);
+    quality.observe(in_flight->quality.level, in_flight_configured_planes, in_flight->render_ms);
+    last_level = in_flight->quality.level;
     {
       std::lock_guard lock(stats_mutex);
       in_flight->number = ++frame_count;
       last_render_ms = in_flight->render_ms;
+      last_quality = in_flight->quality;
+      if (frames_at_level.size() <= last_quality.level)
+        frames_at_level.resize(last_quality.level + 1);
+      ++frames_at_level[last_quality.level];
+      full_quality_ms = quality.predicted_ms(0, in_flight_configured_planes).value_or(0.0);
     }
     frames.publish(std::move(in_flight));
   };
@@ -282,14 +303,21 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       // (A follow camera still on its way counts: the view settles where the framing is.)
       const bool settings_changed =
           current.version != rendered_settings_version || !follower.settled();
+      // A scene still for kStillAfter whose newest frame was degraded by the budget is
+      // rendered once more, exactly (a live stream's gap between two pings is no stillness).
+      if (scans_since_frame > 0 || settings_changed) last_change = Clock::now();
+      const bool refine_due =
+          !in_flight && last_level && *last_level > 0 && Clock::now() - last_change >= still_after;
       // Wait for scans, but not past the next frame when one is already due.
       const auto wait = in_flight ? std::chrono::milliseconds(1)
-                        : scans_since_frame > 0 || settings_changed
+                        : scans_since_frame > 0 || settings_changed || refine_due
                             ? std::chrono::duration_cast<std::chrono::milliseconds>(
                                   std::max(Clock::duration::zero(), next_frame - Clock::now()))
                             : std::chrono::milliseconds(100);
       scans_since_frame += take_queued(std::max(wait, std::chrono::milliseconds(1)));
-      if (in_flight || (scans_since_frame == 0 && !settings_changed) || Clock::now() < next_frame) {
+      const bool changed = scans_since_frame > 0 || settings_changed;
+      if (changed) last_change = Clock::now();
+      if (in_flight || (!changed && !refine_due) || Clock::now() < next_frame) {
         continue;
       }
       if (config.render_delay_s > 0.0) {  // fault injection: a slow GPU
@@ -300,12 +328,23 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       render::RenderSettings settings = current.settings;
       render::apply_data_defaults(current.choices, current.threshold, renderer->store(),
                                   window_in_force, settings);
-      if (settings.outlines.enabled) settings.measures.school_labels = labels_in_view(renderer->store());
+      if (settings.outlines.enabled)
+        settings.measures.school_labels = labels_in_view(renderer->store());
       const bool following = follow_newest_scans(current.choices, *renderer, follower, settings);
-      renderer->render_async(settings);
+      const std::uint32_t level =
+          quality.next_level(!changed, renderer->last_frame().configured_planes);
+      renderer->render_async(render::at_quality_level(settings, level));
+      in_flight_configured_planes = renderer->last_frame().configured_planes;
+      frame->quality = render::frame_quality(settings, level);
+      frame->quality.planes = renderer->last_frame().planes;
+      frame->quality.planes_per_step = renderer->last_frame().planes_per_step;
+      frame->quality.budget_ms = quality.budget_ms();
+      frame->quality.refining = !changed;
+      frame->settings = settings;
       // Not value_or: that would work out the default framing (ms for a full store) for a
       // frame whose camera is set or follows.
       frame->camera = settings.camera ? *settings.camera : renderer->default_camera(settings);
+      frame->settings.camera = frame->camera;
       frame->settings_version = current.version;
       frame->schools_json = open_schools_json();
       frame->school_events_json = pending_school_events.dump();

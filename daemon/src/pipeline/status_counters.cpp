@@ -22,6 +22,9 @@ DaemonStatus LiveDaemon::Impl::counts() {
     s.frames = frame_count;
     s.scans_without_own_frame = scans_without_own_frame;
     s.last_render_ms = last_render_ms;
+    s.quality = last_quality;
+    s.frames_at_level = frames_at_level;
+    s.full_quality_ms = full_quality_ms;
     s.newest_scan_time_s = newest_scan_time_s;
     s.rendered_settings_version = rendered_settings_version;
     s.view = view;

@@ -83,6 +83,7 @@ void EncodedFrames::work() {
       encoded->scans = frame->scans;
       encoded->schools_json = frame->schools_json;
       encoded->school_events_json = frame->school_events_json;
+      encoded->quality = frame->quality;
       encoded->bytes = std::move(bytes).value();
       encoded->encode_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin)

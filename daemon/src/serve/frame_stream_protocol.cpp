@@ -58,7 +58,9 @@ std::array<std::uint8_t, kFrameHeaderBytes> encode_frame_header(const StreamFram
   io::store_little<std::uint64_t>(at + 8, h.number);
   io::store_little<std::uint32_t>(at + 16, h.width);
   io::store_little<std::uint32_t>(at + 20, h.height);
-  at[24] = static_cast<std::uint8_t>(h.format);  // 25–27 reserved, zero
+  at[24] = static_cast<std::uint8_t>(h.format);
+  at[25] = h.quality_level;
+  at[26] = h.refining ? 1 : 0;  // 27 reserved, zero
   io::store_little<std::uint32_t>(at + 28, h.scans);
   io::store_little<double>(at + 32, h.oldest_scan_time_s);
   io::store_little<double>(at + 40, h.newest_scan_time_s);
@@ -97,6 +99,8 @@ std::optional<StreamFrameHeader> decode_frame_header(const std::uint8_t* at, std
   h.width = io::load_little<std::uint32_t>(at + 16);
   h.height = io::load_little<std::uint32_t>(at + 20);
   h.format = static_cast<FramePixelFormat>(at[24]);
+  h.quality_level = at[25];
+  h.refining = (at[26] & 1) != 0;
   h.scans = io::load_little<std::uint32_t>(at + 28);
   h.oldest_scan_time_s = io::load_little<double>(at + 32);
   h.newest_scan_time_s = io::load_little<double>(at + 40);

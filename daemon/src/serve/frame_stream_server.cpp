@@ -178,6 +178,8 @@ struct FrameStreamServer::Impl {
       header.oldest_scan_time_s = frame->oldest_scan_time_s;
       header.newest_scan_time_s = frame->newest_scan_time_s;
       header.payload_bytes = frame->bytes.size();
+      header.quality_level = static_cast<std::uint8_t>(frame->quality.level);
+      header.refining = frame->quality.refining;
       header_ = encode_frame_header(header);
       frame_ = std::move(frame);
       const std::array<asio::const_buffer, 2> buffers = {asio::buffer(header_),

@@ -118,13 +118,17 @@ struct ReplaySource::Impl {
       if (pass > 0 && loop.scans() == 0) break;
       passes.store(pass + 1);
       counters.connections.fetch_add(1);  // the recording opened again
+      bool first_of_pass = true;
       const auto on_scan = [&](Scan&& scan) {
         if (stop.stop_requested()) return;  // a reader's last scans before it looks
         if (pass == 0) {
           loop.observe(scan);
         } else {
+          // Each lap is a new survey over the same ground: the store starts it empty.
+          scan.starts_survey = first_of_pass;
           loop.shift(scan, pass);
         }
+        first_of_pass = false;
         if (!deliver(std::move(scan), clock, stop)) ending.request_stop();
       };
       if (survey) {

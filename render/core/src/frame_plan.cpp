@@ -34,6 +34,7 @@ void plan_planes(const RenderSettings& settings, const FrameScene& scene, FrameP
   plan.span = far_depth - plan.near_clip;
   plan.spacing = 0.0;
   plan.planes = 0;
+  plan.configured_planes = 0;
   if (!scene.bounds.empty() && scene.drawn > 0 && plan.span > 0.0) {
     double spacing = 0.0;
     if (settings.sample_spacing_m) {
@@ -42,6 +43,12 @@ void plan_planes(const RenderSettings& settings, const FrameScene& scene, FrameP
       spacing = plan.span / *settings.planes;
     } else {
       spacing = scene.newest_resolution_m;
+    }
+    plan.configured_planes =
+        static_cast<std::uint32_t>(std::min<double>(std::ceil(plan.span / spacing), kMaxPlanes));
+    if (settings.max_planes && plan.configured_planes > *settings.max_planes) {
+      // A budgeted frame; just under the cap's count, so that rounding up gives the cap.
+      spacing = plan.span / (*settings.max_planes - 1e-6);
     }
     plan.planes =
         static_cast<std::uint32_t>(std::min<double>(std::ceil(plan.span / spacing), kMaxPlanes));
@@ -186,7 +193,8 @@ ShadingPlan plan_shading(const RenderSettings& settings, const FrameScene& scene
 
 void plan_frame(const RenderSettings& settings, const FrameScene& scene,
                 const PlaneKernel& plane_kernel, FramePlan& plan) {
-  plan.aspect = static_cast<double>(settings.width) / settings.height;
+  plan.aspect =
+      scene.aspect > 0.0 ? scene.aspect : static_cast<double>(settings.width) / settings.height;
   plan.camera = settings.camera        ? *settings.camera
                 : scene.default_camera ? *scene.default_camera
                                        : default_camera(scene.bounds, plan.aspect);

@@ -11,11 +11,13 @@
 
 namespace echoslice::render::detail {
 
-CompositePass::Program CompositePass::build(bool outlines) {
+CompositePass::Program CompositePass::build(bool outlines, bool scaled) {
   Program p;
-  p.program =
-      build_program({{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "composite.frag"}},
-                    outlines ? std::vector<std::string>{"OUTLINES"} : std::vector<std::string>{});
+  std::vector<std::string> defines;
+  if (outlines) defines.push_back("OUTLINES");
+  if (scaled) defines.push_back("SCALED");
+  p.program = build_program(
+      {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "composite.frag"}}, defines);
   const UniformLocations uniforms(p.program.get());
   p.accumulated = uniforms.required("u_accumulated");
   p.background = uniforms.required("u_background");
@@ -30,7 +32,7 @@ CompositePass::Program CompositePass::build(bool outlines) {
   return p;
 }
 
-CompositePass::CompositePass() : plain_(build(false)) {}
+CompositePass::CompositePass() : plain_(build(false, false)) {}
 
 void CompositePass::ensure(std::uint32_t width, std::uint32_t height) {
   if (width == width_ && height == height_ && output_fbo_) return;
@@ -46,15 +48,22 @@ void CompositePass::ensure(std::uint32_t width, std::uint32_t height) {
 }
 
 void CompositePass::draw(const RenderSettings& settings, GLuint accumulation,
-                         const OutlinePass* outlines, GLuint empty_vao) {
+                         const OutlinePass* outlines, GLuint empty_vao, bool scaled) {
   glBindFramebuffer(GL_FRAMEBUFFER, output_fbo_.get());
-  if (outlines && !outlined_.program) outlined_ = build(true);
-  const Program& p = outlines ? outlined_ : plain_;
+  Program& p = scaled ? (outlines ? scaled_outlined_ : scaled_) : (outlines ? outlined_ : plain_);
+  if (!p.program) p = build(outlines != nullptr, scaled);
   glUseProgram(p.program.get());
   glUniform1i(p.accumulated, 0);
   glUniform3f(p.background, static_cast<float>(settings.background.r),
               static_cast<float>(settings.background.g), static_cast<float>(settings.background.b));
   glBindTextureUnit(0, accumulation);
+  // Scaled up by the sampler (premultiplied colour filters correctly); the unscaled
+  // composite reads texels and ignores the filter.
+  const GLint filter = scaled ? GL_LINEAR : GL_NEAREST;
+  glTextureParameteri(accumulation, GL_TEXTURE_MIN_FILTER, filter);
+  glTextureParameteri(accumulation, GL_TEXTURE_MAG_FILTER, filter);
+  glTextureParameteri(accumulation, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(accumulation, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   if (outlines) {
     glUniform1i(p.membership, 1);
     glUniform1i(p.blurred, 2);

@@ -22,8 +22,10 @@ class CompositePass {
   void ensure(std::uint32_t width, std::uint32_t height);
   // Composites `accumulation` into the output target, which it leaves bound; with the
   // outlines' targets when `outlines` is not null (its passes' rectangle this frame).
+  // `scaled`: the accumulation (and the outlines' targets) are smaller than the output, and
+  // are scaled up to it (the volume bilinearly, premultiplied; the outlines by nearest texel).
   void draw(const RenderSettings& settings, GLuint accumulation, const OutlinePass* outlines,
-            GLuint empty_vao);
+            GLuint empty_vao, bool scaled);
   // The output target's pixels, row 0 at the top; unbinds it.
   io::RgbaImage read(std::uint32_t width, std::uint32_t height);
   // Starts reading the output target back behind a fence (readback()); unbinds it.
@@ -44,10 +46,12 @@ class CompositePass {
     GLint band_count = -1;
     GLint outline_rect = -1;
   };
-  static Program build(bool outlines);
+  static Program build(bool outlines, bool scaled);
 
   Program plain_;
   Program outlined_;  // built on the first composite with outlines
+  Program scaled_;    // built on the first scaled composite, without and with outlines
+  Program scaled_outlined_;
   GLFramebuffer output_fbo_;
   GLTexture output_;
   std::uint32_t width_ = 0;

@@ -82,6 +82,8 @@ class SlicePass {
   GLuint framebuffer() const { return accumulation_fbo_.get(); }
   GLuint accumulation() const { return accumulation_.get(); }
   GLuint depth() const { return depth_.get(); }
+  std::uint32_t width() const { return width_; }  // the targets' size (ensure)
+  std::uint32_t height() const { return height_; }
 
  private:
   // floor.vert and floor.frag, and their uniforms' locations.

@@ -79,17 +79,19 @@ struct VolumeRenderer::Impl {
        reconstruction::NearField near_field, reconstruction::Seabed seabed)
       : store(capacity, ttl, tile_grid, near_field, seabed) {}
 
-  void ensure_targets(const RenderSettings& settings) {
-    slices.ensure(settings.width, settings.height);
+  // `inner` is the volume's rendering (render_scaled), `settings` the output's size.
+  void ensure_targets(const RenderSettings& settings, const RenderSettings& inner) {
+    slices.ensure(inner.width, inner.height);
     composite.ensure(settings.width, settings.height);
   }
 
-  // The accumulated frame over the background into RGBA8, read back (row 0 at the top), with
-  // the measures drawn over it.
+  // The accumulated frame over the background into RGBA8 (scaled up from the volume's size
+  // where that is smaller), read back (row 0 at the top), with the measures drawn over it.
   io::RgbaImage finish(const RenderSettings& settings, bool measures = true) {
     const bool outlined = settings.outlines.enabled && outlines.ready();
-    composite.draw(settings, slices.accumulation(), outlined ? &outlines : nullptr,
-                   empty_vao.get());
+    glViewport(0, 0, static_cast<GLsizei>(settings.width), static_cast<GLsizei>(settings.height));
+    composite.draw(settings, slices.accumulation(), outlined ? &outlines : nullptr, empty_vao.get(),
+                   slices.width() != settings.width || slices.height() != settings.height);
     if (read_async) {
       // The measures are drawn on the CPU after the readback, from the store as it is now.
       pending_measures.push_back(measures ? frame_measures(settings) : std::nullopt);
@@ -217,16 +219,38 @@ Camera VolumeRenderer::default_camera(const RenderSettings& settings) {
   return *m.framed;
 }
 
-io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
-  ECHOSLICE_ASSERT(settings.width > 0 && settings.height > 0, "a frame has pixels");
-  ECHOSLICE_ASSERT(settings.skip >= 1, "scan skipping k is at least 1");
+namespace {
+
+// The settings the volume is rendered with: the output's at render_scale of its size (the
+// outlines' blur radius in the smaller pixels); the output's own at scale 1.
+RenderSettings render_scaled(const RenderSettings& settings) {
+  RenderSettings inner = settings;
+  inner.width = render_width(settings);
+  inner.height = render_height(settings);
+  if (inner.width != settings.width || inner.height != settings.height) {
+    inner.outlines.scale_px *= static_cast<double>(inner.height) / settings.height;
+  }
+  return inner;
+}
+
+}  // namespace
+
+io::RgbaImage VolumeRenderer::render(const RenderSettings& output) {
+  ECHOSLICE_ASSERT(output.width > 0 && output.height > 0, "a frame has pixels");
+  ECHOSLICE_ASSERT(output.skip >= 1, "scan skipping k is at least 1");
+  ECHOSLICE_ASSERT(
+      output.render_scale > 0.0 && output.render_scale <= 1.0 && output.max_planes.value_or(1) >= 1,
+      "a frame's quality lies within the budget's ladder");
   Impl& m = *impl_;
+  // The volume's passes see `settings`, scaled; the composite, the readback and the
+  // measures the output's size.
+  const RenderSettings settings = render_scaled(output);
   m.visible.rebuild(m.store, settings.skip, settings.skip_tolerance_m);
   const bool outlined = settings.outlines.enabled;
   m.visible.upload(m.store, windowed(settings.transfer, settings.window),
                    settings.compositing == Compositing::AlphaBlend,
                    outlined ? std::optional<double>(settings.outlines.threshold) : std::nullopt);
-  m.ensure_targets(settings);
+  m.ensure_targets(output, settings);
 
   const FrameScene scene{
       m.visible.bounds,
@@ -234,7 +258,8 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
       static_cast<std::uint32_t>(m.visible.drawn),
       m.store.empty() ? 0.0 : resolution_m(m.store.newest()),
       m.visible.visible_corners,
-      settings.camera ? std::nullopt : std::optional<Camera>(default_camera(settings))};
+      output.camera ? std::nullopt : std::optional<Camera>(default_camera(output)),
+      static_cast<double>(output.width) / output.height};
   FramePlan& plan = m.plan;
   plan_frame(
       settings, scene,
@@ -251,6 +276,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
              m.visible.built_unsplit,
              static_cast<std::uint32_t>(plan.work.size())};
   m.stats.mixed_face_hexahedra = m.visible.drawn_mixed_faces;
+  m.stats.configured_planes = plan.configured_planes;
 
   m.world_to_clip =
       plan.projection * plan.view * glm::translate(glm::dmat4(1.0), -m.visible.origin);
@@ -268,7 +294,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     m.slices.select_targets(m.slices.framebuffer(), false, 0);
   }
   m.outlines.rect = {0, 0, 0, 0};  // nothing outlined unless the passes run
-  if (plan.planes == 0 || plan.work.empty()) return m.finish(settings);
+  if (plan.planes == 0 || plan.work.empty()) return m.finish(output);
 
   // The slice program's frame values (SliceFrame); shading adds its own before the upload.
   SliceFrame frame = slice_frame_values(settings, plan, m.store_gl, m.store.capacity());
@@ -282,7 +308,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
     m.slices.draw(inputs, SliceVariant::for_drawn(m.visible, m.store_gl, false, outlined), frame,
                   plan.work.size());
     if (outlined) m.outlines.run(settings, plan.frame_rect, m.empty_vao.get());
-    return m.finish(settings);
+    return m.finish(output);
   }
 
   // Multidirectional occlusion shading (docs/rendering.md, "Shading"): steps of `per_step`
@@ -309,7 +335,7 @@ io::RgbaImage VolumeRenderer::render(const RenderSettings& settings) {
   glDisable(GL_SCISSOR_TEST);
   glViewport(0, 0, static_cast<GLsizei>(settings.width), static_cast<GLsizei>(settings.height));
   if (outlined) m.outlines.run(settings, plan.frame_rect, m.empty_vao.get());
-  return m.finish(settings);
+  return m.finish(output);
 }
 
 void VolumeRenderer::render_async(const RenderSettings& settings) {
@@ -345,7 +371,8 @@ std::optional<io::RgbaImage> VolumeRenderer::collect_frame() {
 io::RgbaImage VolumeRenderer::render_floor(const RenderSettings& settings,
                                            std::uint64_t covered_pixels) {
   Impl& m = *impl_;
-  m.ensure_targets(settings);
+  ECHOSLICE_ASSERT(settings.render_scale == 1.0, "the floor is of the full-size frame");
+  m.ensure_targets(settings, settings);
   // A quad of the viewport's aspect with `covered_pixels` pixels.
   const double fraction =
       std::min(1.0, static_cast<double>(covered_pixels) /

@@ -173,6 +173,11 @@ TEST(ReplaySource, LoopKeepsTimestampsAndSequencesIncreasingAcrossPasses) {
   EXPECT_NEAR(scans[20].timestamp_s, expected[0].timestamp_s + 2.0, 1e-9);
   EXPECT_EQ(scans[20].sequence, expected[0].sequence + 20);
   EXPECT_EQ(scans[20].pixels, expected[0].pixels);
+  // Each later pass is a new survey over the same ground (its first scan says so), so that a
+  // store lets go of the lap before it instead of stacking the laps in one place.
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    EXPECT_EQ(scans[i].starts_survey, i == 10 || i == 20) << "scan " << i;
+  }
   EXPECT_GE(replay.passes(), 3u);
   EXPECT_FALSE(replay.running());
 }

@@ -13,6 +13,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "echoslice/render/core/frame_quality.hpp"
+
 #include "echoslice/daemon/pipeline/daemon_status.hpp"
 #include "serve/http/websocket_session.hpp"
 #include "serve/web_assets.hpp"
@@ -208,6 +210,7 @@ void HttpSession::send_frame(const std::shared_ptr<const EncodedFrame>& frame, c
   response->set(http::field::cache_control, "no-store");
   response->set("X-Frame-Number", std::to_string(frame->number));
   response->set("X-Settings-Version", std::to_string(frame->settings_version));
+  response->set("X-Frame-Quality", render::quality_header(frame->quality));
   response->set("X-Scan-Time-Range",
                 fmt::format("{:.6f} {:.6f}", frame->oldest_scan_time_s, frame->newest_scan_time_s));
   response->keep_alive(keep_alive);

@@ -13,6 +13,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "echoslice/render/core/frame_quality.hpp"
+
 namespace echoslice::daemon::http_serving {
 
 namespace {
@@ -85,9 +87,9 @@ void HttpSession::write_part(std::shared_ptr<const EncodedFrame> frame) {
   part_ = std::move(frame);
   part_head_ = fmt::format(
       "--{}\r\nContent-Type: image/jpeg\r\nContent-Length: {}\r\nX-Frame-Number: {}\r\n"
-      "X-Scan-Time-Range: {:.6f} {:.6f}\r\n\r\n",
+      "X-Scan-Time-Range: {:.6f} {:.6f}\r\nX-Frame-Quality: {}\r\n\r\n",
       kBoundary, part_->bytes.size(), part_->number, part_->oldest_scan_time_s,
-      part_->newest_scan_time_s);
+      part_->newest_scan_time_s, render::quality_header(part_->quality));
   const std::array<asio::const_buffer, 3> buffers = {
       asio::buffer(part_head_), asio::buffer(part_->bytes), asio::buffer(kCrLf)};
   stream_.expires_after(kWriteTimeout);

@@ -10,6 +10,8 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include "echoslice/daemon/pipeline/quality_json.hpp"
+
 namespace echoslice::daemon::http_serving {
 
 WebSocketSession::WebSocketSession(HttpServerState& server, tcp::socket socket, tcp::endpoint peer)
@@ -134,7 +136,8 @@ void WebSocketSession::pump() {
           {"scan_time_range", {frame_->oldest_scan_time_s, frame_->newest_scan_time_s}},
           {"settings_version", frame_->settings_version},
           {"schools", nlohmann::json::parse(frame_->schools_json, nullptr, false)},
-          {"school_events", nlohmann::json::parse(frame_->school_events_json, nullptr, false)}}
+          {"school_events", nlohmann::json::parse(frame_->school_events_json, nullptr, false)},
+          {"quality", quality_json(frame_->quality)}}
           .dump();
   writing_ = true;
   ws_.text(true);

@@ -72,7 +72,8 @@ class ScanStore {
   explicit ScanStore(std::uint32_t capacity, std::optional<double> time_to_live_s = std::nullopt,
                      std::uint32_t tile_grid = 1, NearField near_field = {}, Seabed seabed = {});
 
-  // Stores a validated scan whose timestamp is later than the newest stored one.
+  // Stores a validated scan whose timestamp is later than the newest stored one; a scan that
+  // starts a survey (io::Scan::starts_survey) first empties the store.
   LayerUpload insert(const io::Scan& scan);
 
   std::uint32_t capacity() const { return capacity_; }

@@ -5,8 +5,9 @@
 //
 //   wait_frames N                 N more frames shown
 //   wait_settled                  the frame shown was rendered with every command sent,
-//                                 every stored scan has been in a rendered frame, and no
-//                                 newer one came for 1.5 s (nothing left to render)
+//                                 every stored scan has been in a rendered frame, the
+//                                 newest is exact (not degraded by the frame-time budget),
+//                                 and no newer one came for 1.5 s (nothing left to render)
 //   wait_scans N                  N scans stored (the status says so)
 //   drag BUTTON X0 Y0 X1 Y1 [shift]   BUTTON left|right|middle, window pixels from the top left
 //   scroll NOTCHES

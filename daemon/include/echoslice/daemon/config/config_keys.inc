@@ -72,6 +72,7 @@ ECHOSLICE_RENDER_KEY(scan_max_height, "scan.max_height", Restart, No)
 ECHOSLICE_RENDER_KEY(scan_orthonormal_tolerance, "scan.orthonormal_tolerance", Restart, No)
 
 ECHOSLICE_DAEMON_KEY(daemon_max_frame_rate_hz, "daemon.max_frame_rate_hz", Restart)
+ECHOSLICE_DAEMON_KEY(daemon_frame_budget_ms, "daemon.frame_budget_ms", Restart)
 ECHOSLICE_DAEMON_KEY(daemon_status_interval_s, "daemon.status_interval_s", Restart)
 ECHOSLICE_DAEMON_KEY(daemon_run_for_s, "daemon.run_for_s", Once)
 ECHOSLICE_DAEMON_KEY(daemon_render_delay_s, "daemon.render_delay_s", Restart)

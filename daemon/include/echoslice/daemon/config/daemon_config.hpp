@@ -135,6 +135,13 @@ struct DaemonConfig {
 
   // [daemon]
   double max_frame_rate_hz = 10.0;  // frames at most this often, and only when scans arrived
+  // The frame-time budget (render/core/frame_quality.hpp): each frame's quality is chosen to
+  // render within it; none ("auto"): one frame period, 1 / max_frame_rate_hz; 0: no budget,
+  // every frame the configured image.
+  std::optional<double> frame_budget_ms;
+  double frame_budget_in_force_ms() const {
+    return frame_budget_ms ? *frame_budget_ms : 1e3 / max_frame_rate_hz;
+  }
   double status_interval_s = 10.0;  // a status line in the log this often (0: never)
   std::optional<double> run_for_s;  // stop by itself after this long (tests, demos)
   // Fault injection (tests, capacity planning): the render thread sleeps this long before

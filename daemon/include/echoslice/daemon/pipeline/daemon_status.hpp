@@ -13,6 +13,7 @@
 #include "echoslice/io/core/scan_metadata.hpp"
 #include "echoslice/io/wire/wire_protocol.hpp"
 #include "echoslice/reconstruction/school_detection.hpp"
+#include "echoslice/render/core/frame_quality.hpp"
 
 namespace echoslice::daemon {
 
@@ -116,6 +117,12 @@ struct DaemonStatus {
   std::uint64_t scans_without_own_frame = 0;  // frames skipped because the renderer lagged
   double frames_per_s = 0.0;
   double last_render_ms = 0.0;
+  // The frame-time budget (docs/rendering.md, "Frame budget"): the newest frame's quality,
+  // frames rendered at each level (index = level), the smoothed estimate of a full-quality
+  // frame (ms; 0 before the first frame).
+  render::FrameQuality quality;
+  std::vector<std::uint64_t> frames_at_level;
+  double full_quality_ms = 0.0;
   double newest_scan_time_s = 0.0;
   // Seconds since a scan last entered the store, by this machine's clock (the scans' own
   // times may be a replay's or a simulation's); negative before the first.

@@ -13,6 +13,8 @@
 
 #include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/render/core/camera.hpp"
+#include "echoslice/render/core/frame_quality.hpp"
+#include "echoslice/render/core/render_settings.hpp"
 
 namespace echoslice::daemon {
 
@@ -30,6 +32,11 @@ struct Frame {
   // what happened to schools since the previous frame ({"event", "school"} objects).
   std::string schools_json = "[]";
   std::string school_events_json = "[]";
+  // What the frame-time budget rendered it at (frame_quality.hpp), and the settings it
+  // degraded: those of the frame's configured image, camera and data defaults included
+  // (`echoslice bench live` renders them again for the PSNR of budgeted frames).
+  render::FrameQuality quality;
+  render::RenderSettings settings;
 };
 
 class LatestFrame {

@@ -31,6 +31,7 @@ struct EncodedFrame {
   std::uint32_t scans = 0;
   std::string schools_json = "[]";  // Frame's
   std::string school_events_json = "[]";
+  render::FrameQuality quality;
   std::string bytes;
   double encode_ms = 0.0;
 };

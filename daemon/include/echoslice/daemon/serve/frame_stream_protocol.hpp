@@ -36,6 +36,10 @@ struct StreamFrameHeader {
   double oldest_scan_time_s = 0.0;
   double newest_scan_time_s = 0.0;
   std::uint64_t payload_bytes = 0;
+  // The frame-time budget's level (frame_quality.hpp; 0: exactly the configured image) and
+  // whether the frame refines a still scene (offsets 25 and 26, zero before issue 24).
+  std::uint8_t quality_level = 0;
+  bool refining = false;
 };
 
 // "ESLH": the connection's default format and a line of text naming the server.

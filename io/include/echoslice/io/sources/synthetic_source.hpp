@@ -31,6 +31,23 @@ struct SyntheticSourceOptions {
 // back again (0 … n−1, n−2 … 1, 0 …) for the ultrasound sweep.
 std::uint32_t synthetic_lap_index(SyntheticKind kind, std::uint32_t scans_per_lap, std::uint64_t k);
 
+// The live scans of a synthetic source, without the source: scan k as the source hands it
+// over (its survey index, sequence k, the survey's clock running on at the rate), so that a
+// benchmark can render again what a daemon rendered.
+class SyntheticScans {
+ public:
+  explicit SyntheticScans(const SyntheticSourceOptions& options);
+  Scan scan(std::uint64_t k) const;
+  double rate_hz() const { return rate_hz_; }
+  double first_timestamp_s() const { return first_timestamp_s_; }
+
+ private:
+  SyntheticSourceOptions options_;
+  SyntheticSurvey survey_;
+  double rate_hz_ = 1.0;
+  double first_timestamp_s_ = 0.0;
+};
+
 class SyntheticSource final : public ScanSource {
  public:
   SyntheticSource(const SyntheticSourceOptions& options, ScanQueue& queue);
@@ -43,16 +60,14 @@ class SyntheticSource final : public ScanSource {
   void stop() override;
   bool running() const override { return !finished_.load(); }
 
-  double rate_hz() const { return rate_hz_; }
+  double rate_hz() const { return scans_.rate_hz(); }
 
  private:
   void run(std::stop_token stop);
 
   SyntheticSourceOptions options_;
-  SyntheticSurvey survey_;
+  SyntheticScans scans_;
   ScanQueue& queue_;
-  double rate_hz_ = 1.0;
-  double first_timestamp_s_ = 0.0;
   SourceCounters counters_;
   std::mutex mutex_;
   std::condition_variable_any wake_;  // waits for a scan's time; its stop_token wait ends at stop()

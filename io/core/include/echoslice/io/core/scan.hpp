@@ -43,6 +43,10 @@ struct Scan {
   // the geometry measures rows (ρ from a fan's apex; y in a cartesian image's plane), NaN for
   // a beam without a detection. Empty: none given; else one value per column.
   std::vector<float> bottom_range_m;
+  // The first scan of a new survey over the same ground (a looping replay's next lap): the
+  // store lets go of the scans before it, so laps never pile up in one place. Local to a
+  // process: not on the wire.
+  bool starts_survey = false;
 
   PixelRect valid_rect() const;
   // Intensity of pixel (u, v) normalised to [0, 1] (u8 / 255, u16 / 65535, f32 as stored).

@@ -43,6 +43,9 @@ struct FrameScene {
   std::span<const std::array<glm::dvec3, 8>> visible_corners;
   // The camera when the settings have none (framing.hpp); none: default_camera(bounds).
   std::optional<Camera> default_camera = {};
+  // The output's width / height when the settings' size is a scaled rendering of it
+  // (RenderSettings::render_scale); 0: the settings' own.
+  double aspect = 0.0;
 };
 
 // A shaded frame's occlusion grid (lateral metres in eye space at the reference depth, drifting
@@ -80,6 +83,7 @@ struct FramePlan {
   double span = 0.0;  // the planes' depth range
   double spacing = 0.0;
   std::uint32_t planes = 0;
+  std::uint32_t configured_planes = 0;  // without RenderSettings::max_planes
   bool shaded = false;
   bool back_to_front = false;  // a light behind the volume: far to near, `over`
   // (hexahedron, plane) pairs whose depth ranges overlap, in drawing order: plane by plane,

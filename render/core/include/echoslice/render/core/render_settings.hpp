@@ -82,7 +82,17 @@ struct RenderSettings {
   // the newest live scan's (io::ScanMetadata::db).
   bool colour_scale = false;
   SeabedStyle seabed_style = SeabedStyle::Seabed;
+  // What the frame-time budget trades for time (frame_quality.hpp); none and 1 render the
+  // settings above exactly. At most max_planes planes across the bounds' depth (the spacing
+  // widened to fit); the volume rendered at render_scale of width × height and scaled up to
+  // it (bilinear), the measures drawn at the full size.
+  std::optional<std::uint32_t> max_planes;
+  double render_scale = 1.0;
 };
+
+// The pixels the volume is rendered at: width × height at render_scale, at least 1 × 1.
+std::uint32_t render_width(const RenderSettings& settings);
+std::uint32_t render_height(const RenderSettings& settings);
 
 struct FrameStats {
   std::uint32_t planes = 0;
@@ -100,6 +110,7 @@ struct FrameStats {
   // say): the frame used the slice variant that samples both faces (docs/rendering.md,
   // Sampling).
   std::uint32_t mixed_face_hexahedra = 0;
+  std::uint32_t configured_planes = 0;  // the planes without the budget's max_planes
 };
 
 }  // namespace echoslice::render
