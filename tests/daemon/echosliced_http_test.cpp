@@ -566,11 +566,14 @@ FinalFrame final_frame(const testing::TempDir& dir, const std::string& budget_ms
     if (reply.status == 200) {
       final.status = json::parse(reply.body);
       const json& frames = final.status["frames"];
+      // Every scan stored and in a rendered frame, the newest frame exact.
+      const auto rendered = frames["rendered"].get<std::uint64_t>();
       if (final.status["store"]["stored"] == 30 && frames["quality"]["exact"] == true &&
-          frames["rendered"].get<std::uint64_t>() > 0) {
+          rendered > 0 && rendered + frames["scans_without_own_frame"].get<std::uint64_t>() >= 30) {
         auto png = HttpClient(port).get("/frame.png");
-        // The frame served is the newest: exact too (else a newer one is on its way).
-        if (png.status == 200 && png.headers["x-frame-quality"].rfind("level=0 exact=1 ", 0) == 0) {
+        // The frame served is that newest one (else a newer one is on its way).
+        if (png.status == 200 && png.headers["x-frame-number"] == std::to_string(rendered) &&
+            png.headers["x-frame-quality"].rfind("level=0 exact=1 ", 0) == 0) {
           final.png = png.body;
           final.quality_header = png.headers["x-frame-quality"];
           break;
@@ -585,7 +588,8 @@ FinalFrame final_frame(const testing::TempDir& dir, const std::string& budget_ms
 }
 
 // A budget of 1 ms cannot be met: every live frame is degraded, and each says so; once the
-// survey is still, the last frame is exact (level 0: the configured settings as they stand).
+// survey is still, the last frame is exact — bit for bit the final frame of a daemon without
+// a budget (the same scans, settings and camera).
 TEST(EchoslicedFrameBudget, DegradedFramesSaySoAndAStillSceneEndsOnTheExactImage) {
   testing::TempDir dir;
   const FinalFrame budgeted = final_frame(dir, "1");
@@ -601,10 +605,16 @@ TEST(EchoslicedFrameBudget, DegradedFramesSaySoAndAStillSceneEndsOnTheExactImage
   EXPECT_EQ(frames["quality"]["budget_ms"], 1.0);
   EXPECT_EQ(frames["quality"]["refining"], true);
 
-  const auto image = decode(dir, budgeted.png, ".png");
-  ASSERT_TRUE(image);
-  EXPECT_EQ(image->width, kWidth);
-  EXPECT_EQ(image->height, kHeight);
+  testing::TempDir other;  // its own status file and log, which say the port
+  const FinalFrame unbudgeted = final_frame(other, "0");
+  ASSERT_FALSE(unbudgeted.png.empty()) << unbudgeted.status.dump(2);
+  EXPECT_THAT(unbudgeted.quality_header, HasSubstr("refining=0 budget_ms=0"));
+  const auto a = decode(dir, budgeted.png, ".png");
+  const auto b = decode(dir, unbudgeted.png, ".png");
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->width, kWidth);
+  EXPECT_EQ(a->height, kHeight);
+  EXPECT_EQ(a->pixels, b->pixels) << "the still scene's frame is the configured image";
 }
 
 }  // namespace
