@@ -14,6 +14,7 @@ add_library(echoslice_io_core
   src/scan_bounds.cpp
   src/timestamp_order.cpp
   src/rgba_image.cpp
+  src/image_metrics.cpp
   src/scan_queue.cpp
   src/toml_reading.cpp
 )

@@ -5,6 +5,7 @@ add_executable(echoslice_io_core_tests
   core/timestamp_order_test.cpp
   core/scan_geometry_test.cpp
   core/little_endian_test.cpp
+  core/image_metrics_test.cpp
 )
 target_include_directories(echoslice_io_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_io_core_tests PRIVATE echoslice::io_core GTest::gmock GTest::gtest_main)

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "echoslice/io/core/image_metrics.hpp"
 #include "echoslice/io/synthetic/synthetic_survey.hpp"
 #include "echoslice/render/core/frame_quality.hpp"
 #include "echoslice/render/volume_renderer.hpp"
@@ -63,18 +64,6 @@ io::RgbaImage bilinear_upscale(const io::RgbaImage& small, std::uint32_t width,
   return out;
 }
 
-double psnr_db(const io::RgbaImage& a, const io::RgbaImage& b) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < a.pixels.size(); i += 4) {
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.pixels[i + c]) - double(b.pixels[i + c]);
-      sum += d * d;
-    }
-  }
-  const double mse = sum / (3.0 * static_cast<double>(a.pixels.size() / 4));
-  return mse == 0.0 ? 1e9 : 10.0 * std::log10(255.0 * 255.0 / mse);
-}
-
 // Shaded (the default light), black background: the composite adds nothing to the volume,
 // so the half-size frame's 8-bit pixels and the scaled one differ only by where each rounds.
 TEST_F(FrameQualityGL, HalfThePixelsIsTheHalfSizeFrameScaledUp) {
@@ -124,7 +113,7 @@ TEST_F(FrameQualityGL, FewerPlanesKeepThePictureAndTheCapIsTheCount) {
   const io::RgbaImage fewer = renderer.render(quarter);
   EXPECT_EQ(renderer.last_frame().planes, full_planes / 4);
   EXPECT_EQ(renderer.last_frame().configured_planes, full_planes);
-  EXPECT_GE(psnr_db(fewer, reference), 25.0);
+  EXPECT_GE(io::psnr_db(fewer, reference), 25.0);
 
   RenderSettings more = full;
   more.max_planes = full_planes + 10;  // a cap above the count changes nothing

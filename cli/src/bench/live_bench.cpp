@@ -26,6 +26,7 @@
 
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
+#include "echoslice/io/core/image_metrics.hpp"
 #include "echoslice/io/recordings/recording.hpp"
 #include "echoslice/io/sources/synthetic_source.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
@@ -41,18 +42,6 @@ using namespace echoslice::daemon;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double psnr_db(const io::RgbaImage& a, const io::RgbaImage& b) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < a.pixels.size(); i += 4) {
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.pixels[i + c]) - double(b.pixels[i + c]);
-      sum += d * d;
-    }
-  }
-  const double mse = sum / (3.0 * static_cast<double>(a.pixels.size() / 4));
-  return mse == 0.0 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 / mse);  // 99: identical
-}
 
 double percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0.0;
@@ -171,7 +160,7 @@ CaseReport run_case(const std::string& name, DaemonConfig config, const BenchLiv
           renderer.render(render::at_quality_level(frame->settings, frame->quality.level));
       report.reproduced += again.pixels == frame->image.pixels ? 1 : 0;
       const io::RgbaImage full = renderer.render(frame->settings);
-      report.psnr.push_back(psnr_db(frame->image, full));
+      report.psnr.push_back(io::psnr_db(frame->image, full));
       report.psnr_levels.push_back(frame->quality.level);
     }
   }
