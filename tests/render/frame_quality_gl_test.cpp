@@ -78,6 +78,7 @@ TEST_F(FrameQualityGL, HalfThePixelsIsTheHalfSizeFrameScaledUp) {
   scaled.height = 96;
   scaled.render_scale = 0.5;
   const io::RgbaImage frame = renderer.render(scaled);
+  const std::uint32_t scaled_planes = renderer.last_frame().planes;
   ASSERT_EQ(frame.width, 192u);
   ASSERT_EQ(frame.height, 96u);
   std::size_t lit = 0;
@@ -87,10 +88,9 @@ TEST_F(FrameQualityGL, HalfThePixelsIsTheHalfSizeFrameScaledUp) {
   // rounding, so a channel may differ by one level (two where both round apart).
   expect_images_close("frame_quality_half_pixels", frame, bilinear_upscale(small, 192, 96), 2, 0.0,
                       0.5);
-  EXPECT_EQ(renderer.last_frame().planes, [&] {
-    (void)renderer.render(half);
-    return renderer.last_frame().planes;
-  }()) << "the scaled frame's planes are the half-size frame's";
+  (void)renderer.render(half);
+  EXPECT_EQ(scaled_planes, renderer.last_frame().planes)
+      << "the scaled frame's planes are the half-size frame's";
 }
 
 // Opacity-corrected compositing keeps each path's opacity through fewer, thicker slabs; what

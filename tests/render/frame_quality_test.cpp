@@ -34,7 +34,7 @@ TEST(QualityLadder, LevelZeroIsTheConfiguredImageAndNoLevelCostsMoreThanTheOneAb
   EXPECT_FALSE(zero.max_planes);
   EXPECT_EQ(zero.render_scale, 1.0);
   EXPECT_EQ(zero.shadows.buffer_divisor, 4u);
-  EXPECT_TRUE(frame_quality(configured, 0).exact());
+  EXPECT_TRUE(frame_quality(zero, 0).exact());
   for (const std::uint32_t planes : {20u, 100u, 300u, 1550u, 8000u}) {
     for (std::uint32_t l = 1; l <= coarsest_quality_level(); ++l) {
       EXPECT_LE(quality_cost(l, planes), quality_cost(l - 1, planes)) << l << ", " << planes;
@@ -135,7 +135,7 @@ TEST(QualityController, AStillSceneIsRenderedExactly) {
 
 TEST(QualityController, TheRecordSaysWhatTheFrameWasRenderedAt) {
   RenderSettings configured;
-  FrameQuality q = frame_quality(configured, 9);
+  FrameQuality q = frame_quality(at_quality_level(configured, 9), 9);
   q.planes = 128;
   q.planes_per_step = 2;
   q.budget_ms = 100.0;
@@ -144,7 +144,7 @@ TEST(QualityController, TheRecordSaysWhatTheFrameWasRenderedAt) {
             "level=9 exact=0 planes=128 scale=0.5 shadow_divisor=4 planes_per_step=2 refining=0 "
             "budget_ms=100");
   configured.light.enabled = false;
-  EXPECT_EQ(frame_quality(configured, 0).shadow_divisor, 0u);
+  EXPECT_EQ(frame_quality(at_quality_level(configured, 0), 0).shadow_divisor, 0u);
 }
 
 }  // namespace

@@ -305,7 +305,6 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
           current.version != rendered_settings_version || !follower.settled();
       // A scene still for kStillAfter whose newest frame was degraded by the budget is
       // rendered once more, exactly (a live stream's gap between two pings is no stillness).
-      if (scans_since_frame > 0 || settings_changed) last_change = Clock::now();
       const bool refine_due =
           !in_flight && last_level && *last_level > 0 && Clock::now() - last_change >= still_after;
       // Wait for scans, but not past the next frame when one is already due.
@@ -333,9 +332,10 @@ void LiveDaemon::Impl::render_loop(std::promise<void>& ready) {
       const bool following = follow_newest_scans(current.choices, *renderer, follower, settings);
       const std::uint32_t level =
           quality.next_level(!changed, renderer->last_frame().configured_planes);
-      renderer->render_async(render::at_quality_level(settings, level));
+      const render::RenderSettings rendered = render::at_quality_level(settings, level);
+      renderer->render_async(rendered);
       in_flight_configured_planes = renderer->last_frame().configured_planes;
-      frame->quality = render::frame_quality(settings, level);
+      frame->quality = render::frame_quality(rendered, level);
       frame->quality.planes = renderer->last_frame().planes;
       frame->quality.planes_per_step = renderer->last_frame().planes_per_step;
       frame->quality.budget_ms = quality.budget_ms();

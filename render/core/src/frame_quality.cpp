@@ -67,8 +67,7 @@ RenderSettings at_quality_level(const RenderSettings& configured, std::uint32_t 
   return settings;
 }
 
-FrameQuality frame_quality(const RenderSettings& configured, std::uint32_t level) {
-  const RenderSettings settings = at_quality_level(configured, level);
+FrameQuality frame_quality(const RenderSettings& settings, std::uint32_t level) {
   FrameQuality quality;
   quality.level = level;
   quality.render_scale = settings.render_scale;

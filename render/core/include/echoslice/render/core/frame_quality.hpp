@@ -55,8 +55,8 @@ struct FrameQuality {
 
 // The configured settings at `level` of the ladder.
 RenderSettings at_quality_level(const RenderSettings& configured, std::uint32_t level);
-// The record of a frame rendered with at_quality_level(configured, level).
-FrameQuality frame_quality(const RenderSettings& configured, std::uint32_t level);
+// The record of a frame rendered with `settings` = at_quality_level(configured, level).
+FrameQuality frame_quality(const RenderSettings& settings, std::uint32_t level);
 // The record as one header line: "level=9 exact=0 planes=128 scale=0.5 shadow_divisor=4
 // planes_per_step=2 refining=0 budget_ms=100" (X-Frame-Quality).
 std::string quality_header(const FrameQuality& quality);
