@@ -86,12 +86,14 @@ void frame_header(const std::uint8_t* bytes) {
   std::memcpy(&newest, &header->newest_scan_time_s, 8);
   check(oldest == le(bytes + 32, 8) && newest == le(bytes + 40, 8),
         "a frame header's times are the float64 bits the document places");
+  check(header->quality_level == bytes[25] && header->refining == ((bytes[26] & 1) != 0),
+        "a frame header's quality level is byte 25 and its refining flag bit 0 of byte 26");
   const auto encoded = echoslice::daemon::encode_frame_header(*header);
-  check(std::equal(encoded.begin(), encoded.begin() + 25, bytes) &&
+  check(std::equal(encoded.begin(), encoded.begin() + 26, bytes) &&
             std::equal(encoded.begin() + 28, encoded.end(), bytes + 28),
         "a frame header encodes back to the bytes it was decoded from");
-  check(encoded[25] == 0 && encoded[26] == 0 && encoded[27] == 0,
-        "an encoded frame header's reserved bytes are zero");
+  check(encoded[26] == (bytes[26] & 1) && encoded[27] == 0,
+        "an encoded frame header's reserved bits are zero");
 }
 
 // Hello ("ESLH", 16-byte header, format at 8) and error ("ESLE", 12 bytes): u32 text length
