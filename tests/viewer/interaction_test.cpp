@@ -1,5 +1,6 @@
 // The viewer's input → commands, without a window: what a drag, a wheel and a key send, that
-// moves are coalesced, and the fast mode while a button is held.
+// moves are coalesced, and a drag sends camera moves only (the daemon's frame-time budget
+// degrades the frames while it moves).
 
 #include "echoslice/viewer/interaction.hpp"
 
@@ -47,7 +48,7 @@ std::vector<json> parsed(const Actions& actions) {
   return commands;
 }
 
-TEST(Interaction, ADragOrbitsOnceAFlushAtFastQualityThenRestoresFullQuality) {
+TEST(Interaction, ADragOrbitsOnceAFlushAndLeavesTheQualityToTheBudget) {
   Interaction interaction;
   interaction.adopt(
       R"({"render.planes": null, "render.sample_spacing": 0.25, "shadow.buffer_divisor": 2})");
@@ -55,25 +56,21 @@ TEST(Interaction, ADragOrbitsOnceAFlushAtFastQualityThenRestoresFullQuality) {
   // Forty cursor moves before the next displayed frame: one orbit command for all of them.
   for (int i = 1; i <= 40; ++i) interaction.handle(move(100 + i, 100 - i / 2.0), kFrame);
   auto commands = parsed(interaction.flush());
-  ASSERT_EQ(commands.size(), 2u);
-  EXPECT_EQ(commands[0]["set"]["render.planes"], 48);  // fast while the button is held
-  EXPECT_EQ(commands[0]["set"]["shadow.buffer_divisor"], 8);
+  ASSERT_EQ(commands.size(), 1u) << "a drag moves the camera and sets nothing";
   // 40 px right at 0.4°/px: the eye 16° the other way round (the scene follows the cursor);
   // 20 px up: 8° lower.
-  EXPECT_DOUBLE_EQ(commands[1]["camera"]["orbit_deg"][0].get<double>(), -16.0);
-  EXPECT_DOUBLE_EQ(commands[1]["camera"]["orbit_deg"][1].get<double>(), -8.0);
+  EXPECT_DOUBLE_EQ(commands[0]["camera"]["orbit_deg"][0].get<double>(), -16.0);
+  EXPECT_DOUBLE_EQ(commands[0]["camera"]["orbit_deg"][1].get<double>(), -8.0);
   EXPECT_TRUE(interaction.dragging());
   EXPECT_TRUE(interaction.flush().commands.empty());  // no move, nothing to send
 
   interaction.handle(move(150, 60), kFrame);
   interaction.handle(button(0, false, 150, 60), kFrame);
   commands = parsed(interaction.flush());
-  ASSERT_EQ(commands.size(), 2u);
+  ASSERT_EQ(commands.size(), 1u);
   EXPECT_DOUBLE_EQ(commands[0]["camera"]["orbit_deg"][0].get<double>(), -4.0);
-  // Full quality as adopted: the spacing the configuration had, the shadow divisor too.
-  EXPECT_EQ(commands[1]["set"]["render.sample_spacing"], 0.25);
-  EXPECT_EQ(commands[1]["set"]["shadow.buffer_divisor"], 2);
   EXPECT_FALSE(interaction.dragging());
+  EXPECT_TRUE(interaction.flush().commands.empty());
 }
 
 TEST(Interaction, ARightDragPansByFractionsOfTheFrameAndTheWheelZooms) {
@@ -85,14 +82,13 @@ TEST(Interaction, ARightDragPansByFractionsOfTheFrameAndTheWheelZooms) {
   wheel.scroll = 2.0;
   interaction.handle(wheel, kFrame);
   const auto commands = parsed(interaction.flush());
-  ASSERT_EQ(commands.size(), 2u);
+  ASSERT_EQ(commands.size(), 1u);
   // 50 px right of a 200 px high frame: the camera a quarter view left; 20 px up: 0.1 down.
-  EXPECT_DOUBLE_EQ(commands[1]["camera"]["pan"][0].get<double>(), -0.25);
-  EXPECT_DOUBLE_EQ(commands[1]["camera"]["pan"][1].get<double>(), -0.1);
-  EXPECT_NEAR(commands[1]["camera"]["zoom"].get<double>(), 1.15 * 1.15, 1e-12);
-  // Back to "auto" planes: nothing was adopted.
+  EXPECT_DOUBLE_EQ(commands[0]["camera"]["pan"][0].get<double>(), -0.25);
+  EXPECT_DOUBLE_EQ(commands[0]["camera"]["pan"][1].get<double>(), -0.1);
+  EXPECT_NEAR(commands[0]["camera"]["zoom"].get<double>(), 1.15 * 1.15, 1e-12);
   interaction.handle(button(1, false, 250, 80), kFrame);
-  EXPECT_EQ(parsed(interaction.flush()).back()["set"]["render.planes"], "auto");
+  EXPECT_TRUE(interaction.flush().commands.empty());
 }
 
 TEST(Interaction, AShiftDragMovesTheLightWithinWhatTheApertureAllows) {
@@ -101,10 +97,10 @@ TEST(Interaction, AShiftDragMovesTheLightWithinWhatTheApertureAllows) {
   interaction.handle(button(0, true, 100, 100, true), kFrame);
   interaction.handle(move(200, 100 - 1000), kFrame);  // far up: the tilt clamps
   const auto commands = parsed(interaction.flush());
-  ASSERT_EQ(commands.size(), 2u);
-  EXPECT_DOUBLE_EQ(commands[1]["set"]["light.azimuth"].get<double>(), 12.0 + 100 * 0.3);
-  EXPECT_DOUBLE_EQ(commands[1]["set"]["light.tilt"].get<double>(), 79.0);  // 89° − aperture
-  EXPECT_FALSE(commands[1].contains("camera"));
+  ASSERT_EQ(commands.size(), 1u);
+  EXPECT_DOUBLE_EQ(commands[0]["set"]["light.azimuth"].get<double>(), 12.0 + 100 * 0.3);
+  EXPECT_DOUBLE_EQ(commands[0]["set"]["light.tilt"].get<double>(), 79.0);  // 89° − aperture
+  EXPECT_FALSE(commands[0].contains("camera"));
   EXPECT_DOUBLE_EQ(interaction.state().light_tilt_deg, 79.0);
 }
 

@@ -183,13 +183,15 @@ TEST(ViewerWindow, RemoteModeShowsTheDaemonsFramesAndSendsItsCommands) {
   EXPECT_GT(bright_extent(a).pixels, kWidth * kHeight / 50);
   EXPECT_GT(testing::difference(a, b, 24).fraction_above, 0.02) << "the drag changed nothing";
 
-  // The drag's commands reached the daemon: fast quality, the orbit, full quality again.
+  // The drag's orbit reached the daemon and changed no setting: the budget degraded the frames
+  // while the view moved, and the still view's frame is exact (what wait_settled waits for).
   const auto reply = client.get("/status");
   ASSERT_EQ(reply.status, 200u);
   const auto daemon_status = nlohmann::json::parse(reply.body);
   EXPECT_EQ(daemon_status["controls"]["camera"], "explicit");
-  EXPECT_GE(daemon_status["control"]["accepted"].get<int>(), 3) << daemon_status.dump(2);
-  EXPECT_EQ(daemon_status["controls"]["render.planes"], nullptr);  // back to full ("auto")
+  EXPECT_GE(daemon_status["control"]["accepted"].get<int>(), 1) << daemon_status.dump(2);
+  EXPECT_EQ(daemon_status["controls"]["render.planes"], nullptr);  // "auto", as configured
+  EXPECT_EQ(daemon_status["frames"]["quality"]["exact"], true) << daemon_status.dump(2);
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(30s), 0) << daemon.output();
 }
@@ -210,15 +212,14 @@ TEST(ViewerWindow, ThePanelStaysLeftOfThePictureCentreWithALongSourceName) {
   const auto script = dir / "script.txt";
   std::ofstream(script) << "wait_scans 6\nwait_settled\nscreenshot p.png\nquit\n";
   constexpr int kWide = 640, kHigh = 360;
-  ChildProcess viewer({ECHOSLICE_VIEW_PATH, "--width", std::to_string(kWide), "--height",
-                       std::to_string(kHigh), "--set", "render.width=" + std::to_string(kWide),
-                       "--set", "render.height=" + std::to_string(kHigh), "--set",
-                       "render.background=[1, 1, 1]", "--screenshots", dir.path().string(),
-                       "--source",
-                       R"({type = "replay", path = ")" +
-                           (folder / "em2040-tampa-bay.kmall").string() + R"("})",
-                       "--script", script.string()},
-                      dir / "log.txt");
+  ChildProcess viewer(
+      {ECHOSLICE_VIEW_PATH, "--width", std::to_string(kWide), "--height", std::to_string(kHigh),
+       "--set", "render.width=" + std::to_string(kWide), "--set",
+       "render.height=" + std::to_string(kHigh), "--set", "render.background=[1, 1, 1]",
+       "--screenshots", dir.path().string(), "--source",
+       R"({type = "replay", path = ")" + (folder / "em2040-tampa-bay.kmall").string() + R"("})",
+       "--script", script.string()},
+      dir / "log.txt");
   const auto status = viewer.wait(120s);
   ASSERT_TRUE(status) << viewer.output();
   ASSERT_EQ(*status, 0) << viewer.output();
@@ -253,17 +254,17 @@ TEST(ViewerWindow, RecordingsFillTheWindowByDefault) {
     std::string source = R"({type = "replay", speed = 20, path = ")" +
                          (testing::shared_data_dir() / r.path).string() + "\"";
     if (*r.calibration) {
-      source += R"(, calibration = ")" + (testing::shared_data_dir() / r.calibration).string() +
-                "\"";
+      source +=
+          R"(, calibration = ")" + (testing::shared_data_dir() / r.calibration).string() + "\"";
     }
     source += "}";
     const auto script = dir / "script.txt";
     std::ofstream(script) << "wait_scans " << r.scans << "\nwait_settled\nscreenshot v.png\nquit\n";
-    ChildProcess viewer({ECHOSLICE_VIEW_PATH, "--no-panel", "--width", "384", "--height", "204",
-                         "--set", "render.width=384", "--set", "render.height=204", "--set",
-                         "render.colour_scale=false", "--screenshots", dir.path().string(),
-                         "--source", source, "--script", script.string()},
-                        dir / "log.txt");
+    ChildProcess viewer(
+        {ECHOSLICE_VIEW_PATH, "--no-panel", "--width", "384", "--height", "204", "--set",
+         "render.width=384", "--set", "render.height=204", "--set", "render.colour_scale=false",
+         "--screenshots", dir.path().string(), "--source", source, "--script", script.string()},
+        dir / "log.txt");
     const auto status = viewer.wait(120s);
     ASSERT_TRUE(status) << r.name << ": " << viewer.output();
     ASSERT_EQ(*status, 0) << viewer.output();

@@ -48,17 +48,6 @@ void Interaction::adopt(const std::string& controls_json) {
   }
   state_.transfer_preset = c.value(keys::render_transfer_function, state_.transfer_preset);
   state_.shadow_preset = c.value(keys::shadow_transfer_function, state_.shadow_preset);
-  if (!fast_) {  // while fast, the state shows the fast settings, not the full ones
-    quality_.planes = c.contains(keys::render_planes) && c[keys::render_planes].is_number()
-                          ? c[keys::render_planes].dump()
-                          : "\"auto\"";
-    quality_.sample_spacing_m.reset();
-    if (c.contains(keys::render_sample_spacing) && c[keys::render_sample_spacing].is_number()) {
-      quality_.sample_spacing_m = c[keys::render_sample_spacing].get<double>();
-    }
-    quality_.shadow_buffer_divisor =
-        c.value(keys::shadow_buffer_divisor, quality_.shadow_buffer_divisor);
-  }
 }
 
 void Interaction::adopt_view(const std::string& view_json) {
@@ -78,14 +67,6 @@ void Interaction::handle(const render::InputEvent& event, const render::Presente
         const DragKind kind =
             event.button == 0 ? (event.shift ? DragKind::Light : DragKind::Orbit) : DragKind::Pan;
         drag_ = Drag{kind, event.button, event.x, event.y};
-        if (!fast_) {
-          fast_ = true;
-          pending_.commands.push_back(
-              json{{"set",
-                    {{keys::render_planes, options_.fast_planes},
-                     {keys::shadow_buffer_divisor, options_.fast_shadow_divisor}}}}
-                  .dump());
-        }
       } else if (!event.pressed && drag_ && drag_->button == event.button) {
         flush_drag_ = true;
       }
@@ -151,14 +132,6 @@ Actions Interaction::flush() {
   if (flush_drag_) {
     flush_drag_ = false;
     drag_.reset();
-    fast_ = false;
-    json full = {{keys::shadow_buffer_divisor, quality_.shadow_buffer_divisor}};
-    if (quality_.sample_spacing_m) {
-      full[keys::render_sample_spacing] = *quality_.sample_spacing_m;
-    } else {
-      full[keys::render_planes] = json::parse(quality_.planes);
-    }
-    pending_.commands.push_back(json{{"set", full}}.dump());
   }
   return std::exchange(pending_, {});
 }

@@ -161,7 +161,8 @@ void add_live_bench(CLI::App& bench, Commands& commands) {
       "live",
       "echosliced's pipeline with its frame-time budget on the default synthetic survey at 10 "
       "pings/s and on its replay at 20 pings/s: frames/s, scan-to-frame p50/p99, scans in a "
-      "frame of their own, quality levels, PSNR of budgeted frames against full quality");
+      "frame of their own, quality levels, PSNR of budgeted frames against full quality; a "
+      "looped sweep's frame times lap by lap");
   command->add_option("--seconds", options.seconds, "Seconds per case")
       ->check(CLI::Range(5.0, 3600.0))
       ->capture_default_str();
@@ -180,6 +181,9 @@ void add_live_bench(CLI::App& bench, Commands& commands) {
       ->add_option("--budget-ms", options.budget_ms,
                    "daemon.frame_budget_ms (default: auto, one frame period)")
       ->check(CLI::Range(0.0, 60000.0));
+  command->add_flag("--ladder", options.ladder,
+                    "Also render the live case's last sampled scans at every quality level: "
+                    "time and PSNR against level 0");
   command->add_option("--json", state->json, "Write the JSON report to this file");
   commands.push_back({command, [state] { return state->run(run_bench_live); }});
 }

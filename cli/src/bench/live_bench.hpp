@@ -4,7 +4,8 @@
 // replayed at 20 pings/s — at the default size and shading: frames/s, scan-to-frame latency,
 // the share of scans shown in a frame of their own, the quality levels used, and the PSNR of
 // budgeted frames against the full-quality frame of the same scans (rendered again after the
-// run from the frame's own settings).
+// run from the frame's own settings); and a short sweep replayed in a loop with the budget
+// off, whose frame times must not grow from lap to lap.
 
 #include <cstdint>
 #include <filesystem>
@@ -18,6 +19,9 @@ struct BenchLiveOptions {
   std::uint32_t height = 407;
   std::uint32_t psnr_frames = 6;    // budgeted frames of each case rendered again at full quality
   std::optional<double> budget_ms;  // daemon.frame_budget_ms; none: "auto"
+  // Every level of the ladder rendered from the first case's last sampled frame: its time and
+  // its PSNR against level 0 (what the ladder's order is chosen from).
+  bool ladder = false;
   std::optional<std::filesystem::path> json;
 };
 

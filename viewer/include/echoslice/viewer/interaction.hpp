@@ -1,11 +1,11 @@
 #pragma once
 // The viewer's input → control commands (docs/protocol.md, "Control"), GL-free and
 // window-free so that it is tested without either. Mouse moves are coalesced: a drag becomes
-// at most one command per displayed frame (flush). While a button is held the view renders
-// fast (fewer planes, a coarser shadow buffer; Paper D, D.6), and at full quality once still.
+// at most one command per displayed frame (flush). What a moving view costs is the daemon's
+// frame-time budget's to hold (docs/rendering.md, "Frame budget"): a drag sends camera moves
+// only, and the frames come degraded while it moves and exact once it is still.
 
 #include <array>
-#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -30,19 +30,10 @@ struct ViewState {
   std::string shadow_preset = "default";
 };
 
-// Full quality: what the settings were before a drag (render.planes "auto": from the data).
-struct Quality {
-  std::string planes = "\"auto\"";  // a JSON value: a count, or "auto"
-  std::optional<double> sample_spacing_m;
-  std::uint32_t shadow_buffer_divisor = 4;
-};
-
 struct InteractionOptions {
   double orbit_deg_per_px = 0.4;
   double zoom_per_notch = 1.15;
   double light_deg_per_px = 0.3;
-  std::uint32_t fast_planes = 48;  // while dragging
-  std::uint32_t fast_shadow_divisor = 8;
   double threshold_step = 0.05;
 };
 
@@ -96,13 +87,11 @@ class Interaction {
 
   InteractionOptions options_;
   ViewState state_;
-  Quality quality_;
   std::optional<Drag> drag_;
   double cursor_x_ = 0.0, cursor_y_ = 0.0;
   render::PresentedRect frame_;
   double pending_zoom_ = 1.0;
   bool light_moved_ = false;
-  bool fast_ = false;
   bool flush_drag_ = false;  // the button came up: end the drag at the next flush
   Actions pending_;
 };
