@@ -43,6 +43,16 @@ function showJpeg(bytes) {
   frame.src = url;
 }
 
+// Each part's X-Frame-Quality (docs/protocol.md): what the frame-time budget gave up for it.
+function describeQuality(header) {
+  const q = Object.fromEntries(header.trim().split(/\s+/).map((pair) => pair.split('=')));
+  if (q.exact === '1') return q.refining === '1' ? 'exact (the still view, refined)' : 'exact';
+  const scale = Number(q.scale);
+  const size = scale < 1 ? ` at ${Math.round(scale * 100)} % of each side` : '';
+  return `reduced to hold ${q.budget_ms} ms a frame: ${q.planes} planes${size} ` +
+         `(level ${q.level}); exact once the view is still`;
+}
+
 async function readStream() {
   // The token in the query as well as the header: a plain MJPEG player (VLC, ffplay) of the
   // same URL can only send the query.
@@ -70,6 +80,8 @@ async function readStream() {
       const end = start + Number(length[1]);
       if (pending.length < end) break;
       showJpeg(pending.slice(start, end));
+      const quality = /^x-frame-quality:\s*(.*)$/im.exec(head);
+      if (quality) $('frame-quality').textContent = describeQuality(quality[1]);
       pending = pending.slice(end);
     }
   }

@@ -306,7 +306,9 @@ TOKEN = "viewer-test-token-0123"  # http.control_token needs 16 characters or mo
 
 def case_frames(echosliced, chromium, chromedriver, out):
     # The synthetic sonar: 10 pings a second, forever; commands need the token.
-    daemon = Daemon(echosliced, out, ["--set", f"http.control_token={TOKEN}"])
+    # A budget of 1 ms: every live frame is a reduced one, which the page must say.
+    daemon = Daemon(echosliced, out, ["--set", f"http.control_token={TOKEN}",
+                                      "--set", "daemon.frame_budget_ms=1"])
     browser = None
     try:
         browser = Browser(chromium, chromedriver, out)
@@ -328,6 +330,13 @@ def case_frames(echosliced, chromium, chromedriver, out):
             lambda t: t if "frames/s" in t and "HTTP clients" in t else None)(
                 browser.text("status")), 10)
         print(f"frames: #status: {status}")
+        # Each part's X-Frame-Quality, in words: exact, or what the budget reduced.
+        quality = eventually("#frame-quality filled in from X-Frame-Quality", lambda: (
+            lambda t: t if t != "–" else None)(browser.text("frame-quality")), 10)
+        if not re.fullmatch(r"reduced to hold 1 ms a frame: \d+ planes( at \d+ % of each "
+                            r"side)? \(level \d+\); exact once the view is still", quality):
+            raise Failure(f"#frame-quality {quality!r} is not what X-Frame-Quality says in words")
+        print(f"frames: #frame-quality: {quality}")
         # The colour scale from /status "view": synthetic sonar is Sv in dB; the strip drawn.
         units = eventually("#colour-scale-units filled in from /status view", lambda: (
             lambda t: t if t else None)(browser.text("colour-scale-units")), 10)
@@ -469,6 +478,9 @@ def case_light_drag(echosliced, chromium, chromedriver, out):
                           f"({before['hash']} -> {again['hash']}): the check below would "
                           f"not tell the light's change from another")
         browser.screenshot(os.path.join(out, "before-light-drag.png"))
+        # A still scene's frame is the exact one (the budget refines it once nothing changes).
+        eventually("#frame-quality saying the still frame is exact",
+                   lambda: browser.text("frame-quality").startswith("exact"), 10)
 
         # A real pointer drag of the slider's thumb from its value to about 70°.
         slider = browser.element("#light-tilt")
