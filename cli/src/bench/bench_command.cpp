@@ -181,6 +181,9 @@ void add_live_bench(CLI::App& bench, Commands& commands) {
       ->add_option("--budget-ms", options.budget_ms,
                    "daemon.frame_budget_ms (default: auto, one frame period)")
       ->check(CLI::Range(0.0, 60000.0));
+  command->add_option("--tiles", options.tiles, "render.tiles: each scan cut into N × N tiles")
+      ->check(CLI::Range(1u, 64u))
+      ->capture_default_str();
   command->add_flag("--ladder", options.ladder,
                     "Also render the live case's last sampled scans at every quality level: "
                     "time and PSNR against level 0");

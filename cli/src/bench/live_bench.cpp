@@ -202,6 +202,7 @@ CaseReport run_case(const std::string& name, DaemonConfig config, const BenchLiv
 DaemonConfig pinned_config(const BenchLiveOptions& options) {
   DaemonConfig config = default_daemon_config();
   config.render.capacity = 256;
+  config.render.tile_grid = options.tiles;
   config.render.settings.width = options.width;
   config.render.settings.height = options.height;
   config.render.settings.light.enabled = true;
@@ -426,8 +427,8 @@ int run_bench_live(const BenchLiveOptions& options) {
 
     fmt::print(
         "echoslice bench live — echosliced's pipeline in process, {}×{} shaded, store of 256, "
-        "daemon.max_frame_rate_hz 10, daemon.frame_budget_ms {}\n",
-        options.width, options.height,
+        "render.tiles {}, daemon.max_frame_rate_hz 10, daemon.frame_budget_ms {}\n",
+        options.width, options.height, options.tiles,
         options.budget_ms ? fmt::format("{:g}", *options.budget_ms) : std::string("auto (100)"));
     fmt::print("  {:<34} {:>6} {:>8} {:>8} {:>9}\n", "case", "fps", "p50 ms", "p99 ms", "own");
     nlohmann::json all = nlohmann::json::array();

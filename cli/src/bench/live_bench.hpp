@@ -22,6 +22,7 @@ struct BenchLiveOptions {
   // Every level of the ladder rendered from the first case's last sampled frame: its time and
   // its PSNR against level 0 (what the ladder's order is chosen from).
   bool ladder = false;
+  std::uint32_t tiles = 8;  // render.tiles (the default configuration's)
   std::optional<std::filesystem::path> json;
 };
 

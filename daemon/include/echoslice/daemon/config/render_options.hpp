@@ -17,7 +17,9 @@ namespace echoslice::daemon {
 struct RenderOptions {
   std::optional<std::uint32_t> capacity;  // store size; none: every scan of the survey
   std::optional<double> time_to_live_s;
-  std::uint32_t tile_grid = 1;
+  // 8 × 8 tiles: most of a sonar fan's water column and much of an ultrasound frame are
+  // transparent and left out (docs/performance.md, "The frame-time budget").
+  std::uint32_t tile_grid = 8;
   // Ultrasound's saturated near field is left out unless the configuration says otherwise.
   reconstruction::NearField near_field = {reconstruction::NearField::Mode::Saturated};
   // Sonar's sea bottom is found (or the sounder's taken) and the seabed marked unless it says
