@@ -9,6 +9,9 @@
 # servers that read it — their tests and the remote viewer link it alone. echoslice::daemon
 # adds the pipeline: sources, the render thread (GL, through echoslice::render), process limits.
 pkg_check_modules(turbojpeg REQUIRED IMPORTED_TARGET libturbojpeg)
+# H.264 video (serve/video/): GStreamer's appsrc/appsink, x264enc, hlssink2 and its RTSP server.
+pkg_check_modules(gstreamer REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app-1.0
+                  gstreamer-video-1.0 gstreamer-rtsp-server-1.0)
 add_library(echoslice_daemon_core
   src/config/config_value.cpp
   src/config/render_keys.cpp
@@ -32,13 +35,17 @@ add_library(echoslice_daemon_core
   src/serve/frame_stream_protocol.cpp
   src/serve/frame_stream_server.cpp
   src/serve/web_assets.cpp
+  src/serve/video/h264_sei.cpp
+  src/serve/video/video_metadata.cpp
+  src/serve/video/video_streamer.cpp
 )
 add_library(echoslice::daemon_core ALIAS echoslice_daemon_core)
 target_include_directories(echoslice_daemon_core PUBLIC include PRIVATE src)
 target_link_libraries(echoslice_daemon_core
   PUBLIC echoslice::io echoslice::render_core echoslice::filter nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus Boost::headers
-          spdlog::spdlog Threads::Threads PkgConfig::turbojpeg PkgConfig::OpenImageIO)
+          spdlog::spdlog Threads::Threads PkgConfig::turbojpeg PkgConfig::OpenImageIO
+          PkgConfig::gstreamer)
 echoslice_target_defaults(echoslice_daemon_core)
 
 add_library(echoslice_daemon

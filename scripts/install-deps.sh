@@ -12,6 +12,12 @@ packages=(
   zlib1g-dev libpugixml-dev libopenigtlink-dev
   libgtest-dev libgmock-dev xvfb xauth clang libclang-rt-14-dev glslang-tools
   python3 chromium chromium-driver
+  # H.264 video (output.rtsp, output.hls): GStreamer's appsrc/appsink, x264enc (plugins-ugly),
+  # h264parse and hlssink2 (plugins-bad), rtph264pay (plugins-good), its RTSP server; ffmpeg's
+  # ffprobe and ffmpeg are the tests' clients.
+  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev libgstrtspserver-1.0-dev
+  gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad
+  gstreamer1.0-plugins-ugly ffmpeg
 )
 
 missing=()

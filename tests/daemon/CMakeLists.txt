@@ -2,7 +2,8 @@
 # controls (no label), the HTTP and frame-stream servers with frames the test publishes
 # (network). The daemon itself run as a user runs it: it renders (gl), on sockets (network).
 add_executable(echoslice_daemon_tests config/render_config_test.cpp config/daemon_config_test.cpp
-  config/config_changes_test.cpp config/config_keys_test.cpp control/controls_test.cpp)
+  config/config_changes_test.cpp config/config_keys_test.cpp control/controls_test.cpp
+  serve/h264_sei_test.cpp)
 target_include_directories(echoslice_daemon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 target_link_libraries(echoslice_daemon_tests PRIVATE echoslice::daemon_core fmt::fmt GTest::gmock
   GTest::gtest_main)
@@ -63,6 +64,18 @@ echoslice_target_defaults(echosliced_http_tests)
 gtest_discover_tests(echosliced_http_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
 echoslice_test_labels(echosliced_http_tests gl network)
+
+# echosliced's H.264 video with real clients: ffprobe and ffmpeg over RTSP and HLS.
+add_executable(echosliced_video_tests echosliced_video_test.cpp)
+target_include_directories(echosliced_video_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(echosliced_video_tests PRIVATE nlohmann_json::nlohmann_json fmt::fmt
+  PkgConfig::OpenImageIO Boost::headers Threads::Threads GTest::gtest_main)
+target_compile_definitions(echosliced_video_tests PRIVATE ECHOSLICED_PATH="$<TARGET_FILE:echosliced>")
+add_dependencies(echosliced_video_tests echosliced)
+echoslice_target_defaults(echosliced_video_tests)
+gtest_discover_tests(echosliced_video_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${ECHOSLICE_GL_TEST_ENVIRONMENT}")
+echoslice_test_labels(echosliced_video_tests gl network)
 
 # The HTTP server in process, frames published by the test (no GL context).
 add_executable(echoslice_http_tests serve/http_server_test.cpp serve/http_control_test.cpp

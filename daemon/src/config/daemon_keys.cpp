@@ -168,6 +168,41 @@ json get_output_frame_stream_max_clients(const DaemonConfig& c) {
   return c.frame_stream.max_clients;
 }
 
+void set_output_rtsp(const ConfigValue& n, const Where& w, DaemonConfig& c,
+                     const std::filesystem::path& /*base*/) {
+  const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no RTSP server");
+  c.video.rtsp = !value.empty();
+  if (!c.video.rtsp) return;
+  const TcpListenSource at = endpoint(value, w);
+  c.video.rtsp_address = at.address;
+  c.video.rtsp_port = at.port;
+}
+json get_output_rtsp(const DaemonConfig& c) {
+  return c.video.rtsp ? json(endpoint_text(c.video.rtsp_address, c.video.rtsp_port)) : json("");
+}
+
+void set_output_hls(const ConfigValue& n, const Where& w, DaemonConfig& c,
+                    const std::filesystem::path& /*base*/) {
+  c.video.hls_directory = path_or_none(n, w, {});
+}
+json get_output_hls(const DaemonConfig& c) { return c.video.hls_directory.string(); }
+
+void set_output_video_bitrate_kbps(const ConfigValue& n, const Where& w, DaemonConfig& c,
+                                   const std::filesystem::path& /*base*/) {
+  c.video.bitrate_kbps = positive_integer(n, w, 100000);
+}
+json get_output_video_bitrate_kbps(const DaemonConfig& c) { return c.video.bitrate_kbps; }
+
+void set_output_video_keyframe_interval_s(const ConfigValue& n, const Where& w, DaemonConfig& c,
+                                          const std::filesystem::path& /*base*/) {
+  const double value = non_negative_number(n, w);
+  if (value < 0.1 || value > 60.0) fail(w, fmt::format("is {} (must be 0.1 to 60 seconds)", value));
+  c.video.keyframe_interval_s = value;
+}
+json get_output_video_keyframe_interval_s(const DaemonConfig& c) {
+  return c.video.keyframe_interval_s;
+}
+
 void set_http_listen(const ConfigValue& n, const Where& w, DaemonConfig& c,
                      const std::filesystem::path& /*base*/) {
   const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no HTTP server");

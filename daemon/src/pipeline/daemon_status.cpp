@@ -122,6 +122,19 @@ std::string status_json(const DaemonStatus& status) {
                             {"bytes_sent", f.bytes_sent},
                             {"jpeg", {{"encoded", f.jpeg_encoded}, {"last_ms", f.last_jpeg_ms}}}};
   }
+  if (status.video) {
+    const VideoStatus& v = *status.video;
+    json["video"] = {{"rtsp", v.rtsp_url},
+                     {"hls", v.hls_directory.string()},
+                     {"rate_hz", v.rate_hz},
+                     {"bitrate_kbps", v.bitrate_kbps},
+                     {"pictures", v.pictures},
+                     {"repeated", v.repeated},
+                     {"bytes", v.bytes},
+                     {"rtsp_clients", v.rtsp_clients},
+                     {"rtsp_clients_total", v.rtsp_clients_total},
+                     {"last_encode_ms", v.last_encode_ms}};
+  }
   // Source descriptions come from configuration files, which need not be UTF-8.
   return json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
@@ -315,6 +328,19 @@ std::string metrics_text(const DaemonStatus& status) {
     out.family("echoslice_frame_stream_bytes_sent_total", "counter",
                "Bytes sent on the raw frame stream (headers and payloads), all clients.");
     out.sample(f.bytes_sent);
+  }
+  if (status.video) {
+    const VideoStatus& v = *status.video;
+    out.family("echoslice_video_pictures_total", "counter",
+               "H.264 pictures encoded (output.rtsp, output.hls).");
+    out.sample(v.pictures);
+    out.family("echoslice_video_repeated_pictures_total", "counter",
+               "H.264 pictures that repeat the frame before (the renderer slower than the video).");
+    out.sample(v.repeated);
+    out.family("echoslice_video_bytes_total", "counter", "H.264 bytes encoded, SEI included.");
+    out.sample(v.bytes);
+    out.family("echoslice_video_rtsp_clients", "gauge", "RTSP clients connected.");
+    out.sample(v.rtsp_clients);
   }
   return std::move(out).text();
 }

@@ -77,6 +77,12 @@ void LiveDaemon::serve(std::unique_ptr<FrameStreamServer> frame_stream,
   if (http) d.http = std::move(http);
 }
 
+void LiveDaemon::serve_video(std::unique_ptr<VideoStreamer> video) {
+  Impl& d = *impl_;
+  std::lock_guard lock(d.servers_mutex);
+  d.video = std::move(video);
+}
+
 LiveDaemon::~LiveDaemon() { stop(); }
 
 int LiveDaemon::run(const std::function<bool()>& should_stop) {
@@ -108,9 +114,11 @@ void LiveDaemon::stop() {
     std::unique_lock lock(d.servers_mutex);
     HttpServer* http = d.http.get();
     FrameStreamServer* frame_stream = d.frame_stream.get();
+    VideoStreamer* video = d.video.get();
     lock.unlock();
     if (http) http->stop();
     if (frame_stream) frame_stream->stop();
+    if (video) video->stop();
   }
   if (d.render_failed.load()) {
     // Nothing takes scans any more: the queues first, so that a source or stage blocked

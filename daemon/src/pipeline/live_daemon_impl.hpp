@@ -22,6 +22,7 @@
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
 #include "echoslice/daemon/serve/frame_stream_server.hpp"
 #include "echoslice/daemon/serve/http_server.hpp"
+#include "echoslice/daemon/serve/video/video_streamer.hpp"
 #include "echoslice/filter/filter_stage.hpp"
 #include "echoslice/io/core/scan_queue.hpp"
 #include "echoslice/io/sources/scan_source.hpp"
@@ -133,6 +134,7 @@ struct LiveDaemon::Impl {
   mutable std::mutex servers_mutex;
   std::unique_ptr<HttpServer> http;
   std::unique_ptr<FrameStreamServer> frame_stream;
+  std::unique_ptr<VideoStreamer> video;
   // The servers' status, those handed over so far.
   void add_server_status(DaemonStatus& s) const;
 

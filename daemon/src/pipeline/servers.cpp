@@ -5,6 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "echoslice/daemon/serve/video/video_streamer.hpp"
+
 namespace echoslice::daemon {
 
 void start_servers(LiveDaemon& daemon) {
@@ -22,8 +24,10 @@ void start_servers(LiveDaemon& daemon) {
   if (config.http.enabled) {
     // The status route reads the frame stream's status: it is the daemon's from here on.
     daemon.serve(std::move(frame_stream), nullptr);
+    HttpConfig http_config = config.http;
+    http_config.hls_directory = config.video.hls_directory;
     http = std::make_unique<HttpServer>(
-        config.http, daemon.frames(), [&daemon] { return daemon.snapshot(); },
+        http_config, daemon.frames(), [&daemon] { return daemon.snapshot(); },
         [&daemon](std::string_view command) {
           const auto latest = daemon.frames().latest();
           return daemon.controls().apply(command,
@@ -35,6 +39,10 @@ void start_servers(LiveDaemon& daemon) {
     spdlog::info("serving {}", http->url());
   }
   daemon.serve(std::move(frame_stream), std::move(http));
+  if (config.video.enabled()) {
+    daemon.serve_video(
+        std::make_unique<VideoStreamer>(config.video, daemon.frames(), config.max_frame_rate_hz));
+  }
 }
 
 }  // namespace echoslice::daemon

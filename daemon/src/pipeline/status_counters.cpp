@@ -2,6 +2,7 @@
 // status interval, and the status line of the log.
 
 #include <fstream>
+#include <tuple>
 
 #include "pipeline/live_daemon_impl.hpp"
 
@@ -91,12 +92,13 @@ DaemonStatus LiveDaemon::Impl::status() {
 }
 
 void LiveDaemon::Impl::add_server_status(DaemonStatus& s) const {
-  const auto [h, f] = [this] {
+  const auto [h, f, v] = [this] {
     std::lock_guard lock(servers_mutex);
-    return std::pair(http.get(), frame_stream.get());
+    return std::tuple(http.get(), frame_stream.get(), video.get());
   }();
   if (h) s.http = h->status();
   if (f) s.frame_stream = f->status();
+  if (v) s.video = v->status();
 }
 
 // The rates of the last interval; the interval is left alone.

@@ -5,6 +5,9 @@
 
 #include "serve/http/http_session.hpp"
 
+#include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -139,6 +142,9 @@ void HttpSession::handle(http::request<http::string_body> request) {
     return;
   }
   if (target == "/stream.mjpg") return start_stream(version);
+  if (target.starts_with("/hls/") && !server_.config.hls_directory.empty()) {
+    return send_hls_file(target.substr(5), version, keep_alive);
+  }
   if (const auto asset = web_asset(target)) {
     return send(http::status::ok, asset->content_type, std::string(asset->body), version,
                 keep_alive);
@@ -149,6 +155,30 @@ void HttpSession::handle(http::request<http::string_body> request) {
                         "/frame.png, /stream.mjpg, /ws, POST /control)\n",
                         target, web_asset_paths()),
             version, keep_alive);
+}
+
+// output.hls's playlist and segments, by name only (no folders, nothing but what hlssink2
+// writes: live.m3u8 and segmentNNNNN.ts).
+void HttpSession::send_hls_file(std::string_view name, unsigned version, bool keep_alive) {
+  const bool playlist = name == "live.m3u8";
+  const bool segment =
+      name.size() > 10 && name.starts_with("segment") && name.ends_with(".ts") &&
+      std::all_of(name.begin() + 7, name.end() - 3, [](char c) { return c >= '0' && c <= '9'; });
+  std::string body;
+  if (playlist || segment) {
+    std::ifstream in(server_.config.hls_directory / std::string(name), std::ios::binary);
+    if (in.is_open()) {
+      body.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      if (!in.bad()) {
+        return send(http::status::ok, playlist ? "application/vnd.apple.mpegurl" : "video/mp2t",
+                    std::move(body), version, keep_alive);
+      }
+    }
+  }
+  server_.bad_requests.fetch_add(1);
+  send_text(http::status::not_found,
+            fmt::format("/hls/{} not found (the playlist is /hls/live.m3u8)\n", name), version,
+            keep_alive);
 }
 
 void HttpSession::handle_control(const http::request<http::string_body>& request) {

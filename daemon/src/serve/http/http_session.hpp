@@ -39,6 +39,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void send_frame(const std::shared_ptr<const EncodedFrame>& frame, const char* type,
                   unsigned version, bool keep_alive);
+  void send_hls_file(std::string_view name, unsigned version, bool keep_alive);
   void send_text(http::status status, std::string text, unsigned version, bool keep_alive,
                  bool allow_get = false, bool retry_later = false);
   void send(http::status status, const char* type, std::string body, unsigned version,

@@ -111,6 +111,8 @@ struct HttpConfig {
   std::string control_token;
   // Per connection: requests (and WebSocket commands) over this rate are answered 429.
   std::uint32_t max_requests_per_s = 50;
+  // output.hls's folder, served at /hls/ (set by the daemon from output.hls; empty: none).
+  std::filesystem::path hls_directory;
 };
 
 // output.frame_stream*: the raw TCP frame stream for native clients (docs/protocol.md, "Raw
@@ -122,6 +124,18 @@ struct FrameStreamConfig {
   std::uint32_t max_clients = 16;
   FramePixelFormat format = FramePixelFormat::Jpeg;  // a client may choose another
   std::uint32_t jpeg_quality = 85;                   // http.jpeg_quality's, set by the daemon
+};
+
+// output.rtsp, output.hls, output.video_*: the frames as H.264 video (serve/video/
+// video_streamer.hpp; docs/protocol.md, "Video"); off unless output.rtsp or output.hls is set.
+struct VideoConfig {
+  bool rtsp = false;  // rtsp://ADDRESS:PORT/live
+  std::string rtsp_address = "127.0.0.1";
+  std::uint16_t rtsp_port = 8554;       // 0: any free port (the log and the status say which)
+  std::filesystem::path hls_directory;  // playlist live.m3u8 and its segments; empty: no HLS
+  std::uint32_t bitrate_kbps = 500;
+  double keyframe_interval_s = 2.0;
+  bool enabled() const { return rtsp || !hls_directory.empty(); }
 };
 
 struct DaemonConfig {
@@ -153,6 +167,7 @@ struct DaemonConfig {
   double frame_file_interval_s = 1.0;  // the file is rewritten at most this often
   std::filesystem::path status_file;   // JSON status, rewritten with each status line
   FrameStreamConfig frame_stream;
+  VideoConfig video;
 
   HttpConfig http;  // [http]
 };

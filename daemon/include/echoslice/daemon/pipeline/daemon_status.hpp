@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,6 +71,20 @@ struct FrameStreamStatus {
   std::uint64_t bytes_sent = 0;
   std::uint64_t jpeg_encoded = 0;
   double last_jpeg_ms = 0.0;
+};
+
+// The H.264 video's side (serve/video/video_streamer.hpp).
+struct VideoStatus {
+  std::string rtsp_url;  // "" when off
+  std::filesystem::path hls_directory;
+  double rate_hz = 0.0;
+  std::uint32_t bitrate_kbps = 0;
+  std::uint64_t pictures = 0;      // encoded
+  std::uint64_t repeated = 0;      // pictures of a frame already sent (the renderer slower)
+  std::uint64_t bytes = 0;         // H.264 bytes encoded (SEI included)
+  std::uint32_t rtsp_clients = 0;  // connected now
+  std::uint64_t rtsp_clients_total = 0;
+  double last_encode_ms = 0.0;  // a picture from its push to its encoded bytes
 };
 
 // What the newest frame shows of the data (render/core/view_defaults.hpp decides it unless
@@ -141,6 +156,7 @@ struct DaemonStatus {
   SchoolsStatus schools;
   std::optional<HttpStatus> http;                 // none: no HTTP server
   std::optional<FrameStreamStatus> frame_stream;  // none: output.frame_stream off
+  std::optional<VideoStatus> video;               // none: output.rtsp and output.hls off
 };
 
 std::string status_json(const DaemonStatus& status);

@@ -24,6 +24,7 @@ namespace echoslice::daemon {
 
 class FrameStreamServer;
 class HttpServer;
+class VideoStreamer;
 
 class LiveDaemon {
  public:
@@ -41,6 +42,7 @@ class LiveDaemon {
   // The servers that read the frames and the status, built around this daemon: stop() stops
   // them first, the status shows them. A null one leaves the one handed over before.
   void serve(std::unique_ptr<FrameStreamServer> frame_stream, std::unique_ptr<HttpServer> http);
+  void serve_video(std::unique_ptr<VideoStreamer> video);
 
   // Stops the servers, the sources, then the render thread, then the consumers; idempotent.
   void stop();
