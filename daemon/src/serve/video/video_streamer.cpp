@@ -374,7 +374,8 @@ struct VideoStreamer::Impl {
       if (!latest) continue;
       const bool repeat = shown && latest->number == shown->number;
       shown = latest;
-      push_picture(*shown, repeat, static_cast<GstClockTime>(static_cast<double>(k) * 1e9 / rate_hz));
+      push_picture(*shown, repeat,
+                   static_cast<GstClockTime>(static_cast<double>(k) * 1e9 / rate_hz));
     }
   }
 
