@@ -37,6 +37,8 @@ add_library(echoslice_daemon_core
   src/serve/web_assets.cpp
   src/serve/video/h264_sei.cpp
   src/serve/video/video_metadata.cpp
+  src/serve/video/gst_support.cpp
+  src/serve/video/rtsp_video_server.cpp
   src/serve/video/video_streamer.cpp
 )
 add_library(echoslice::daemon_core ALIAS echoslice_daemon_core)

@@ -89,6 +89,31 @@ double median_render_ms(render::VolumeRenderer& renderer, const render::RenderSe
   return percentile(ms, 0.5);
 }
 
+// Runs a daemon for `seconds` and hands each frame it publishes to `on_frame` (on a collector
+// thread); `started` runs once its constructor returned (it starts the sources last). Returns
+// the status after it stopped.
+DaemonStatus run_daemon(const DaemonConfig& config, double seconds,
+                        const std::function<void()>& started,
+                        const std::function<void(std::shared_ptr<const Frame>)>& on_frame) {
+  LiveDaemon daemon(config);
+  if (started) started();
+  std::atomic<bool> done{false};
+  std::thread collector([&] {
+    std::uint64_t after = 0;
+    while (!done.load()) {
+      auto frame = daemon.frames().wait_newer(after, std::chrono::milliseconds(100));
+      if (!frame) continue;
+      after = frame->number;
+      on_frame(std::move(frame));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  done.store(true);
+  collector.join();
+  daemon.stop();
+  return daemon.snapshot();
+}
+
 // Runs one case: the daemon for `seconds`, then the sampled frames again from `scans` (all
 // the case's scans in order; arrival(ts) in seconds after the start).
 CaseReport run_case(const std::string& name, DaemonConfig config, const BenchLiveOptions& options,
@@ -100,26 +125,12 @@ CaseReport run_case(const std::string& name, DaemonConfig config, const BenchLiv
   report.scan_rate_hz = scan_rate_hz;
   std::vector<Seen> seen;
   Clock::time_point start;
-  {
-    LiveDaemon daemon(config);
-    start = Clock::now();
-    std::atomic<bool> done{false};
-    std::thread collector([&] {
-      std::uint64_t after = 0;
-      while (!done.load()) {
-        auto frame = daemon.frames().wait_newer(after, std::chrono::milliseconds(100));
-        if (!frame) continue;
-        after = frame->number;
+  const DaemonStatus status = run_daemon(
+      config, options.seconds, [&] { start = Clock::now(); },
+      [&](std::shared_ptr<const Frame> frame) {
         seen.push_back({std::move(frame), Clock::now()});
-      }
-    });
-    std::this_thread::sleep_for(std::chrono::duration<double>(options.seconds));
-    done.store(true);
-    collector.join();
-    daemon.stop();
-    const DaemonStatus status = daemon.snapshot();
-    report.full_quality_ms = status.full_quality_ms;
-  }
+      });
+  report.full_quality_ms = status.full_quality_ms;
   if (seen.empty()) throw std::runtime_error(name + ": no frame was rendered");
   // Frames/s after the first 5 s (the store filling, the controller's first estimates).
   const double warm_up_s = std::min(5.0, options.seconds / 4.0);
@@ -264,29 +275,14 @@ LapReport run_lap_case(const BenchLiveOptions& options) {
   replay.options.loop = true;
   config.sources.push_back({"bench live", replay, std::nullopt});
   std::vector<std::vector<double>> lap_ms;
-  {
-    LiveDaemon daemon(config);
-    std::atomic<bool> done{false};
-    std::thread collector([&] {
-      std::uint64_t after = 0;
-      while (!done.load()) {
-        auto frame = daemon.frames().wait_newer(after, std::chrono::milliseconds(100));
-        if (!frame) continue;
-        after = frame->number;
-        const double laps_in =
-            (frame->newest_scan_time_s - scans.front().timestamp_s + 0.5 * interval) /
-            recorded_period;
-        const auto lap = static_cast<std::size_t>(std::floor(laps_in));
-        if (lap_ms.size() <= lap) lap_ms.resize(lap + 1);
-        // A lap's last quarter: the frames of (nearly) the whole sweep, alike from lap to lap.
-        if (laps_in - std::floor(laps_in) >= 0.75) lap_ms[lap].push_back(frame->render_ms);
-      }
-    });
-    std::this_thread::sleep_for(std::chrono::duration<double>(options.seconds));
-    done.store(true);
-    collector.join();
-    daemon.stop();
-  }
+  run_daemon(config, options.seconds, {}, [&](std::shared_ptr<const Frame> frame) {
+    const double laps_in =
+        (frame->newest_scan_time_s - scans.front().timestamp_s + 0.5 * interval) / recorded_period;
+    const auto lap = static_cast<std::size_t>(std::floor(laps_in));
+    if (lap_ms.size() <= lap) lap_ms.resize(lap + 1);
+    // A lap's last quarter: the frames of (nearly) the whole sweep, alike from lap to lap.
+    if (laps_in - std::floor(laps_in) >= 0.75) lap_ms[lap].push_back(frame->render_ms);
+  });
   std::error_code ec;
   std::filesystem::remove_all(dir, ec);
   LapReport report;

@@ -36,6 +36,19 @@ std::string endpoint_text(const std::string& address, std::uint16_t port) {
                                                 : fmt::format("[{}]:{}", address, port);
 }
 
+// An "ADDRESS:PORT" key whose "" turns its server off: whether it is on; address and port
+// set when it is.
+bool endpoint_or_off(const ConfigValue& node, const Where& where, const char* server,
+                     std::string& address, std::uint16_t& port) {
+  const std::string what = fmt::format("ADDRESS:PORT, or \"\" for no {}", server);
+  const std::string value = text(node, where, what.c_str());
+  if (value.empty()) return false;
+  const TcpListenSource at = endpoint(value, where);
+  address = at.address;
+  port = at.port;
+  return true;
+}
+
 std::filesystem::path path_or_none(const ConfigValue& node, const Where& where,
                                    const std::filesystem::path& base) {
   const std::string value = text(node, where, "a path, or \"\" for none");
@@ -138,12 +151,8 @@ json get_output_status_file(const DaemonConfig& c) { return c.status_file.string
 
 void set_output_frame_stream(const ConfigValue& n, const Where& w, DaemonConfig& c,
                              const std::filesystem::path& /*base*/) {
-  const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no frame stream");
-  c.frame_stream.enabled = !value.empty();
-  if (!c.frame_stream.enabled) return;
-  const TcpListenSource at = endpoint(value, w);
-  c.frame_stream.address = at.address;
-  c.frame_stream.port = at.port;
+  c.frame_stream.enabled =
+      endpoint_or_off(n, w, "frame stream", c.frame_stream.address, c.frame_stream.port);
 }
 json get_output_frame_stream(const DaemonConfig& c) {
   return c.frame_stream.enabled ? json(endpoint_text(c.frame_stream.address, c.frame_stream.port))
@@ -170,12 +179,7 @@ json get_output_frame_stream_max_clients(const DaemonConfig& c) {
 
 void set_output_rtsp(const ConfigValue& n, const Where& w, DaemonConfig& c,
                      const std::filesystem::path& /*base*/) {
-  const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no RTSP server");
-  c.video.rtsp = !value.empty();
-  if (!c.video.rtsp) return;
-  const TcpListenSource at = endpoint(value, w);
-  c.video.rtsp_address = at.address;
-  c.video.rtsp_port = at.port;
+  c.video.rtsp = endpoint_or_off(n, w, "RTSP server", c.video.rtsp_address, c.video.rtsp_port);
 }
 json get_output_rtsp(const DaemonConfig& c) {
   return c.video.rtsp ? json(endpoint_text(c.video.rtsp_address, c.video.rtsp_port)) : json("");
@@ -205,12 +209,7 @@ json get_output_video_keyframe_interval_s(const DaemonConfig& c) {
 
 void set_http_listen(const ConfigValue& n, const Where& w, DaemonConfig& c,
                      const std::filesystem::path& /*base*/) {
-  const std::string value = text(n, w, "ADDRESS:PORT, or \"\" for no HTTP server");
-  c.http.enabled = !value.empty();
-  if (!c.http.enabled) return;
-  const TcpListenSource at = endpoint(value, w);
-  c.http.address = at.address;
-  c.http.port = at.port;
+  c.http.enabled = endpoint_or_off(n, w, "HTTP server", c.http.address, c.http.port);
 }
 json get_http_listen(const DaemonConfig& c) {
   return c.http.enabled ? json(endpoint_text(c.http.address, c.http.port)) : json("");
