@@ -68,6 +68,7 @@ struct VideoStreamer::Impl {
   LatestFrame& frames;
   double rate_hz;
   std::uint32_t width = 0, height = 0;  // the video's, from the first frame
+  std::uint32_t x264_kbps = 0;          // the cap less what the metadata takes
 
   ElementPtr encoder;  // appsrc → x264enc → h264parse → appsink
   GstElement* frames_in = nullptr;
@@ -136,16 +137,25 @@ struct VideoStreamer::Impl {
     const int fps = std::max(1, static_cast<int>(std::lround(rate_hz)));
     const auto keyframe_every =
         static_cast<int>(std::max(1.0, std::round(config.keyframe_interval_s * rate_hz)));
+    // The cap covers the metadata too: x264 gets what the SEI messages leave (the first
+    // frame's record, with a quarter more for longer numbers and quality records later).
+    const double sei_kbps = 1.25 * 8.0 *
+                            static_cast<double>(video_metadata_json(first, false).size() + 24) *
+                            rate_hz / 1000.0;
+    x264_kbps = static_cast<std::uint32_t>(
+        std::max(16.0, static_cast<double>(config.bitrate_kbps) - std::ceil(sei_kbps)));
     try {
       encoder = video::launch(fmt::format(
           "appsrc name=frames is-live=true format=time max-buffers=2 leaky-type=downstream "
           "caps=video/x-raw,format=RGBA,width={0},height={1},framerate={2}/1 ! videoconvert ! "
           "videoscale ! video/x-raw,format=I420,width={0},height={1} ! "
-          "x264enc name=x264 tune=zerolatency speed-preset=veryfast bitrate={3} "
+          // One thread, one slice a picture: with x264's sliced threads (two slices at 768 × 406)
+          // ffmpeg reported corrupt pictures from the RTSP stream, never from HLS.
+          "x264enc name=x264 tune=zerolatency speed-preset=veryfast threads=1 bitrate={3} "
           "key-int-max={4} ! video/x-h264,profile=high ! h264parse ! "
           "video/x-h264,stream-format=byte-stream,alignment=au ! "
           "appsink name=units sync=false max-buffers=8 drop=true",
-          width, height, fps, config.bitrate_kbps, keyframe_every));
+          width, height, fps, x264_kbps, keyframe_every));
       frames_in = video::child(encoder.get(), "frames");
       x264 = video::child(encoder.get(), "x264");
       GstElement* units = video::child(encoder.get(), "units");
@@ -162,8 +172,10 @@ struct VideoStreamer::Impl {
       return false;
     }
     spdlog::info(
-        "video: {}×{} H.264 at {:g} pictures/s, {} kbit/s{}{}", width, height, rate_hz,
-        config.bitrate_kbps, rtsp ? ", " + rtsp->url() : std::string(),
+        "video: {}×{} H.264 at {:g} pictures/s, {} kbit/s ({} for the pictures, the rest for "
+        "their metadata){}{}",
+        width, height, rate_hz, config.bitrate_kbps, x264_kbps,
+        rtsp ? ", " + rtsp->url() : std::string(),
         config.hls_directory.empty() ? std::string() : ", HLS in " + config.hls_directory.string());
     return true;
   }
@@ -247,9 +259,17 @@ struct VideoStreamer::Impl {
   }
 
   void push_picture(const Frame& frame, bool repeat, GstClockTime pts) {
-    const std::size_t row = std::size_t{frame.image.width} * 4;
-    GstBuffer* buffer = gst_buffer_new_allocate(nullptr, row * frame.image.height, nullptr);
-    gst_buffer_fill(buffer, 0, frame.image.pixels.data(), row * frame.image.height);
+    // A frame of the video's size, give or take the odd row or column 4:2:0 leaves out, is
+    // cropped to it (scaling by a row would blur every row); any other is scaled to it below.
+    const bool crop = (frame.image.width & ~1u) == width && (frame.image.height & ~1u) == height;
+    const std::uint32_t w = crop ? width : frame.image.width;
+    const std::uint32_t h = crop ? height : frame.image.height;
+    const std::size_t row = std::size_t{w} * 4;
+    const std::size_t stride = std::size_t{frame.image.width} * 4;
+    GstBuffer* buffer = gst_buffer_new_allocate(nullptr, row * h, nullptr);
+    for (std::uint32_t y = 0; y < h; ++y) {
+      gst_buffer_fill(buffer, y * row, frame.image.pixels.data() + y * stride, row);
+    }
     GST_BUFFER_PTS(buffer) = pts;
     GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(1e9 / rate_hz);
     bool keyframe = false;
@@ -266,11 +286,10 @@ struct VideoStreamer::Impl {
                          gst_video_event_new_upstream_force_key_unit(GST_CLOCK_TIME_NONE, TRUE, 0));
       gst_object_unref(pad);
     }
-    GstCaps* caps =
-        gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, "RGBA", "width", G_TYPE_INT,
-                            static_cast<int>(frame.image.width), "height", G_TYPE_INT,
-                            static_cast<int>(frame.image.height), "framerate", GST_TYPE_FRACTION,
-                            std::max(1, static_cast<int>(std::lround(rate_hz))), 1, nullptr);
+    GstCaps* caps = gst_caps_new_simple(
+        "video/x-raw", "format", G_TYPE_STRING, "RGBA", "width", G_TYPE_INT, static_cast<int>(w),
+        "height", G_TYPE_INT, static_cast<int>(h), "framerate", GST_TYPE_FRACTION,
+        std::max(1, static_cast<int>(std::lround(rate_hz))), 1, nullptr);
     gst_app_src_set_caps(GST_APP_SRC(frames_in), caps);  // a no-op while the size holds
     gst_caps_unref(caps);
     (void)gst_app_src_push_buffer(GST_APP_SRC(frames_in), buffer);
