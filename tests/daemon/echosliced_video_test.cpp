@@ -91,7 +91,10 @@ int frames_counted(const std::string& output) {
   return last;
 }
 
-std::vector<float> rgb_of_png(const std::string& bytes, const std::filesystem::path& file) {
+// A file of its own for each image: OpenImageIO caches what it read under the file's name.
+std::vector<float> rgb_of_png(const std::string& bytes, const std::filesystem::path& folder) {
+  static int count = 0;
+  const auto file = folder / fmt::format("frame-{}.png", count++);
   std::ofstream(file, std::ios::binary) << bytes;
   OIIO::ImageBuf image(file.string());
   std::vector<float> rgb;
@@ -200,7 +203,7 @@ TEST_F(EchoslicedVideo, RtspIsTheRenderedFrameInH264WithItsMetadataInSei) {
   HttpClient client(port_);
   const auto png = client.get("/frame.png");
   ASSERT_EQ(png.status, 200u);
-  const std::vector<float> rendered = rgb_of_png(png.body, dir_ / "frame.png");
+  const std::vector<float> rendered = rgb_of_png(png.body, dir_.path());
   ASSERT_EQ(rendered.size(), picture);
   double squared = 0.0;
   const std::size_t last = bytes.size() / picture * picture - picture;
@@ -272,6 +275,33 @@ TEST_F(EchoslicedVideo, HlsIsServedAtSlashHlsAndDecodes) {
   for (const UserData& u : sei) {
     EXPECT_TRUE(json::parse(u.payload, nullptr, false).contains("frame")) << u.payload;
   }
+}
+
+TEST_F(EchoslicedVideo, AFrameOfAnotherSizeIsScaledIntoTheVideoWhichKeepsItsOwn) {
+  const int pictures = status()["video"]["pictures"].get<int>();
+  HttpClient client(port_);
+  const auto reply =
+      client.post("/control", R"({"set": {"render.width": 200, "render.height": 150}})");
+  ASSERT_EQ(reply.status, 200u) << reply.body;
+  // The still scene rendered again at the new size.
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  bool resized = false;
+  while (!resized && std::chrono::steady_clock::now() < deadline) {
+    HttpClient again(port_);
+    const auto png = again.get("/frame.png");
+    resized = rgb_of_png(png.body, dir_.path()).size() == std::size_t{200} * 150 * 3;
+    if (!resized) std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_TRUE(resized) << "no 200 × 150 frame within 30 s";
+  const auto decode = run_command(fmt::format(
+      "timeout 30 ffmpeg -v error -rtsp_transport tcp -i {} -frames:v 10 -f rawvideo -pix_fmt "
+      "rgb24 -y {}",
+      testing::quoted(rtsp_), testing::quoted((dir_ / "resized.rgb").string())));
+  ASSERT_EQ(decode.exit_status, 0) << decode.output;
+  // Ten pictures at the video's own size: the new frames scaled into it.
+  EXPECT_EQ(std::filesystem::file_size(dir_ / "resized.rgb"),
+            std::uintmax_t{10} * kWidth * kHeight * 3);
+  EXPECT_GT(status()["video"]["pictures"].get<int>(), pictures + 10);
 }
 
 TEST_F(EchoslicedVideo, SixteenRtspClientsAtOnceAndOneKilledCostsTheOthersNothing) {
