@@ -108,6 +108,18 @@ std::vector<float> rgb_of_png(const std::string& bytes, const std::filesystem::p
   return rgb;
 }
 
+// The first video stream as ffprobe reads it from `url` (codec_name, width, height,
+// r_frame_rate); null, with a test failure, when ffprobe fails.
+json probe_video(const std::string& url, const std::string& options = {}) {
+  const auto probe = run_command("timeout 30 ffprobe -v error " + options +
+                                 " -select_streams v:0 -show_entries "
+                                 "stream=codec_name,width,height,r_frame_rate -of json " +
+                                 testing::quoted(url));
+  EXPECT_EQ(probe.exit_status, 0) << probe.output;
+  if (probe.exit_status != 0) return json();
+  return json::parse(probe.output, nullptr, false)["streams"][0];
+}
+
 class EchoslicedVideo : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -178,12 +190,8 @@ class EchoslicedVideo : public ::testing::Test {
 
 TEST_F(EchoslicedVideo, RtspIsTheRenderedFrameInH264WithItsMetadataInSei) {
   ASSERT_TRUE(std::regex_match(rtsp_, std::regex(R"(rtsp://127\.0\.0\.1:\d+/live)"))) << rtsp_;
-  const auto probe = run_command(
-      "timeout 30 ffprobe -v error -rtsp_transport tcp -select_streams v:0 -show_entries "
-      "stream=codec_name,width,height,r_frame_rate -of json " +
-      testing::quoted(rtsp_));
-  ASSERT_EQ(probe.exit_status, 0) << probe.output;
-  const json stream = json::parse(probe.output)["streams"][0];
+  const json stream = probe_video(rtsp_, "-rtsp_transport tcp");
+  ASSERT_TRUE(stream.is_object());
   EXPECT_EQ(stream["codec_name"], "h264");
   EXPECT_EQ(stream["width"], kWidth);
   EXPECT_EQ(stream["height"], kHeight);
@@ -257,12 +265,8 @@ TEST_F(EchoslicedVideo, HlsIsServedAtSlashHlsAndDecodes) {
   const std::string url = fmt::format("http://127.0.0.1:{}/hls/live.m3u8", port_);
   // A live playlist (no #EXT-X-ENDLIST while the daemon runs): ffprobe reads its streams,
   // ffmpeg 2 s of it from the live edge.
-  const auto probe = run_command(
-      "timeout 30 ffprobe -v error -select_streams v:0 -show_entries "
-      "stream=codec_name,width,height -of json " +
-      testing::quoted(url));
-  ASSERT_EQ(probe.exit_status, 0) << probe.output;
-  const json stream = json::parse(probe.output)["streams"][0];
+  const json stream = probe_video(url);
+  ASSERT_TRUE(stream.is_object());
   EXPECT_EQ(stream["codec_name"], "h264");
   EXPECT_EQ(stream["width"], kWidth);
   EXPECT_EQ(stream["height"], kHeight);

@@ -20,7 +20,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-#include "echoslice/io/core/rgba_image.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -29,6 +28,7 @@
 #include "echoslice/daemon/config/daemon_config.hpp"
 #include "echoslice/daemon/pipeline/live_daemon.hpp"
 #include "echoslice/io/core/image_metrics.hpp"
+#include "echoslice/io/core/rgba_image.hpp"
 #include "echoslice/io/recordings/recording.hpp"
 #include "echoslice/io/sources/synthetic_source.hpp"
 #include "echoslice/io/survey/survey_writer.hpp"
@@ -375,7 +375,7 @@ int run_bench_live(const BenchLiveOptions& options) {
     std::vector<CaseReport> reports;
 
     // 1. The default synthetic survey live, 10 pings/s.
-    if (!std::getenv("LAPS")) {
+    {
       DaemonConfig config = pinned_config(options);
       SyntheticSourceConfig synthetic;  // the live defaults: 600 a lap, 10 pings/s, seed 1
       config.sources.push_back({"bench live", synthetic, std::nullopt});
@@ -389,7 +389,7 @@ int run_bench_live(const BenchLiveOptions& options) {
           [t0](double ts) { return ts - t0; }, live.rate_hz(), options.ladder));
     }
     // 2. The same survey written to disk and replayed at twice its pace.
-    if (!std::getenv("LAPS")) {
+    {
       io::SyntheticOptions survey_options;
       survey_options.kind = io::SyntheticKind::Sonar;
       survey_options.pings = 600;

@@ -267,8 +267,12 @@ struct VideoStreamer::Impl {
     const std::size_t row = std::size_t{w} * 4;
     const std::size_t stride = std::size_t{frame.image.width} * 4;
     GstBuffer* buffer = gst_buffer_new_allocate(nullptr, row * h, nullptr);
-    for (std::uint32_t y = 0; y < h; ++y) {
-      gst_buffer_fill(buffer, y * row, frame.image.pixels.data() + y * stride, row);
+    if (row == stride) {  // whole rows: one copy (only an odd column is cropped row by row)
+      gst_buffer_fill(buffer, 0, frame.image.pixels.data(), row * h);
+    } else {
+      for (std::uint32_t y = 0; y < h; ++y) {
+        gst_buffer_fill(buffer, y * row, frame.image.pixels.data() + y * stride, row);
+      }
     }
     GST_BUFFER_PTS(buffer) = pts;
     GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(1e9 / rate_hz);
